@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(hand_teleop_bridge)
+
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
+catkin_python_setup()
+
+# rosapi-compatible service types answered by the bridge (srv/*.srv).
+file(GLOB SRV_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/srv srv/*.srv)
+if(SRV_FILES)
+  add_service_files(FILES ${SRV_FILES})
+  generate_messages(DEPENDENCIES std_msgs)
+endif()
+
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
+
+file(GLOB NODE_SCRIPTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} nodes/*.py)
+if(NODE_SCRIPTS)
+  catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
+  foreach(t ${ROSTESTS})
+    add_rostest(${t})
+  endforeach()
+endif()

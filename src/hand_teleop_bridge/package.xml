@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>hand_teleop_bridge</name>
+  <version>0.1.0</version>
+  <description>rosbridge v2 protocol WebSocket endpoint (JSON in text or binary frames, optional BSON/CBOR) for
+    the Unity/ROS# control room and any roslibpy/roslibjs client, with a rosapi subset, an allow-list and
+    bounded per-client queues.</description>
+  <maintainer email="dev@hand-teleop.invalid">hand_teleop developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <depend>std_msgs</depend>
+  <exec_depend>message_runtime</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>hand_teleop_msgs</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>sensor_msgs</test_depend>
+</package>

@@ -1,0 +1,1 @@
+"""rosbridge v2 protocol WebSocket endpoint for Unity/ROS# and other rosbridge clients."""

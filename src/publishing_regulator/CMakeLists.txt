@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(publishing_regulator)
+
+add_compile_options(-std=c++17 -Wall -Wextra)
+find_package(catkin REQUIRED COMPONENTS roscpp trajectory_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES regulator_policy
+  CATKIN_DEPENDS roscpp trajectory_msgs
+)
+
+include_directories(include ${catkin_INCLUDE_DIRS})
+
+# ROS-free timing policy (what to publish when).
+add_library(regulator_policy src/regulator_policy.cpp)
+
+add_executable(publishing_regulator_node src/publishing_regulator_node.cpp)
+add_dependencies(publishing_regulator_node ${catkin_EXPORTED_TARGETS})
+target_link_libraries(publishing_regulator_node regulator_policy ${catkin_LIBRARIES})
+
+install(TARGETS regulator_policy publishing_regulator_node
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  catkin_add_gtest(test_regulator_policy test/test_regulator_policy.cpp)
+  target_link_libraries(test_regulator_policy regulator_policy)
+  add_rostest(test/regulator.test)
+endif()

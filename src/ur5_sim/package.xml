@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>ur5_sim</name>
+  <version>0.1.0</version>
+  <description>pybullet simulation of the teleoperation cell (UR5 + Robotiq 3-finger gripper + table + aluminium
+    canister) that serves the UR CB3 controller's TCP interfaces (realtime 30003, primary/secondary 30001/30002,
+    URScript) and the gripper's Modbus TCP, publishes three camera streams and ground truth.</description>
+  <maintainer email="dev@hand-teleop.invalid">hand_teleop developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>hand_teleop_control</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>hand_teleop_system_tests</name>
+  <version>0.1.0</version>
+  <description>System-level tests of the teleoperation workspace: rostests that bring up several nodes (up to
+    the whole graph on the simulator) and pytest suites across packages. Lives in tests/ at the repository
+    root and is seen by catkin through the symlink src/hand_teleop_system_tests.</description>
+  <maintainer email="dev@hand-teleop.invalid">hand_teleop developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>hand_teleop_msgs</test_depend>
+  <test_depend>hand_teleop_control</test_depend>
+  <test_depend>publishing_regulator</test_depend>
+  <test_depend>ur5_sim</test_depend>
+  <test_depend>hand_teleop_bridge</test_depend>
+</package>
