@@ -1,16 +1,16 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(hand_teleop_msgs)
 
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs)
+find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
 
 add_message_files(
   FILES
   Hand_Orion.msg
   Human_Orion.msg
-  SModel_robot_output.msg
   SModel_robot_input.msg
+  SModel_robot_output.msg
 )
 
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
+catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)

@@ -15,11 +15,11 @@ include_directories(include ${catkin_INCLUDE_DIRS})
 # ROS-free timing policy (what to publish when).
 add_library(regulator_policy src/regulator_policy.cpp)
 
-add_executable(publishing_regulator_node src/publishing_regulator_node.cpp)
-add_dependencies(publishing_regulator_node ${catkin_EXPORTED_TARGETS})
-target_link_libraries(publishing_regulator_node regulator_policy ${catkin_LIBRARIES})
+add_executable(${PROJECT_NAME}_node src/publishing_regulator_node.cpp)
+add_dependencies(${PROJECT_NAME}_node ${catkin_EXPORTED_TARGETS})
+target_link_libraries(${PROJECT_NAME}_node regulator_policy ${catkin_LIBRARIES})
 
-install(TARGETS regulator_policy publishing_regulator_node
+install(TARGETS ${PROJECT_NAME}_node regulator_policy
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Runs every test of the workspace after bootstrapping it:
+#   1. pytest unit tests of the pure modules (no roscore): src/*/test/unit, tests/unit
+#   2. catkin run_tests: gtest (regulator policy) and every package's rostests, including the
+#      system rostests of tests/ (package hand_teleop_system_tests)
+#   3. catkin_lint of all packages
+# Results (JUnit XML) go to build/test_results; the script ends with one summary line
+# "N passed, N failed" and exits non-zero if anything failed, errored, was skipped or did not run.
+set -uo pipefail
+WS="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$WS"
+"$WS/scripts/bootstrap.sh" || exit 1
+set +u
+# shellcheck disable=SC1091
+source "$WS/scripts/env.sh"
+set -u
+
+RESULTS="$WS/build/test_results"
+rm -rf "$RESULTS"
+mkdir -p "$RESULTS/pytest"
+export ROS_TEST_RESULTS_DIR="$RESULTS"
+status=0
+
+echo "== [1/3] unit tests (pytest, no roscore)"
+mapfile -t unit_dirs < <(ls -d src/*/test/unit tests/unit 2>/dev/null)
+python3 -m pytest -q -p no:cacheprovider "${unit_dirs[@]}" --junitxml="$RESULTS/pytest/unit.xml" \
+  || status=1
+
+echo "== [2/3] gtest + rostests (catkin run_tests)"
+# catkin's run_tests exits 0 even when tests fail: the verdict comes from the XML files below.
+"$WS/scripts/build.sh" run_tests || status=1
+grep -E '^(\[ROSTEST\]|\[ RUN|\[  FAILED|\[       OK|-- run_tests|SUMMARY|\s+\* RESULT)' \
+  "$WS/.bootstrap/build.log" | tail -n 80 || true
+
+echo "== [3/3] catkin_lint"
+if catkin_lint -W1 --quiet src/ >"$RESULTS/catkin_lint.txt" 2>&1; then
+  lint_ok=1
+else
+  lint_ok=0; status=1; cat "$RESULTS/catkin_lint.txt"
+fi
+
+python3 "$WS/scripts/summarize_test_results.py" "$RESULTS" --extra "catkin_lint=$lint_ok" || status=1
+exit $status
