@@ -19,7 +19,12 @@ add_executable(${PROJECT_NAME}_node src/publishing_regulator_node.cpp)
 add_dependencies(${PROJECT_NAME}_node ${catkin_EXPORTED_TARGETS})
 target_link_libraries(${PROJECT_NAME}_node regulator_policy ${catkin_LIBRARIES})
 
-install(TARGETS ${PROJECT_NAME}_node regulator_policy
+# Benchmark probe used by bench/bench_regulator.py (records /joint_speed arrival times).
+add_executable(regulator_probe bench/regulator_probe.cpp)
+add_dependencies(regulator_probe ${catkin_EXPORTED_TARGETS})
+target_link_libraries(regulator_probe ${catkin_LIBRARIES})
+
+install(TARGETS ${PROJECT_NAME}_node regulator_probe regulator_policy
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

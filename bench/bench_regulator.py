@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Benchmark of the publishing regulator's output period (not a test).
+
+Runs a private roscore, the regulator node (config/regulator.yaml) and a C++ probe that records the
+arrival time of every /joint_speed message for DURATION seconds. One command is sent, then the
+regulator repeats (and, after stale_timeout, publishes zeros) on its own 8 ms grid, so the output
+period is pure regulator timing. Scenarios: idle, and both cores loaded by `stress-ng --cpu 2`,
+each with normal scheduling and with SCHED_FIFO (sched_fifo_priority 50). Every scenario runs
+twice. Printed per run: p50 period, p50/p99/max |jitter| (period - 8 ms), missed deadlines
+(periods > 1.5 x 8 ms), and p99 |jitter| excluding periods that overlap a VM stall seen by a side
+thread. Usage: bench_regulator.py [--duration 30] [--repeat 2]
+"""
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from benchlib import StallDetector, pct, print_table, private_roscore  # noqa: E402
+
+PERIOD = 0.008
+
+
+def run_once(duration, load, fifo):
+    out = tempfile.NamedTemporaryFile(suffix='.txt', delete=False).name
+    procs = []
+    stress = None
+    try:
+        if load:
+            stress = subprocess.Popen(['stress-ng', '--cpu', '2', '--timeout', str(int(duration + 10))],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            time.sleep(1.0)
+        procs.append(subprocess.Popen(
+            ['rosrun', 'publishing_regulator', 'publishing_regulator_node',
+             f'_sched_fifo_priority:={50 if fifo else 0}', '_stale_timeout:=1000.0'],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        time.sleep(1.0)
+        # One command; from then on the output is the regulator repeating it every period.
+        subprocess.run(['rostopic', 'pub', '-1', '/joint_speed_temp', 'trajectory_msgs/JointTrajectory',
+                        '{joint_names: [a,b,c,d,e,f], points: [{velocities: [0,0,0,0,0,0]}]}'],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
+        probe = subprocess.Popen(['rosrun', 'publishing_regulator', 'regulator_probe',
+                                  f'_duration:={duration}', f'_output:={out}'],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(probe)
+        with StallDetector() as stalls:
+            probe.wait(timeout=duration + 30)
+        t = np.loadtxt(out)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=10)
+        if stress:
+            stress.terminate()
+            stress.wait(timeout=10)
+        os.unlink(out)
+    t = t[t >= t[0] + 0.5]  # drop the start-up
+    periods = np.diff(t)
+    jitter = np.abs(periods - PERIOD)
+    windows = list(zip(t[:-1], t[1:]))
+    clean = stalls.excluding_stalls(windows, jitter)
+    return {
+        'n': len(periods), 'p50': pct(periods, 50) * 1e3, 'j50': pct(jitter, 50) * 1e3,
+        'j99': pct(jitter, 99) * 1e3, 'jmax': float(jitter.max()) * 1e3,
+        'missed': int((periods > 1.5 * PERIOD).sum()), 'j99_clean': pct(clean, 99) * 1e3,
+        'stalls': stalls.summary()['count'],
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--duration', type=float, default=30.0, help='s per run')
+    ap.add_argument('--repeat', type=int, default=2)
+    ap.add_argument('--scenarios', default='idle,idle+fifo,loaded,loaded+fifo')
+    args = ap.parse_args()
+    rows = []
+    with private_roscore():
+        for scenario in args.scenarios.split(','):
+            for k in range(args.repeat):
+                r = run_once(args.duration, load='loaded' in scenario, fifo='fifo' in scenario)
+                rows.append([scenario, k + 1, r['n'], f"{r['p50']:.4f}", f"{r['j50']:.4f}", f"{r['j99']:.4f}",
+                             f"{r['jmax']:.3f}", r['missed'], r['stalls'], f"{r['j99_clean']:.4f}"])
+                print(f'  done: {scenario} run {k + 1}', file=sys.stderr)
+    print_table(f'publishing_regulator output period, {args.duration:.0f} s per run (goal: p99 |jitter| '
+                '<= 0.1 ms idle, <= 0.5 ms loaded)',
+                ['scenario', 'run', 'periods', 'p50 period ms', 'p50 |jit| ms', 'p99 |jit| ms', 'max |jit| ms',
+                 'missed', 'VM stalls', 'p99 |jit| ms (stalls excl.)'], rows)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,38 @@
+<launch>
+  <!-- Bring-up of the teleoperation system.
+       sim:=true  : ur5_sim plays the UR controller (TCP 30001-30003) and the gripper (Modbus TCP) on localhost.
+       sim:=false : the drivers connect to the real UR5 (robot_ip) and Robotiq 3F (gripper_ip).
+       Nothing else changes between the two. -->
+  <arg name="sim" default="true"/>
+  <arg name="robot_ip" default="127.0.0.1"/>
+  <arg name="gripper_ip" default="127.0.0.1"/>
+  <arg name="gripper_port" default="$(eval 1502 if arg('sim') else 502)"/>  <!-- sim serves 1502: no root port needed -->
+  <arg name="bridge" default="true"/>        <!-- rosbridge endpoint for Unity/ROS# on ws://:9090 -->
+  <arg name="bridge_port" default="9090"/>
+  <arg name="control" default="true"/>       <!-- the three control nodes + gesture mode node -->
+  <arg name="cameras" default="true"/>
+  <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
+  <arg name="regulator_config" default="$(find publishing_regulator)/config/regulator.yaml"/>
+
+  <include if="$(arg sim)" file="$(find ur5_sim)/launch/sim.launch">
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="gripper_port" value="$(arg gripper_port)"/>
+    <arg name="cameras" value="$(arg cameras)"/>
+  </include>
+
+  <include file="$(find hand_teleop_control)/launch/drivers.launch">
+    <arg name="robot_ip" value="$(arg robot_ip)"/>
+    <arg name="gripper_ip" value="$(arg gripper_ip)"/>
+    <arg name="gripper_port" value="$(arg gripper_port)"/>
+  </include>
+
+  <include file="$(find publishing_regulator)/launch/regulator.launch">
+    <arg name="config" value="$(arg regulator_config)"/>
+  </include>
+
+  <include if="$(arg control)" file="$(find hand_teleop_control)/launch/control.launch"/>
+
+  <include if="$(arg bridge)" file="$(find hand_teleop_bridge)/launch/bridge.launch">
+    <arg name="port" value="$(arg bridge_port)"/>
+  </include>
+</launch>
