@@ -21,9 +21,10 @@ APT_PACKAGES=(
   python3-rosparam python3-rosunit rosbash ros-message-generation ros-message-runtime
   libstd-msgs-dev python3-std-msgs libgeometry-msgs-dev python3-geometry-msgs
   libsensor-msgs-dev python3-sensor-msgs libtrajectory-msgs-dev python3-trajectory-msgs
-  python3-std-srvs ros-std-srvs ros-robot-state-publisher python3-tf2-ros
+  python3-std-srvs ros-std-srvs ros-robot-state-publisher librobot-state-publisher-dev python3-tf2-ros
+  python3-rosdep2
   # build, lint and test tools
-  g++ cmake catkin-lint libgtest-dev googletest python3-venv python3-dev python3-numpy
+  g++ cmake catkin-lint libgtest-dev libgmock-dev googletest python3-venv python3-dev python3-numpy
   python3-yaml stress-ng nodejs npm chromium
 )
 
@@ -79,6 +80,21 @@ for dir in $(git ls-files -- '*package-lock.json' 2>/dev/null | xargs -r -n1 dir
   fi
 done
 
-# ---- 4. catkin build ---------------------------------------------------------------------
+# ---- 4. rosdep database (offline: Debian's ROS keys + rosdep/system.yaml) -----------------
+rosdep_sum="$(cat rosdep/* /usr/share/python3-rosdep2/debian.yaml | sha256sum | cut -d' ' -f1)"
+if [ "$(cat "$STAMPS/rosdep.sha" 2>/dev/null)" != "$rosdep_sum" ]; then
+  step "rosdep: building the local rosdep cache"
+  mkdir -p "$STAMPS/rosdep.d"
+  sed "s#@WS@#$WS#" rosdep/sources.list >"$STAMPS/rosdep.d/10-hand-teleop.list"
+  ROSDEP_SOURCE_PATH="$STAMPS/rosdep.d" ROSDISTRO_INDEX_URL="file://$WS/rosdep/index-v4.yaml" \
+    rosdep update -q >"$STAMPS/rosdep.log" 2>&1 || { cat "$STAMPS/rosdep.log"; fail "rosdep update (local sources)"; }
+  echo "$rosdep_sum" >"$STAMPS/rosdep.sha"
+else
+  step "rosdep: local cache up to date"
+fi
+rosdep check --from-paths src --ignore-src -q >/dev/null 2>&1 \
+  || { rosdep check --from-paths src --ignore-src; fail "rosdep: package.xml dependencies unresolved or not installed"; }
+
+# ---- 5. catkin build ---------------------------------------------------------------------
 "$WS/scripts/build.sh" || fail "catkin_make (see the compiler/cmake output above)"
 step "done: source scripts/env.sh to use the workspace"

@@ -33,7 +33,7 @@ grep -E '^(\[ROSTEST\]|\[ RUN|\[  FAILED|\[       OK|-- run_tests|SUMMARY|\s+\* 
   "$WS/.bootstrap/build.log" | tail -n 80 || true
 
 echo "== [3/3] catkin_lint"
-if catkin_lint -W1 --quiet src/ >"$RESULTS/catkin_lint.txt" 2>&1; then
+if catkin_lint --rosdistro debian -W1 --quiet src/ >"$RESULTS/catkin_lint.txt" 2>&1; then
   lint_ok=1
 else
   lint_ok=0; status=1; cat "$RESULTS/catkin_lint.txt"
