@@ -1,0 +1,18 @@
+# ur5_sim node: simulator servers, rates and cameras (loaded into the node's private namespace).
+host: 0.0.0.0                  # address the controller servers listen on
+primary_port: 30001            # UR primary interface (version message + 10 Hz robot state); 0 = any free port
+secondary_port: 30002          # UR secondary interface (10 Hz robot state)
+realtime_port: 30003           # UR realtime interface (125 Hz, 1060-byte software-3.4 packets)
+modbus_port: 1502              # Robotiq 3F Modbus TCP port; the real gripper uses 502 (needs root), bringup passes 1502
+physics_rate: 500.0            # Hz, physics + joint control tick; multiple of 125 Hz, >= 500
+solver_iterations: 20          # pybullet constraint solver iterations per tick (unitless)
+max_lag: 0.5                   # s, backlog the real-time loop catches up (VM freezes reach ~0.3 s under load) before it drops ticks
+truth_rate: 50.0               # Hz, /sim/* ground-truth topics
+set_robot_description: true    # write the cell URDF to /robot_description
+gripper_activation_time: 1.5   # s, gripper activation motion (gIMC = 1 -> 3)
+gripper_mode_change_time: 0.6  # s, grasp mode change (gIMC = 2 -> 3)
+cameras_enabled: true          # render and publish /camera{1,2,3}/image/compressed
+camera_rate: 15.0              # Hz, frame rate of each camera
+camera_width: 320              # px
+camera_height: 240             # px
+jpeg_quality: 80               # JPEG quality (1..95, unitless)

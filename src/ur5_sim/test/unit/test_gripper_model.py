@@ -1,0 +1,208 @@
+"""Robotiq 3F register model: activation sequence and timing, faults, go-to motion speed and
+force ranges, object detection, modes, and the status bytes of the manual's worked examples
+(leap_and_robotiq.md §4.3) through the shared register codec."""
+import pytest
+
+from hand_teleop_control import robotiq_registers as rr
+from ur5_sim.gripper_model import (FINGERS, GripperModel, force_newton, speed_counts_per_s,
+                                   STROKE_MM)
+
+DT = 0.002
+
+
+class FakeFingers:
+    """Fingers that follow their command until an optional blocking position (an object)."""
+
+    def __init__(self, block=None):
+        self.block = block or {}
+        self.actual = None
+
+    def step(self, g, seconds):
+        for _ in range(int(round(seconds / DT))):
+            tgt = {f: v[0] for f, v in g.finger_targets().items()}
+            actual = {f: min(tgt[f], self.block.get(f, 999.0)) for f in FINGERS}
+            contact = {f: tgt[f] >= self.block.get(f, 999.0) - 0.5 for f in FINGERS}
+            g.step(DT, actual, contact)
+
+
+def status_bytes(g):
+    return rr.pack_status(g.status())
+
+
+def activate(g, fingers):
+    g.write({'rACT': 1})
+    fingers.step(g, g.activation_time + 0.05)
+    assert g.status()['gIMC'] == 3
+
+
+def test_status_uses_exactly_the_register_fields():
+    g = GripperModel()
+    assert set(g.status()) == set(rr.STATUS_FIELDS)
+    assert len(status_bytes(g)) == 16
+
+
+def test_activation_sequence_0_1_3_with_delay():
+    g, f = GripperModel(activation_time=1.0), FakeFingers()
+    assert g.status()['gIMC'] == 0 and status_bytes(g)[0] == 0x00
+    g.write({'rACT': 1})
+    f.step(g, 0.1)
+    assert status_bytes(g)[0] == 0x11            # manual: gACT=1, gIMC=1 (activation in progress)
+    f.step(g, 0.8)
+    assert g.status()['gIMC'] == 1
+    f.step(g, 0.2)
+    assert status_bytes(g)[0] == 0x31            # manual: activation complete
+
+
+def test_go_to_before_activation_is_a_fault_and_nothing_moves():
+    g, f = GripperModel(), FakeFingers()
+    before = dict(g.target)
+    g.write({'rACT': 0, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255})
+    f.step(g, 0.5)
+    s = g.status()
+    assert s['gFLT'] == rr.FAULT_NOT_ACTIVATED and s['gIMC'] == 0
+    assert g.target == before
+
+
+def test_go_to_during_activation_is_delayed_fault_then_executes():
+    g, f = GripperModel(activation_time=0.5), FakeFingers()
+    g.write({'rACT': 1})
+    f.step(g, 0.1)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 100, 'rSPA': 255, 'rFRA': 0})
+    f.step(g, 0.05)
+    assert g.status()['gFLT'] == rr.FAULT_ACTIVATION_PENDING
+    f.step(g, 0.5)
+    assert g.status()['gFLT'] == 0 and g.status()['gIMC'] == 3
+    f.step(g, 2.0)
+    assert g.status()['gPOA'] == 100
+
+
+def test_close_at_full_speed_and_manual_status_bytes():
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255, 'rFRA': 255})
+    f.step(g, 0.2)
+    assert status_bytes(g)[0] == 0x39            # moving: gGTO=1, gIMC=3, gSTA=0
+    f.step(g, 3.0)
+    b = status_bytes(g)
+    assert b[0] == 0xF9 and b[1] == 0xFF         # all at request
+    assert g.status()['gPOA'] == 255
+
+
+def test_close_on_object_reports_contact_while_closing():
+    g = GripperModel()
+    f = FakeFingers(block={'A': 120.0, 'B': 125.0, 'C': 122.0})
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255, 'rFRA': 255})
+    f.step(g, 3.0)
+    b = status_bytes(g)
+    assert b[0] == 0xB9                          # gSTA=2: all fingers stopped before the request
+    assert b[1] == 0xEA                          # gDTA=gDTB=gDTC=2, gDTS=3 (manual example)
+    s = g.status()
+    assert 115 <= s['gPOA'] <= 121 and s['gCUA'] > 0
+    # opening again: every finger reaches the open limit, status 0xF9 / 0xFF
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 0, 'rSPA': 255, 'rFRA': 255})
+    f.block = {}
+    f.step(g, 3.0)
+    b = status_bytes(g)
+    assert b[0] == 0xF9 and b[1] == 0xFF
+    s = g.status()
+    assert (s['gPOA'], s['gPOB'], s['gPOC']) == (7, 6, 6)   # open software limit of the manual
+
+
+def test_one_finger_blocked_gives_gsta_1():
+    g = GripperModel()
+    f = FakeFingers(block={'A': 60.0})
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 200, 'rSPA': 255})
+    f.step(g, 3.0)
+    s = g.status()
+    assert s['gSTA'] == 1 and s['gDTA'] == 2 and s['gDTB'] == 3 and s['gDTC'] == 3
+
+
+@pytest.mark.parametrize('rsp, mm_s', [(0, 22.0), (255, 110.0), (128, 22.0 + 88.0 * 128 / 255)])
+def test_speed_range_22_to_110_mm_s(rsp, mm_s):
+    assert speed_counts_per_s(rsp) == pytest.approx(mm_s * 255 / STROKE_MM)
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    start = g.status()['gPOA']
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': rsp})
+    f.step(g, 0.5)
+    moved = g.status()['gPOA'] - start
+    assert moved == pytest.approx(0.5 * mm_s * 255 / STROKE_MM, abs=1.5)
+
+
+def test_force_range_15_to_60_newton():
+    assert force_newton(0) == pytest.approx(15.0)
+    assert force_newton(255) == pytest.approx(60.0)
+    g = GripperModel()
+    g.write({'rACT': 1, 'rFRA': 255})
+    assert g.finger_targets()['A'][1] == pytest.approx(60.0)
+
+
+def test_rgto_0_stops_fingers_where_they_are():
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 0})
+    f.step(g, 1.0)
+    g.write({'rACT': 1, 'rGTO': 0, 'rPRA': 255, 'rSPA': 0})
+    pos = g.status()['gPOA']
+    f.step(g, 1.0)
+    assert g.status()['gPOA'] == pos and g.status()['gGTO'] == 0
+
+
+def test_individual_finger_control():
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rICF': 1, 'rPRA': 50, 'rSPA': 255, 'rPRB': 150, 'rSPB': 255,
+             'rPRC': 250, 'rSPC': 255})
+    f.step(g, 3.0)
+    s = g.status()
+    assert (s['gPOA'], s['gPOB'], s['gPOC']) == (50, 150, 250)
+
+
+def test_mode_change_reports_imc_2_then_3_and_moves_scissor():
+    g, f = GripperModel(mode_change_time=0.4), FakeFingers()
+    activate(g, f)
+    basic_s = g.status()['gPOS']
+    g.write({'rACT': 1, 'rMOD': 2, 'rGTO': 0})       # wide mode
+    f.step(g, 0.1)
+    assert g.status()['gIMC'] == 2 and g.status()['gMOD'] == 2
+    f.step(g, 2.0)
+    assert g.status()['gIMC'] == 3
+    assert g.status()['gPOS'] < basic_s              # scissor opened (fingers B/C spread)
+
+
+def test_pinch_mode_limits_travel():
+    g, f = GripperModel(mode_change_time=0.1), FakeFingers()
+    g.write({'rACT': 1, 'rMOD': 1})
+    f.step(g, g.activation_time + 0.1)
+    g.write({'rACT': 1, 'rMOD': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255})
+    f.step(g, 3.0)
+    assert g.status()['gPOA'] == 177
+
+
+def test_reset_clears_activation_and_fault():
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    g.write({'rACT': 0})
+    s = g.status()
+    assert s['gACT'] == 0 and s['gIMC'] == 0 and s['gFLT'] == 0
+    assert g.finger_targets()['A'][2] is True          # limp
+
+
+def test_automatic_release_opens_and_needs_reactivation():
+    g, f = GripperModel(), FakeFingers()
+    activate(g, f)
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 200, 'rSPA': 255})
+    f.step(g, 2.0)
+    g.write({'rACT': 1, 'rGTO': 1, 'rATR': 1, 'rPRA': 200})
+    f.step(g, 0.05)
+    assert g.status()['gFLT'] == 0x0B
+    f.step(g, 3.0)
+    assert g.status()['gFLT'] == rr.FAULT_AUTOMATIC_RELEASE_DONE and g.status()['gPOA'] <= 10
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 200})      # ignored until reset + activation
+    f.step(g, 1.0)
+    assert g.status()['gPOA'] <= 10
+    g.write({'rACT': 0})
+    activate(g, f)
+    assert g.status()['gFLT'] == 0
