@@ -10,9 +10,9 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>hand_teleop_msgs</test_depend>
-  <test_depend>hand_teleop_control</test_depend>
-  <test_depend>publishing_regulator</test_depend>
-  <test_depend>ur5_sim</test_depend>
-  <test_depend>hand_teleop_bridge</test_depend>
+  <exec_depend>hand_teleop_msgs</exec_depend>
+  <exec_depend>hand_teleop_control</exec_depend>
+  <exec_depend>publishing_regulator</exec_depend>
+  <exec_depend>ur5_sim</exec_depend>
+  <exec_depend>hand_teleop_bridge</exec_depend>
 </package>

@@ -5,11 +5,10 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
-# Every executable script in nodes/ is a ROS node.
-file(GLOB NODE_SCRIPTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} nodes/*.py)
-if(NODE_SCRIPTS)
-  catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
+catkin_install_python(PROGRAMS
+  nodes/gripper_driver_node.py
+  nodes/ur_driver_node.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
