@@ -9,7 +9,10 @@
   <arg name="gripper_port" default="$(eval 1502 if arg('sim') else 502)"/>  <!-- sim serves 1502: no root port needed -->
   <arg name="bridge" default="true"/>        <!-- rosbridge endpoint for Unity/ROS# on ws://:9090 -->
   <arg name="bridge_port" default="9090"/>
-  <arg name="control" default="true"/>       <!-- the three control nodes + gesture mode node -->
+  <arg name="control" default="true"/>       <!-- the three control nodes (Algorithms 1-3) -->
+  <!-- ROS-side gesture classifier publishing /system_mode, for set-ups without Unity's mode panel.
+       Off by default: with Unity (or a recorded Unity session) /system_mode comes from there. -->
+  <arg name="gesture_modes" default="false"/>
   <arg name="cameras" default="true"/>
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="regulator_config" default="$(find publishing_regulator)/config/regulator.yaml"/>
@@ -30,7 +33,9 @@
     <arg name="config" value="$(arg regulator_config)"/>
   </include>
 
-  <include if="$(arg control)" file="$(find hand_teleop_control)/launch/control.launch"/>
+  <include if="$(arg control)" file="$(find hand_teleop_control)/launch/control.launch">
+    <arg name="gesture_modes" value="$(arg gesture_modes)"/>
+  </include>
 
   <include if="$(arg bridge)" file="$(find hand_teleop_bridge)/launch/bridge.launch">
     <arg name="port" value="$(arg bridge_port)"/>

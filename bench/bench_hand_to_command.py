@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""Latency from a /leap_motion_input message being published to the /joint_speed_temp command it
+causes, through a real reaching_node (config/reaching.yaml) on a private roscore (not a test).
+
+The bench publishes a closed fist moving on a slow circle (so every frame runs the full
+mapping + filter + FK + IK + limits path) at --rate Hz, and a simulated arm's /joint_states at
+125 Hz (integrating the commands). Each command carries header.stamp = ROS time at which its
+newest hand frame arrived in the node; the first command stamped at/after frame i's send time
+(and before frame i+1's) is frame i's command, latency = its receive time - frame i's send time.
+The node's own arrival -> publish latency (median of its ~status windows) is printed beside.
+Frames that produced no command of their own (overwritten in the node's 1-deep queue) are
+counted as 'merged'. A side thread detects VM stalls (wake-up gaps > 5 ms); the stall-excluded
+p99 drops samples whose window touches one. Goal: p99 <= 2 ms.
+Scenarios: normal scheduling, and SCHED_FIFO (--fifo priority) for the node's and the bench's
+threads (the node's `sched_fifo_priority` parameter). Each scenario runs --repeat times.
+Usage: bench_hand_to_command.py [--frames 10000] [--rate 200] [--repeat 2] [--fifo 50]
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from benchlib import StallDetector, pct, print_table, private_roscore  # noqa: E402
+from hand_teleop_control.arm_node import set_fifo_priority  # noqa: E402
+
+PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src', 'hand_teleop_control')
+
+
+class Bench:
+    """One private roscore and one rospy node for all runs; each run restarts reaching_node."""
+
+    def __init__(self):
+        import rospy
+        from hand_teleop_msgs.msg import Human_Orion
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import String
+        from trajectory_msgs.msg import JointTrajectory
+
+        rospy.init_node('bench_hand_to_command', disable_signals=True)
+        self.rospy = rospy
+        self.lock = threading.Lock()
+        self.received = []                     # (wall receive time, stamp seconds)
+        self.node_lat = []                     # the node's own arrival -> published latency (~status)
+        self.q = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])
+        self.qd = np.zeros(6)
+        self.Human_Orion, self.JointState, self.String = Human_Orion, JointState, String
+        rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True, queue_size=100)
+        rospy.Subscriber('/reaching_node/status', String, self._on_status)
+        self.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=100, tcp_nodelay=True)
+        self.mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+        self.js_pub = rospy.Publisher('/joint_states', JointState, queue_size=10, tcp_nodelay=True)
+        threading.Thread(target=self._arm, daemon=True).start()
+
+    def _on_cmd(self, msg):
+        t = time.time()
+        with self.lock:
+            self.received.append((t, msg.header.stamp.to_sec()))
+            self.qd = np.array(msg.points[0].velocities)
+
+    def _on_status(self, m):
+        st = json.loads(m.data)
+        if st.get('latency_ms') and st.get('active'):
+            with self.lock:
+                self.node_lat.append((st['latency_ms']['p50'], st['latency_ms']['p99']))
+
+    def _arm(self):
+        from hand_teleop_control.ur5_kinematics import JOINT_NAMES
+        last = time.monotonic()
+        while True:
+            time.sleep(0.008)
+            now = time.monotonic()
+            with self.lock:
+                self.q = self.q + self.qd * (now - last)
+                js = self.JointState(name=list(JOINT_NAMES), position=self.q.tolist(), velocity=self.qd.tolist())
+            last = now
+            js.header.stamp = self.rospy.Time.now()
+            try:
+                self.js_pub.publish(js)
+            except self.rospy.ROSException:
+                return
+
+    def run_once(self, frames, rate, fifo=0):
+        rospy = self.rospy
+        subprocess.check_call(['rosparam', 'load', os.path.join(PKG, 'config', 'reaching.yaml'), '/reaching_node'])
+        node = subprocess.Popen([sys.executable, os.path.join(PKG, 'nodes', 'reaching_node.py'),
+                                 '__name:=reaching_node', f'_sched_fifo_priority:={fifo}'],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            deadline = time.monotonic() + 30
+            while self.hand_pub.get_num_connections() == 0 or self.mode_pub.get_num_connections() == 0:
+                if time.monotonic() > deadline or node.poll() is not None:
+                    raise RuntimeError('reaching_node did not come up')
+                time.sleep(0.05)
+            self.mode_pub.publish(self.String(data='reaching'))
+            time.sleep(1.0)
+            set_fifo_priority(fifo) if fifo else set_normal_priority()
+            with self.lock:
+                self.received.clear()
+                self.node_lat.clear()
+                self.q = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])
+            msg = self.Human_Orion()
+            h = msg.left_hand
+            h.is_present = True
+            h.grab_strength = 1.0
+            h.palm_normal.y = -1.0
+            h.palm_direction.z = 1.0
+            sends = np.zeros(frames)
+            period = 1.0 / rate
+            with StallDetector() as stalls:
+                t0 = time.monotonic()
+                for i in range(frames):
+                    a = 2.0 * math.pi * 0.2 * i * period
+                    h.palm_center.x = 0.05 * math.cos(a)
+                    h.palm_center.y = 0.2 + 0.05 * math.sin(a)
+                    msg.header.stamp = rospy.Time.now()
+                    sends[i] = time.time()
+                    self.hand_pub.publish(msg)
+                    nxt = t0 + (i + 1) * period
+                    time.sleep(max(0.0, nxt - time.monotonic()))
+                time.sleep(0.3)
+            with self.lock:
+                rec = list(self.received)
+                node_lat = list(self.node_lat)
+        finally:
+            node.terminate()
+            node.wait(timeout=10)
+        # Wall clock (send/receive) -> monotonic for the stall windows.
+        off = time.monotonic() - time.time()
+        lat, windows = [], []
+        stamps = np.array([st for _, st in rec])
+        recv = np.array([r for r, _ in rec])
+        j = 0
+        for i in range(frames):
+            lo = sends[i]
+            hi = sends[i + 1] if i + 1 < frames else math.inf
+            while j < len(stamps) and stamps[j] < lo:
+                j += 1
+            if j < len(stamps) and stamps[j] < hi:
+                lat.append(recv[j] - lo)
+                windows.append((lo + off, recv[j] + off))
+        lat = np.array(lat) * 1e3
+        clean = stalls.excluding_stalls(windows, lat)
+        return dict(n=len(lat), merged=frames - len(lat), p50=pct(lat, 50), p99=pct(lat, 99), max=float(lat.max()),
+                    p99_clean=pct(clean, 99), n_clean=len(clean), stalls=stalls.summary(),
+                    node_p50=float(np.median([x[0] for x in node_lat])) if node_lat else math.nan,
+                    node_p99=float(np.median([x[1] for x in node_lat])) if node_lat else math.nan)
+
+
+def set_normal_priority():
+    for tid in os.listdir('/proc/self/task'):
+        try:
+            os.sched_setscheduler(int(tid), os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            pass
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--frames', type=int, default=10000)
+    ap.add_argument('--rate', type=float, default=200.0, help='hand frames per second')
+    ap.add_argument('--repeat', type=int, default=2)
+    ap.add_argument('--fifo', type=int, default=50,
+                    help='SCHED_FIFO priority of the second scenario (node and bench threads); 0 = skip it')
+    args = ap.parse_args()
+    sys.setswitchinterval(0.0005)     # the stall detector thread must not wait 5 ms for the GIL
+    rows = []
+    with private_roscore():
+        bench = Bench()
+        results = []
+        for fifo in ([0, args.fifo] if args.fifo else [0]):
+            results += [(f'fifo {fifo}' if fifo else 'normal', bench.run_once(args.frames, args.rate, fifo))
+                        for _ in range(args.repeat)]
+    for r, (scen, res) in enumerate(results):
+        s = res['stalls']
+        rows.append([r + 1, scen, res['n'], res['merged'], f"{res['p50']:.3f}", f"{res['p99']:.3f}", f"{res['max']:.1f}",
+                     f"{res['p99_clean']:.3f}", res['n_clean'], s['count'], f"{s['max_ms']:.0f}",
+                     f"{res['node_p50']:.3f}", f"{res['node_p99']:.3f}",
+                     'MET' if res['p99_clean'] <= 2.0 else 'NOT MET'])
+    print_table(f'/leap_motion_input -> /joint_speed_temp latency through reaching_node, ms '
+                f'({args.frames} frames at {args.rate:.0f} Hz; load avg {os.getloadavg()[0]:.2f} on 2 cores)',
+                ['run', 'scheduling', 'n', 'merged', 'p50', 'p99', 'max', 'p99 excl. stalls', 'n excl.', 'stalls', 'stall max ms',
+                 'in-node p50', 'in-node p99', 'goal p99<=2ms'], rows)
+
+
+if __name__ == '__main__':
+    main()

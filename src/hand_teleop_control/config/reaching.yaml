@@ -1,0 +1,38 @@
+# reaching_node parameters (private namespace, loaded by launch/control.launch).
+# Reaching control (Algorithm 1): tool0 position follows the palm while the fist is closed.
+# Validated at start: a bad or unknown key makes the node refuse to start, naming the key.
+# Frames: base_link = UR5 REP-103 base (x forward, y left, z up); Unity = Human_Orion input frame.
+hand: left   # [unitless] which Human_Orion hand drives this node
+unity_to_base: [0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0]   # [unitless] row-major 3x3 M, v_base_link = M v_unity; orthonormal, det -1 (Unity is left-handed). Default = ROS# Unity2Ros (x,y,z)->(z,-x,y): operator forward = base_link +x, up = +z
+unit_tolerance: 0.05   # [unitless] accepted deviation of the norms of palm_normal and palm_direction from 1
+orthogonality_tolerance: 0.2   # [unitless] accepted abs(palm_normal . palm_direction), i.e. cosine of their angle
+motion_scale: 1.0   # [m/m] gripper displacement per palm displacement
+filter_enabled: true   # [unitless] One-Euro filtering of palm position and hand rotation
+position_min_cutoff: 2.0   # [Hz] One-Euro cutoff of the palm position at rest
+position_beta: 40.0   # [Hz/(m/s)] cutoff increase per m/s of palm speed
+position_d_cutoff: 1.0   # [Hz] cutoff of the palm speed estimate
+rotation_min_cutoff: 2.0   # [Hz] One-Euro cutoff of the hand rotation at rest
+rotation_beta: 4.0   # [Hz/(rad/s)] cutoff increase per rad/s of hand angular speed
+rotation_d_cutoff: 1.0   # [Hz] cutoff of the angular speed estimate
+filter_reset_after: 0.5   # [s] a longer gap between hand frames restarts the filters
+rate: 125.0   # [Hz] control tick between hand frames (UR needs 125 Hz)
+hand_timeout: 0.1   # [s] hand input older than this decelerates the arm to rest
+joint_state_timeout: 0.1   # [s] /joint_states older than this -> zero joint speed
+min_frame_interval: 0.004   # [s] lower bound of the frame interval over which a palm displacement is spread
+max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anchor)
+max_hand_step: 0.05   # [m] larger palm jump between two frames = tracking glitch, ignored (re-anchor)
+qd_max: [1.0, 1.0, 1.5, 2.0, 2.0, 2.0]   # [rad/s] joint speed limits (whole vector scaled)
+a_max: [3.0, 3.0, 3.0, 3.0, 3.0, 3.0]   # [rad/s^2] joint acceleration limits; max() also sent as speedj acceleration
+q_min: [-6.283185, -6.283185, -3.141593, -6.283185, -6.283185, -6.283185]   # [rad] joint lower limits
+q_max: [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # [rad] joint upper limits
+q_margin: 0.1   # [rad] band inside the joint limits never commanded into
+w_stop: 0.002   # [unitless] manipulability at which motion towards a singularity stops
+w_slow: 0.01   # [unitless] manipulability below which motion towards a singularity slows
+workspace_min: [-0.9, -0.9, 0.02]   # [m] base_link lower corner (x, y, z) of the box the TCP point stays in; z is the table-top floor
+workspace_max: [0.9, 0.9, 1.0]   # [m] base_link upper corner of the workspace box
+tcp_offset: [0.0, 0.0, 0.2]   # [m] point kept in the box, in tool0 (default: gripper finger tips ~0.2 m along the flange normal)
+workspace_decel: 0.5   # [m/s^2] braking deceleration towards a box wall (the step towards a wall is capped at sqrt(2 a d))
+status_rate: 10.0   # [Hz] rate of the ~status JSON messages
+sched_fifo_priority: 0   # [unitless] 0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)
+c1: 0.9   # [unitless] grab strength that engages the clutch (Algorithm 1 c1)
+c1_release: 0.85   # [unitless] grab strength below which the clutch releases (hysteresis)

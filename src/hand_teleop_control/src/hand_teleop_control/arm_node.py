@@ -1,0 +1,231 @@
+"""ROS adapter shared by reaching_node and manipulating_node (thin: the law is in control_laws).
+
+Subscribes /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_msgs/String),
+/joint_states (sensor_msgs/JointState); publishes /joint_speed_temp
+(trajectory_msgs/JointTrajectory) only while its mode is active (plus a ramp to rest when the
+mode becomes "no arm mode"), and ~status (std_msgs/String, JSON).
+
+Callbacks only store the newest input and wake the loop. The loop computes at once when a new
+hand frame (or mode) arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps
+between frames and the stale-input checks. Command header.stamp = ROS time at which the newest
+hand frame it is based on arrived (so downstream can see the input age).
+"""
+import json
+import os
+import sys
+import threading
+import time
+from collections import deque
+
+import numpy as np
+import rospy
+from hand_teleop_msgs.msg import Human_Orion
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from hand_teleop_control import control_params as cp
+from hand_teleop_control import node_runner
+from hand_teleop_control.control_laws import REACHING, ArmController
+from hand_teleop_control.hand_pipeline import HandPipeline
+from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_control.ur5_kinematics import JOINT_NAMES
+
+
+def set_fifo_priority(priority):
+    """Put every thread of this process under SCHED_FIFO at `priority` (1..99); threads created
+    later by these threads inherit it. Returns the number of threads changed. Needs CAP_SYS_NICE."""
+    if priority <= 0:
+        return 0
+    n = 0
+    for tid in os.listdir('/proc/self/task'):
+        try:
+            if os.sched_getscheduler(int(tid)) != os.SCHED_FIFO:
+                os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
+                n += 1
+        except (ProcessLookupError, PermissionError, OSError):
+            pass
+    return n
+
+
+class JointStateReader:
+    """Picks the six UR5 joints (by name) out of a JointState; None if they are missing/non-finite."""
+
+    def __init__(self):
+        self._names = None
+        self._idx = None
+
+    def read(self, msg):
+        if msg.name != self._names:
+            self._names = list(msg.name)
+            try:
+                self._idx = [self._names.index(n) for n in JOINT_NAMES]
+            except ValueError:
+                self._idx = None
+        if self._idx is None or len(msg.position) != len(msg.name):
+            return None, None
+        q = np.array([msg.position[i] for i in self._idx], dtype=float)
+        if not np.all(np.isfinite(q)):
+            return None, None
+        qd = None
+        if len(msg.velocity) == len(msg.name):
+            qd = np.array([msg.velocity[i] for i in self._idx], dtype=float)
+        return q, qd
+
+
+class ArmNode:
+    def __init__(self, law):
+        self.law = law
+        ns = load_private_params(cp.arm_param_specs(law))
+        try:
+            self.cfg = cp.arm_config_from(ns, law)
+            mapping = cp.mapping_from(ns, ns.motion_scale)
+            fpp, frp = cp.filter_params_from(ns)
+        except ValueError as e:
+            rospy.logfatal('%s: refusing to start: %s', rospy.get_name(), e)
+            sys.exit(1)
+        self.ns = ns
+        self.ctrl = ArmController(self.cfg)
+        self.pipeline = HandPipeline(ns.hand, mapping, fpp, frp)
+        self.joints = JointStateReader()
+        self.lock = threading.Lock()
+        self.wake = threading.Event()
+        self._hand = None            # (msg, monotonic arrival, ROS time arrival)
+        self._mode = ''
+        self._js = None              # (q, qd, monotonic arrival) of the newest valid joint_states
+        self._bad_js = 0             # joint_states without the six UR5 joints / non-finite
+        self._hand_stamp = rospy.Time(0)
+        self.latencies = deque(maxlen=2000)
+        self.breakdown = deque(maxlen=2000)    # (wake, compute, publish) s per frame
+        self.events = {}
+        self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=1, tcp_nodelay=True)
+        self.status_pub = rospy.Publisher('~status', String, queue_size=1)
+        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
+        rospy.loginfo('%s: %s control on the %s hand, %.0f Hz tick', rospy.get_name(), law, ns.hand, ns.rate)
+
+    # -- callbacks: store + wake ----------------------------------------------------------------
+    def _on_hand(self, msg):
+        with self.lock:
+            self._hand = (msg, time.monotonic(), rospy.Time.now())
+        self.wake.set()
+
+    def _on_mode(self, msg):
+        with self.lock:
+            self._mode = msg.data
+        self.wake.set()
+
+    def _on_joints(self, msg):
+        # Picking the six joints out by name here keeps that work off the hand -> command path.
+        t = time.monotonic()
+        q, qd = self.joints.read(msg)
+        with self.lock:
+            if q is None:
+                self._bad_js += 1
+            else:
+                self._js = (q, qd, t)
+
+    # -- loop -----------------------------------------------------------------------------------
+    def spin(self, stop):
+        dt = self.cfg.dt
+        next_tick = time.monotonic()
+        next_status = time.monotonic()
+        next_fifo = time.monotonic()
+        last_mode = None
+        q = qd = None
+        q_time = None
+        while node_runner.running(stop):
+            wait = next_tick - time.monotonic()
+            if wait > 0.0:
+                self.wake.wait(min(wait, 0.1))
+            self.wake.clear()
+            with self.lock:
+                hand, self._hand = self._hand, None
+                mode, js = self._mode, self._js
+                bad_js, self._bad_js = self._bad_js, 0
+            now = time.monotonic()
+            if js is not None:
+                q, qd, q_time = js
+            if bad_js:
+                self.events['bad_joint_states'] = self.events.get('bad_joint_states', 0) + bad_js
+            if hand is None and mode == last_mode and now < next_tick:
+                continue
+            last_mode = mode
+            try:
+                if hand is not None:
+                    msg, t_arr, ros_arr = hand
+                    t_wake = now
+                    mh, reason = self.pipeline(msg, t_arr)
+                    self.ctrl.hand_frame(mh, t_arr, reason)
+                    self._hand_stamp = ros_arr
+                cmd = self.ctrl.step(now, mode, q, q_time, qd)
+            except Exception as e:       # never die with the arm moving: stop it and report
+                rospy.logerr_throttle(1.0, '%s: internal error, stopping the arm: %r' % (rospy.get_name(), e))
+                self._count('internal_error')
+                cmd = self.ctrl.emergency_stop(now) if mode == self.law else None
+            next_tick = now + dt
+            if cmd is not None:
+                t_pub = time.monotonic()
+                self._publish(cmd)
+                if cmd.new_frame and cmd.hand_arrival is not None:
+                    t_done = time.monotonic()
+                    self.latencies.append(t_done - cmd.hand_arrival)
+                    if hand is not None:
+                        self.breakdown.append((t_wake - t_arr, t_pub - t_wake, t_done - t_pub))
+                for e in cmd.events:
+                    self._count(e)
+            if now >= next_status:
+                next_status = now + 1.0 / self.ns.status_rate
+                self._publish_status(now, mode, q_time)
+            if self.ns.sched_fifo_priority > 0 and now >= next_fifo:
+                # rospy starts a thread per connection; catch those too (they inherit afterwards).
+                next_fifo = now + 2.0
+                set_fifo_priority(self.ns.sched_fifo_priority)
+        if self.ctrl.active and np.any(self.ctrl.qd_prev != 0.0):
+            # Going down while commanding: leave a stop behind (speedj decelerates at a_max).
+            self._publish(self.ctrl.emergency_stop(time.monotonic()))
+
+    def _count(self, ev):
+        self.events[ev] = self.events.get(ev, 0) + 1
+
+    def _publish(self, cmd):
+        msg = JointTrajectory()
+        msg.header.stamp = self._hand_stamp if self._hand_stamp != rospy.Time(0) else rospy.Time.now()
+        msg.joint_names = list(JOINT_NAMES)
+        msg.points.append(JointTrajectoryPoint(
+            positions=cmd.positions.tolist(), velocities=cmd.velocities.tolist(),
+            accelerations=[cmd.acceleration] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
+        self.pub.publish(msg)
+
+    def _publish_status(self, now, mode, q_time):
+        c = self.ctrl
+        lat = sorted(self.latencies)
+        self.latencies.clear()
+        status = {
+            'law': self.law, 'mode': mode, 'active': c.active, 'stopping': c.stopping,
+            'hand_present': c.present, 'clutch_engaged': c.engaged if self.law == REACHING else c.present,
+            'input_age': None if c.last_frame_arrival is None else round(now - c.last_frame_arrival, 4),
+            'joint_state_age': None if q_time is None else round(now - q_time, 4),
+            'last_reject': c.last_reject,
+            'events': dict(self.events), 'totals': dict(c.counters),
+            'latency_ms': None if not lat else {
+                'n': len(lat), 'p50': round(1e3 * lat[len(lat) // 2], 3),
+                'p99': round(1e3 * lat[min(len(lat) - 1, int(0.99 * len(lat)))], 3),
+                'max': round(1e3 * lat[-1], 3)},
+        }
+        if self.breakdown:
+            b = np.array(self.breakdown)
+            status['latency_parts_p50_ms'] = dict(zip(('wake', 'compute', 'publish'),
+                                                      np.round(1e3 * np.median(b, axis=0), 3).tolist()))
+            self.breakdown.clear()
+        self.events = {}
+        self.status_pub.publish(String(data=json.dumps(status)))
+
+
+def main(law, name):
+    stop = node_runner.init_node(name)
+    try:
+        ArmNode(law).spin(stop)
+    finally:
+        node_runner.shutdown()

@@ -1,0 +1,439 @@
+"""The paper's control laws as pure step functions and small state machines (no ROS import).
+
+Algorithm 1 (reaching) and Algorithm 2 (manipulating), per control cycle k (dt = 8 ms):
+    theta_k <- /joint_states;  B_k = FK(theta_k) = [E_k p_k; 0 1]   (base_link -> tool0)
+    p_{k+1} = p_k + dp;  E_{k+1} = E_k (reaching)  or  T E_k (manipulating)
+    theta_{k+1} = IK(B_{k+1}, nearest theta_k);  theta_dot = (theta_{k+1} - theta_k) / dt
+then the safety limits (singularity slow-down, joint margins, joint speed, acceleration).
+
+Hand frames arrive at their own, uneven rate (Leap ~100 Hz, Unity FixedUpdate ~50 Hz, rosbridge
+bursts), not once per cycle. A hand displacement dp (and rotation T = H_k H_{k-1}^-1) between
+two frames is therefore added to a *pending* budget and spread over the next frame interval:
+each cycle executes v*dt with v = pending / frame interval, and never more than what is
+pending. The integral of the commanded motion equals the hand motion (as in the paper), while
+the arm moves smoothly between frames instead of in 8 ms bursts. Because each step starts
+from the measured theta_k, a lagging joint_states reading does not make the arm overshoot.
+
+Clutch (Algorithm 1): the arm moves only while grab_strength >= c1 (0.9); it is released below
+c1_release (hysteresis; the paper has a single threshold). The first frame after (re-)engaging
+only re-anchors (no dp from the released period), so there is never a jump.
+
+Stops: stale joint_states -> zero speed at once (nothing to integrate from); hand stale, lost,
+invalid, clutch open, IK failure -> decelerate to rest within the acceleration limit.
+
+Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from hand_teleop_control import safety, so3
+from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control.hand_mapping import MappedHand
+
+REACHING = 'reaching'
+MANIPULATING = 'manipulating/grasping'
+ARM_MODES = (REACHING, MANIPULATING)
+
+
+# ----------------------------------------------------------------------------------------------
+# Pure step functions
+# ----------------------------------------------------------------------------------------------
+def reaching_target(B_k: np.ndarray, dp: np.ndarray) -> np.ndarray:
+    """Algorithm 1: B_{k+1} with p_{k+1} = p_k + dp (base_link, m) and the orientation kept."""
+    B = np.array(B_k, dtype=float)
+    B[:3, 3] += dp
+    return B
+
+
+def manipulating_target(B_k: np.ndarray, dp: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Algorithm 2: B_{k+1} with p_{k+1} = p_k + dp and E_{k+1} = T E_k (T in base_link)."""
+    B = np.array(B_k, dtype=float)
+    B[:3, 3] += dp
+    B[:3, :3] = T @ B[:3, :3]          # product of rotations: orthonormal to round-off
+    return B
+
+
+def hand_rotation_change(H_k: np.ndarray, H_prev: np.ndarray) -> np.ndarray:
+    """T = H_k H_{k-1}^-1 (base_link); H may be the paper's H or the proper rotation (same T)."""
+    return H_k @ np.linalg.inv(H_prev)
+
+
+def wrap_to_pi(a):
+    """Angles (rad) wrapped to [-pi, pi)."""
+    return (np.asarray(a, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def joint_speed(q_next: Sequence[float], q_k: Sequence[float], dt: float) -> np.ndarray:
+    """theta_dot = (theta_{k+1} - theta_k) / dt (rad/s), the difference wrapped to [-pi, pi)."""
+    return wrap_to_pi(np.asarray(q_next, dtype=float) - np.asarray(q_k, dtype=float)) / dt
+
+
+def f_P(grab: float, c2: float = 0.1, p_max: int = 255) -> int:
+    """Algorithm 3 position map: 0 below c2, linear from 0 at c2 to p_max at a full fist (1.0)."""
+    if not math.isfinite(grab) or grab < c2:
+        return 0
+    return int(round(min(1.0, (grab - c2) / (1.0 - c2)) * p_max))
+
+
+def f_S(grab_speed: float, floor: int = 40, full_speed: float = 2.0) -> int:
+    """Algorithm 3 speed map: floor at rest, linear to 255 at full_speed (grab units/s), clamped;
+    the floor keeps the gripper moving when the hand closes slowly. Non-finite -> floor."""
+    if not math.isfinite(grab_speed) or grab_speed <= 0.0:
+        return int(floor)
+    return int(round(min(255.0, floor + (255.0 - floor) * grab_speed / full_speed)))
+
+
+# ----------------------------------------------------------------------------------------------
+# Arm controller (Algorithms 1 and 2 with budgeted displacement and safety)
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ArmConfig:
+    law: str = REACHING                     # REACHING or MANIPULATING
+    dt: float = 0.008                       # s, control period (125 Hz)
+    c1: float = 0.9                         # grab strength that engages the reaching clutch
+    c1_release: float = 0.85                # grab strength below which the clutch releases
+    hand_timeout: float = 0.1               # s, hand input older than this stops the arm
+    joint_state_timeout: float = 0.1        # s, joint_states older than this -> zero speed
+    min_frame_interval: float = 0.004       # s, lower bound of the frame interval used to spread dp
+    max_frame_interval: float = 0.1         # s, frames further apart are not differenced (re-anchor)
+    max_hand_step: float = 0.05             # m, larger palm jump between frames = tracking glitch
+    max_hand_rotation_step: float = 0.6     # rad, same for the hand rotation
+    limits: safety.Limits = field(default_factory=lambda: safety.Limits(
+        qd_max=(1.0, 1.0, 1.5, 2.0, 2.0, 2.0), a_max=(3.0,) * 6, w_stop=0.002, w_slow=0.01))
+    workspace: safety.WorkspaceBox = field(default_factory=lambda: safety.WorkspaceBox(
+        -0.9, 0.9, -0.9, 0.9, 0.05, 1.0))
+    tcp_offset: Tuple[float, float, float] = (0.0, 0.0, 0.0)   # m, tool0 frame, point kept in the box
+    workspace_decel: float = 0.5            # m/s^2, braking deceleration assumed towards a box wall
+
+    def __post_init__(self):
+        if self.law not in ARM_MODES:
+            raise ValueError(f'law must be one of {ARM_MODES}')
+        if not 0.0 <= self.c1_release <= self.c1 <= 1.0:
+            raise ValueError('need 0 <= c1_release <= c1 <= 1')
+        if self.min_frame_interval > self.max_frame_interval:
+            raise ValueError('min_frame_interval > max_frame_interval')
+
+
+@dataclass
+class ArmCommand:
+    """One joint-speed command (JOINT_NAMES order)."""
+    velocities: np.ndarray            # rad/s
+    positions: np.ndarray             # rad, theta_{k+1} (the target; theta_k when not moving)
+    acceleration: float               # rad/s^2, for the speedj acceleration field
+    events: List[str]                 # what limited or stopped this command
+    hand_arrival: Optional[float]     # monotonic s at which the newest hand frame used arrived
+    new_frame: bool                   # True if this cycle consumed a newly arrived hand frame
+
+
+class ArmController:
+    """State machine of one arm node. Call hand_frame() per hand message, step() per cycle.
+
+    All times are monotonic seconds from the caller's clock.
+    """
+
+    def __init__(self, cfg: ArmConfig):
+        self.cfg = cfg
+        self.active = False           # this node is the one commanding the arm
+        self.stopping = False         # mode left for 'no arm mode': ramping down, then silent
+        self.qd_prev = np.zeros(6)
+        self.t_prev: Optional[float] = None
+        self.engaged = False
+        self.present = False
+        self.last_frame_arrival: Optional[float] = None
+        self.last_reject = ''
+        self._prev: Optional[MappedHand] = None
+        self._prev_arrival = 0.0
+        self._pending_p = np.zeros(3)
+        self._pending_r = np.zeros(3)
+        self._v = np.zeros(3)
+        self._w = np.zeros(3)
+        self._cmd_v = np.zeros(3)     # m/s, base_link, translation velocity of the last command
+        self._cmd_w = np.zeros(3)     # rad/s, base_link, angular velocity of the last command
+        self._interval = 0.0          # s, interval between the last two hand frames
+        self._t_used: Optional[float] = None   # budgets are accounted up to this time
+        self._new_frame = False
+        self.counters: Dict[str, int] = {}
+        self._tcp = tuple(float(v) for v in cfg.tcp_offset)
+        self._box_lo = cfg.workspace.lower.tolist()
+        self._box_hi = cfg.workspace.upper.tolist()
+        self._brake = math.sqrt(2.0 * cfg.workspace_decel) * cfg.dt
+
+    # -- inputs --------------------------------------------------------------------------------
+    def _count(self, ev):
+        self.counters[ev] = self.counters.get(ev, 0) + 1
+
+    def _drop_motion(self):
+        self._prev = None
+        self._pending_p[:] = 0.0
+        self._pending_r[:] = 0.0
+        self._v[:] = 0.0
+        self._w[:] = 0.0
+        self._cmd_v = np.zeros(3)
+        self._cmd_w = np.zeros(3)
+
+    def hand_frame(self, hand: Optional[MappedHand], arrival: float, reject: str = ''):
+        """A new hand frame arrived at `arrival`; hand is None if not present or rejected (reason)."""
+        self._consume(arrival)
+        self.last_frame_arrival = arrival
+        self._new_frame = True
+        if hand is None:
+            self.present = False
+            self.engaged = False
+            self.last_reject = reject
+            if reject and reject != 'hand not present':
+                self._count('invalid_hand')
+            self._drop_motion()
+            return
+        self.present = True
+        self.last_reject = ''
+        if self.cfg.law == REACHING:
+            thr = self.cfg.c1_release if self.engaged else self.cfg.c1
+            engaged = hand.grab_strength >= thr
+        else:
+            engaged = True
+        if engaged and not self.engaged:
+            self._count('clutch_engaged')
+        self.engaged = engaged
+        if not (engaged and self.active and not self.stopping):
+            self._drop_motion()
+            return
+        prev, self._prev = self._prev, hand
+        prev_arrival, self._prev_arrival = self._prev_arrival, arrival
+        if prev is None:
+            return                                    # (re-)anchor: no displacement yet
+        ds = hand.stamp - prev.stamp
+        interval = ds if (prev.stamp > 0.0 and 0.0 < ds <= self.cfg.max_frame_interval) \
+            else arrival - prev_arrival
+        if interval > self.cfg.max_frame_interval:
+            self._drop_motion()
+            self._prev = hand
+            self._count('frame_gap')
+            return
+        interval = max(interval, self.cfg.min_frame_interval)
+        self._interval = interval
+        dp = hand.position - prev.position
+        rv = so3.log(hand.rotation @ prev.rotation.T) if self.cfg.law == MANIPULATING else np.zeros(3)
+        if np.linalg.norm(dp) > self.cfg.max_hand_step or \
+                np.linalg.norm(rv) > self.cfg.max_hand_rotation_step:
+            self._drop_motion()
+            self._prev = hand
+            self._count('hand_jump')
+            return
+        self._pending_p += dp
+        self._v = self._pending_p / interval
+        if self.cfg.law == MANIPULATING:
+            self._pending_r += rv
+            self._w = self._pending_r / interval
+
+    # -- cycle ---------------------------------------------------------------------------------
+    def _consume(self, now):
+        """Remove from the budgets what the last command executed since they were last updated.
+        A budget may go slightly negative (the arm ran on while a frame was late); the next frame's
+        displacement pays that back, so late frames cause no drift."""
+        elapsed = 0.0 if self._t_used is None else max(0.0, now - self._t_used)
+        self._t_used = now if self._t_used is None else max(now, self._t_used)
+        self._pending_p -= self._cmd_v * elapsed
+        self._pending_r -= self._cmd_w * elapsed
+
+    def _step_amount(self, now, pend, vel):
+        """Displacement of the next cycle: v*dt while the next frame is due; once it is overdue,
+        no more than what is pending (and nothing if that points backwards)."""
+        s = vel * self.cfg.dt
+        if now < self.last_frame_arrival + self._interval:
+            return s
+        if float(pend @ vel) <= 0.0:
+            return np.zeros(3)
+        return pend.copy() if float(s @ s) >= float(pend @ pend) else s
+
+    def _command(self, qd, q, positions, events, now):
+        self.qd_prev = np.asarray(qd, dtype=float)
+        self.t_prev = now
+        new, self._new_frame = self._new_frame, False
+        for e in events:
+            self._count(e)
+        return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
+                          float(max(self.cfg.limits.a_max)), events, self.last_frame_arrival, new)
+
+    def emergency_stop(self, now: float) -> ArmCommand:
+        """Zero joint speed at once (used by a node after an unexpected internal error)."""
+        self._drop_motion()
+        return self._command(np.zeros(6), np.zeros(6), np.zeros(6), ['internal_error'], now)
+
+    def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
+             qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:
+        """One control cycle. Returns the command to publish, or None to publish nothing.
+
+        mode: the current /system_mode string. Own mode -> command; the other arm mode -> silent at
+        once (that node takes over, starting from the measured speed); anything else -> ramp down
+        to rest, then silent.
+        """
+        cfg = self.cfg
+        own = mode == cfg.law
+        if not own:
+            if self.active and mode not in ARM_MODES and np.any(self.qd_prev != 0.0):
+                self.stopping = True
+            self.active = False
+            self._drop_motion()
+            if not self.stopping:
+                return None
+        elif not self.active:
+            # Activation: continue from the arm's measured speed so the hand-over has no jump.
+            self.active, self.stopping = True, False
+            qm = None if qd_measured is None else np.asarray(qd_measured, dtype=float)
+            self.qd_prev = qm.copy() if qm is not None and qm.shape == (6,) and \
+                np.all(np.isfinite(qm)) else np.zeros(6)
+            self.t_prev = None
+            self._drop_motion()
+        elapsed = cfg.dt if self.t_prev is None else min(max(now - self.t_prev, 1e-4), cfg.dt)
+        self._consume(now)
+
+        events: List[str] = []
+        q_ok = q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout \
+            and len(q) == 6 and math.isfinite(sum(q))
+        if not q_ok:
+            self._drop_motion()
+            self.stopping = False if not own else self.stopping
+            cmd = self._command(np.zeros(6), np.zeros(6) if q is None else q, q if q is not None else np.zeros(6),
+                                ['stale_joint_states'], now)
+            return cmd
+        q = np.asarray(q, dtype=float)
+
+        # Reasons not to move: ramp down within the acceleration limit.
+        if self.stopping:
+            events.append('mode_off')
+        elif self.last_frame_arrival is None or now - self.last_frame_arrival > cfg.hand_timeout:
+            events.append('stale_hand')
+        elif not self.present:
+            events.append('invalid_hand' if self.last_reject and self.last_reject != 'hand not present'
+                          else 'hand_lost')
+        elif not self.engaged:
+            events.append('clutch_open')
+        if events:
+            self._drop_motion()
+            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
+            if self.stopping and not np.any(qd):
+                self.stopping = False
+            return self._command(qd, q, q, events, now)
+
+        dp = self._step_amount(now, self._pending_p, self._v)
+        dr = self._step_amount(now, self._pending_r, self._w) if cfg.law == MANIPULATING else np.zeros(3)
+        self._cmd_v = dp / cfg.dt
+        self._cmd_w = dr / cfg.dt
+        if not (np.any(dp) or np.any(dr)):
+            # Nothing to follow this cycle: come to rest along the path (no IK round-off noise).
+            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
+            return self._command(qd, q, q, events, now)
+        B = kin.forward(q)
+        if cfg.law == MANIPULATING:
+            B_next = manipulating_target(B, dp, so3.exp(dr))
+        else:
+            B_next = reaching_target(B, dp)
+        if self._clamp_workspace(B, B_next):
+            events.append('workspace')
+        ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))
+        if ik.q is None:
+            events.append('ik_' + ik.status)
+            self._drop_motion()
+            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
+            return self._command(qd, q, q, events, now)
+        qd_des = joint_speed(ik.q, q, cfg.dt)
+        w_now, w_next = kin.manipulability(q), kin.manipulability(ik.q)
+        # Slow down only when approaching a singularity, so the arm can always back out of one.
+        qd, rep = safety.limit_joint_speed(qd_des, q, self.qd_prev, cfg.limits, elapsed,
+                                           w_next if w_next < w_now else None)
+        if rep.singularity < 1.0:
+            events.append('singularity')
+        if rep.margin < 1.0 - 1e-9:
+            events.append('joint_limit')
+        if rep.velocity < 1.0:
+            events.append('velocity_limit')
+        if rep.rejected:
+            events.append('rejected')
+        return self._command(qd, q, ik.q, events, now)
+
+    def _clamp_workspace(self, B, B_next) -> bool:
+        """Keep the TCP point of B_next in the box (modifies B_next). Towards a wall the step is
+        also capped at the braking speed sqrt(2 a d) (a = workspace_decel) so the arm can stop at
+        the wall under its acceleration limit; an axis already outside may only move inwards."""
+        ox, oy, oz = self._tcp
+        cur = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B[:3].tolist()]
+        nxt = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B_next[:3].tolist()]
+        lo, hi = self._box_lo, self._box_hi
+        fixed = list(nxt)
+        hit = False
+        for i in range(3):
+            step = nxt[i] - cur[i]
+            if cur[i] < lo[i] or cur[i] > hi[i]:                  # outside: never further out
+                if (cur[i] < lo[i] and step < 0.0) or (cur[i] > hi[i] and step > 0.0):
+                    fixed[i] = cur[i]
+                    hit = True
+                continue
+            d = (hi[i] - cur[i]) if step > 0.0 else (cur[i] - lo[i])
+            allowed = min(d, self._brake * math.sqrt(d))
+            if abs(step) > allowed:
+                fixed[i] = cur[i] + math.copysign(allowed, step)
+                hit = True
+        if hit:
+            B_next[:3, 3] += np.subtract(fixed, nxt)
+        return hit
+
+
+# ----------------------------------------------------------------------------------------------
+# Grasping (Algorithm 3)
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class GraspConfig:
+    c2: float = 0.1               # grab strength below which the gripper opens fully
+    position_max: int = 255       # rPRx at a full fist
+    speed_floor: int = 40         # rSPx at zero grab speed
+    speed_full: float = 2.0       # 1/s, grab speed (grab units per second) that gives rSPx 255
+    force: int = 100              # rFRx
+    mode: int = 0                 # rMOD: 0 basic, 1 pinch, 2 wide, 3 scissor
+    min_frame_interval: float = 0.004   # s, lower bound of the interval for the grab speed
+    max_frame_interval: float = 0.1     # s, older previous frames give grab speed 0
+
+
+class GraspController:
+    """Algorithm 3: grab strength -> rPRA=rPRB=rPRC, grab speed -> rSPA=rSPB=rSPC.
+
+    grab_speed = |grab_k - grab_{k-1}| / frame interval (1/s; the paper used the per-loop
+    difference, which depends on the frame rate). A lost hand gives no command: the gripper
+    keeps its position (never drops the object because tracking dropped out).
+    """
+
+    def __init__(self, cfg: GraspConfig = GraspConfig()):
+        self.cfg = cfg
+        self._prev: Optional[Tuple[float, float]] = None   # (grab, time)
+
+    def reset(self):
+        self._prev = None
+
+    def registers(self, grab: float, t: float) -> Optional[Dict[str, int]]:
+        """Register values for a present hand's grab strength at time t (s); None if invalid."""
+        if not math.isfinite(grab) or not math.isfinite(t):
+            return None
+        grab = min(1.0, max(0.0, grab))
+        speed = 0.0
+        if self._prev is not None:
+            g0, t0 = self._prev
+            dt = t - t0
+            if 0.0 < dt <= self.cfg.max_frame_interval:
+                speed = abs(grab - g0) / max(dt, self.cfg.min_frame_interval)
+            elif dt <= 0.0:
+                return None                                  # duplicate / reordered frame
+        self._prev = (grab, t)
+        c = self.cfg
+        pos = f_P(grab, c.c2, c.position_max)
+        spd = f_S(speed, c.speed_floor, c.speed_full)
+        regs = dict(rACT=1, rMOD=c.mode, rGTO=1, rATR=0, rGLV=0, rICF=0, rICS=0,
+                    rPRA=pos, rSPA=spd, rFRA=c.force, rPRB=pos, rSPB=spd, rFRB=c.force,
+                    rPRC=pos, rSPC=spd, rFRC=c.force, rPRS=0, rSPS=0, rFRS=0)
+        return regs
+
+
+__all__ = ['REACHING', 'MANIPULATING', 'ARM_MODES', 'reaching_target', 'manipulating_target',
+           'hand_rotation_change', 'joint_speed', 'wrap_to_pi', 'f_P', 'f_S', 'ArmConfig',
+           'ArmCommand', 'ArmController', 'GraspConfig', 'GraspController']

@@ -1,0 +1,463 @@
+"""Outcome of a recorded teleoperation run (a rosbag of the live graph), pure (no ROS; rosbags).
+
+Reads /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joint_speed_temp,
+/SModelRobotOutput, /SModelRobotInput, /sim/canister_pose, /sim/tcp_pose and every */status
+topic (std_msgs/String JSON of the control nodes), then judges:
+
+* lifted: canister height above its initial height (max, longest hold >= 5 cm);
+* placed: final canister axis distance to the place target (x-y, base_link; the simulator's
+  latched /sim/place_target if recorded, else the scene file's), standing (final height within
+  1.5 cm of the start);
+* tracking: EE (tool0 from FK of /joint_states, base_link) vs the hand-commanded target. The
+  target is re-anchored at the measured EE whenever the hand starts driving (clutch engaged in
+  reaching, manipulating entered, hand reacquired after a drop-out or a frame gap > 0.1 s) and
+  then moves by the mapped palm displacements (and hand rotation changes in manipulating):
+  Algorithms 1-2 without lag. Error = position distance at each hand frame (lag included);
+* limits: controller status event counts, commanded joint speed/acceleration vs the limits,
+  lowest gripper point above the table top;
+* latency hand -> command: if /joint_speed_temp header stamps equal Human_Orion header stamps
+  (stamp-copy contract), latency = record time of the first command carrying a stamp - record time
+  of that hand frame; otherwise (arm_node's contract: command stamp = ROS time the hand frame
+  arrived at the node) latency = record time of the command - its stamp, for each new stamp.
+
+Times are bag record times (s). All positions base_link [m] unless stated.
+"""
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from hand_teleop_control import session_bag, so3
+from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control.hand_mapping import HandMapping, HandSample as MapSample, InvalidHand, map_hand
+
+REACHING = 'reaching'
+MANIPULATING = 'manipulating/grasping'
+CAMERA_TOPICS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
+LIMIT_EVENTS = ('velocity_limit', 'joint_limit', 'workspace', 'singularity', 'rejected',
+                'acceleration_limit')
+# 3F palm box corners and the gripper TCP in tool0 [m] (src/ur5_sim/urdf: palm 0.12 x 0.09 x 0.11
+# centred 0.045 m along tool0 z; gripper_tcp 0.1525 m along z)
+GRIPPER_POINTS = np.array([[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045]
+                           for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)] + [[0, 0, 0.1525]])
+
+
+@dataclass
+class Criteria:
+    lift_height: float = 0.05       # m
+    lift_hold: float = 2.0          # s
+    place_tolerance: float = 0.03   # m
+    standing_tolerance: float = 0.015   # m, final height vs start
+
+
+@dataclass
+class RunConfig:
+    """What the analysis needs to know about the system that made the run."""
+    mapping: HandMapping = field(default_factory=HandMapping)
+    arm_hand: str = 'left'
+    c1: float = 0.9
+    c1_release: float = 0.85
+    max_frame_interval: float = 0.1      # s
+    qd_max: Tuple[float, ...] = (1.0, 1.0, 1.5, 2.0, 2.0, 2.0)   # rad/s, control-node limits
+    a_max: Tuple[float, ...] = (3.0,) * 6                           # rad/s^2
+    ur_qd_max: float = math.pi           # rad/s, UR5 joint speed limit
+    place_xy: Optional[Tuple[float, float]] = None    # m, base_link
+    canister_xy: Optional[Tuple[float, float]] = None
+    table_top_z: float = 0.0             # m, base_link
+
+
+@dataclass
+class Series:
+    t: np.ndarray
+    v: np.ndarray
+
+
+@dataclass
+class RunData:
+    hands: List[dict] = field(default_factory=list)          # t, stamp_ns, left, right
+    modes: List[Tuple[float, str]] = field(default_factory=list)
+    js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    js_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    cmd_temp: List[Tuple[float, int, np.ndarray]] = field(default_factory=list)  # t, stamp_ns, v
+    cmd: List[Tuple[float, int, np.ndarray, float]] = field(default_factory=list)  # t, stamp, v, acc
+    grip_out: List[Tuple[float, int, int]] = field(default_factory=list)   # t, rPRA, rSPA
+    grip_in: List[Tuple[float, int, int]] = field(default_factory=list)    # t, gPOA, gSTA
+    canister: List[Tuple[float, np.ndarray, Optional[np.ndarray], str]] = field(default_factory=list)
+    tcp: List[Tuple[float, np.ndarray]] = field(default_factory=list)
+    status: Dict[str, List[Tuple[float, dict]]] = field(default_factory=dict)
+    cameras: Dict[str, List[float]] = field(default_factory=dict)
+    topics: Dict[str, Tuple[str, int]] = field(default_factory=dict)
+    place_xy: Optional[Tuple[float, float]] = None     # from /sim/place_target (latched), base_link
+
+
+JOINT_NAMES = kin.JOINT_NAMES
+
+
+def _pos(msg):
+    """(xyz, quat xyzw or None, frame_id) from PoseStamped / Pose / TransformStamped / Odometry /
+    PointStamped / Point."""
+    frame = ''
+    if hasattr(msg, 'header'):
+        frame = msg.header.frame_id
+    p = msg
+    for attr in ('pose', 'pose', 'transform'):
+        if hasattr(p, attr):
+            p = getattr(p, attr)
+    if hasattr(p, 'translation'):
+        pos, rot = p.translation, getattr(p, 'rotation', None)
+    elif hasattr(p, 'position'):
+        pos, rot = p.position, getattr(p, 'orientation', None)
+    elif hasattr(p, 'point'):
+        pos, rot = p.point, None
+    else:
+        pos, rot = p, None
+    xyz = np.array([pos.x, pos.y, pos.z], dtype=float)
+    quat = None if rot is None else np.array([rot.x, rot.y, rot.z, rot.w], dtype=float)
+    return xyz, quat, frame
+
+
+def load_run(path, typestore=None) -> RunData:
+    d = RunData()
+    d.topics = session_bag.bag_topics(path)
+    want = [t for t in d.topics if t not in CAMERA_TOPICS and not t.endswith('/image_raw')]
+    js_t, js_q, js_qd = [], [], []
+    for topic, t_ns, msg in session_bag.iter_bag(path, want, typestore):
+        t = t_ns * 1e-9
+        try:
+            if topic == session_bag.LEAP_TOPIC:
+                d.hands.append(dict(t=t, stamp_ns=session_bag.stamp_ns(msg.header),
+                                    left=session_bag.hand_dict(msg.left_hand),
+                                    right=session_bag.hand_dict(msg.right_hand)))
+            elif topic == session_bag.MODE_TOPIC:
+                d.modes.append((t, str(msg.data)))
+            elif topic == '/joint_states':
+                names = list(msg.name)
+                pos = np.asarray(msg.position, dtype=float)
+                vel = np.asarray(msg.velocity, dtype=float)
+                try:
+                    idx = [names.index(n) for n in JOINT_NAMES]
+                except ValueError:
+                    continue
+                js_t.append(t)
+                js_q.append(pos[idx])
+                js_qd.append(vel[idx] if len(vel) == len(names) else np.full(6, np.nan))
+            elif topic in ('/joint_speed_temp', '/joint_speed'):
+                if not msg.points:
+                    continue
+                pt = msg.points[0]
+                v = np.asarray(pt.velocities, dtype=float)
+                if v.shape != (6,):
+                    continue
+                acc = float(max(pt.accelerations)) if len(pt.accelerations) else 100.0
+                st = session_bag.stamp_ns(msg.header)
+                if topic == '/joint_speed_temp':
+                    d.cmd_temp.append((t, st, v))
+                else:
+                    d.cmd.append((t, st, v, acc))
+            elif topic == '/SModelRobotOutput':
+                d.grip_out.append((t, int(msg.rPRA), int(msg.rSPA)))
+            elif topic == '/SModelRobotInput':
+                d.grip_in.append((t, int(msg.gPOA), int(msg.gSTA)))
+            elif topic == '/sim/canister_pose':
+                xyz, quat, frame = _pos(msg)
+                d.canister.append((t, xyz, quat, frame))
+            elif topic == '/sim/place_target':
+                xyz = _pos(msg)[0]
+                d.place_xy = (float(xyz[0]), float(xyz[1]))
+            elif topic == '/sim/tcp_pose':
+                d.tcp.append((t, _pos(msg)[0]))
+            elif topic.endswith('/status') and hasattr(msg, 'data'):
+                try:
+                    st = json.loads(msg.data)
+                except (ValueError, TypeError):
+                    st = {'text': str(msg.data)}
+                if isinstance(st, dict):
+                    d.status.setdefault(topic, []).append((t, st))
+        except (AttributeError, TypeError, ValueError):
+            continue   # a malformed message is skipped, never aborts the analysis
+    d.js_t = np.array(js_t)
+    d.js_q = np.array(js_q).reshape(-1, 6)
+    d.js_qd = np.array(js_qd).reshape(-1, 6)
+    from rosbags.rosbag1 import Reader
+    with Reader(str(path)) as r:
+        conns = [c for c in r.connections if c.topic in CAMERA_TOPICS]
+        for c, t_ns, _ in r.messages(connections=conns):
+            d.cameras.setdefault(c.topic, []).append(t_ns * 1e-9)
+    return d
+
+
+# ------------------------------------------------------------------------------------- helpers
+def mode_at(modes: List[Tuple[float, str]], t: float) -> str:
+    m = ''
+    for tm, s in modes:
+        if tm <= t:
+            m = s
+        else:
+            break
+    return m
+
+
+def ee_poses(d: RunData) -> np.ndarray:
+    """(N, 4, 4) tool0 in base_link for each /joint_states sample."""
+    return np.array([kin.forward(q) for q in d.js_q]).reshape(-1, 4, 4)
+
+
+def _interp_pose(ts, poses, t):
+    i = int(np.searchsorted(ts, t))
+    i = min(max(i, 0), len(ts) - 1)
+    if 0 < i < len(ts) and abs(ts[i - 1] - t) < abs(ts[i] - t):
+        i -= 1
+    return poses[i]
+
+
+def longest_run(t, mask) -> float:
+    """Longest contiguous time (s) with mask true (from the first true sample to the last one)."""
+    best, start = 0.0, None
+    for ti, m in zip(t, mask):
+        if m and start is None:
+            start = ti
+        if m:
+            best = max(best, ti - start)
+        else:
+            start = None
+    return best
+
+
+def percentile(x, p):
+    return float(np.percentile(np.asarray(x), p)) if len(x) else float('nan')
+
+
+# -------------------------------------------------------------------------------------- judging
+def commanded_targets(d: RunData, cfg: RunConfig, T_js: np.ndarray):
+    """Hand-commanded tool0 target at each hand frame that drives the arm.
+
+    Returns dict with t (N,), target (N,3), target_R (N,3,3), ee (N,3), ee_R (N,3,3), mode,
+    palm_raw (M,3: mapped palm of every present arm-hand frame, base_link, unanchored), palm_t.
+    """
+    side = cfg.arm_hand
+    out = dict(t=[], target=[], target_R=[], ee=[], ee_R=[], mode=[], palm_raw=[], palm_t=[],
+               engaged_t=[], engaged=[])
+    if len(d.js_t) == 0:
+        return {k: np.array(v) for k, v in out.items()}
+    modes = sorted(d.modes)
+    prev = None
+    prev_t = None
+    engaged = False
+    mode_prev = ''
+    target = None
+    R_t = None
+    for f in d.hands:
+        t = f['t']
+        mode = mode_at(modes, t)
+        h = f[side]
+        mh = None
+        if h['is_present']:
+            try:
+                mh = map_hand(MapSample(side, True, h['grab_strength'], h['pinch_strength'],
+                                        h['palm_center'], h['palm_normal'], h['palm_direction']),
+                              cfg.mapping)
+            except InvalidHand:
+                mh = None
+        if mh is not None:
+            out['palm_raw'].append(mh.position)
+            out['palm_t'].append(t)
+        if mh is None or mode not in (REACHING, MANIPULATING):
+            engaged, prev = False, None
+        else:
+            if mode == REACHING:
+                now = mh.grab_strength >= (cfg.c1_release if engaged and mode_prev == mode else cfg.c1)
+            else:
+                now = True
+            gap = prev_t is not None and t - prev_t > cfg.max_frame_interval
+            if now and (not engaged or mode != mode_prev or gap or prev is None):
+                T = _interp_pose(d.js_t, T_js, t)            # (re-)anchor at the measured EE
+                target, R_t = T[:3, 3].copy(), T[:3, :3].copy()
+                prev = mh
+            elif now:
+                target = target + (mh.position - prev.position)
+                if mode == MANIPULATING:
+                    R_t = (mh.rotation @ prev.rotation.T) @ R_t
+                prev = mh
+            else:
+                prev = None
+            engaged = now
+            if engaged:
+                T = _interp_pose(d.js_t, T_js, t)
+                out['t'].append(t)
+                out['target'].append(target.copy())
+                out['target_R'].append(R_t.copy())
+                out['ee'].append(T[:3, 3].copy())
+                out['ee_R'].append(T[:3, :3].copy())
+                out['mode'].append(mode)
+        out['engaged_t'].append(t)
+        out['engaged'].append(bool(engaged))
+        mode_prev = mode
+        prev_t = t if mh is not None else prev_t
+    res = {k: np.array(v) for k, v in out.items() if k != 'mode'}
+    res['mode'] = out['mode']
+    return res
+
+
+def latencies(d: RunData) -> Tuple[np.ndarray, str]:
+    """hand -> command latencies (s) and the method used."""
+    if not d.cmd_temp:
+        return np.zeros(0), 'none (no /joint_speed_temp)'
+    hand_rec = {}
+    for f in d.hands:
+        hand_rec.setdefault(f['stamp_ns'], f['t'])
+    seen = set()
+    lat = []
+    for t, st, _ in d.cmd_temp:
+        if st in hand_rec and st not in seen:
+            seen.add(st)
+            lat.append(t - hand_rec[st])
+    if len(lat) >= max(3, 0.1 * len(hand_rec)):
+        return np.array(lat), 'stamp match (command stamp = Human_Orion stamp)'
+    lat = []
+    last = None
+    for t, st, _ in d.cmd_temp:
+        if st != last and st > 0:
+            lat.append(t - st * 1e-9)
+        last = st
+    lat = np.array(lat)
+    lat = lat[(lat > -0.01) & (lat < 5.0)]       # stamps from another clock are no latency
+    return lat, 'command stamp = hand arrival time at the node'
+
+
+def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
+    o: dict = {'topics': {k: v[1] for k, v in d.topics.items()}}
+    # ---- canister
+    lift = dict(max_height=None, hold_time=None, ok=False)
+    place = dict(distance=None, final_xy=None, target_xy=cfg.place_xy, standing=None, ok=False)
+    if d.canister:
+        t = np.array([c[0] for c in d.canister])
+        xyz = np.array([c[1] for c in d.canister])
+        z0 = float(np.median(xyz[: max(1, min(10, len(xyz))), 2]))
+        h = xyz[:, 2] - z0
+        lift['max_height'] = float(h.max())
+        lift['hold_time'] = float(longest_run(t, h >= crit.lift_height))
+        lift['ok'] = lift['max_height'] >= crit.lift_height and lift['hold_time'] >= crit.lift_hold
+        o['canister_t'], o['canister_h'], o['canister_xyz'] = t, h, xyz
+        final = xyz[-1]
+        place['final_xy'] = final[:2].tolist()
+        place['standing'] = bool(abs(final[2] - z0) <= crit.standing_tolerance)
+        if cfg.place_xy is not None:
+            place['distance'] = float(np.linalg.norm(final[:2] - np.asarray(cfg.place_xy)))
+            place['ok'] = bool(lift['ok'] and place['standing'] and place['distance'] <= crit.place_tolerance)
+    o['lift'], o['place'] = lift, place
+
+    # ---- tracking
+    T_js = ee_poses(d)
+    o['ee_t'] = d.js_t
+    o['ee_xyz'] = T_js[:, :3, 3] if len(T_js) else np.zeros((0, 3))
+    ct = commanded_targets(d, cfg, T_js)
+    o['commanded'] = ct
+    tr = dict(n=int(len(ct['t'])), rms_mm=None, max_mm=None, rot_rms_deg=None, rot_max_deg=None)
+    if len(ct['t']):
+        e = np.linalg.norm(ct['target'] - ct['ee'], axis=1)
+        tr['rms_mm'] = float(1e3 * math.sqrt(np.mean(e * e)))
+        tr['max_mm'] = float(1e3 * e.max())
+        man = [i for i, m in enumerate(ct['mode']) if m == MANIPULATING]
+        if man:
+            ang = np.array([math.degrees(so3.angle_between(ct['target_R'][i], ct['ee_R'][i])) for i in man])
+            tr['rot_rms_deg'] = float(math.sqrt(np.mean(ang * ang)))
+            tr['rot_max_deg'] = float(ang.max())
+    o['tracking'] = tr
+
+    # ---- limits
+    ev: Dict[str, int] = {}
+    for topic, items in d.status.items():
+        for _, st in items:
+            for k, v in (st.get('events') or {}).items():
+                if isinstance(v, (int, float)):
+                    ev[k] = ev.get(k, 0) + int(v)
+    qd_max = np.asarray(cfg.qd_max, dtype=float)
+    a_max = np.asarray(cfg.a_max, dtype=float)
+    lim = dict(status_events=ev, limit_events=sum(v for k, v in ev.items()
+                                                  if k in LIMIT_EVENTS or k.startswith('ik_')))
+    if d.cmd:
+        v = np.array([c[2] for c in d.cmd])
+        tc = np.array([c[0] for c in d.cmd])
+        lim['cmd_speed_ratio_max'] = float(np.max(np.abs(v) / qd_max))
+        lim['cmd_speed_over'] = int(np.sum(np.any(np.abs(v) > qd_max * (1 + 1e-6), axis=1)))
+        # acceleration between consecutive distinct commands at the 8 ms command period
+        dv = np.abs(np.diff(v, axis=0))
+        dt = np.maximum(np.diff(tc), 0.008)
+        acc = dv / dt[:, None]
+        lim['cmd_accel_ratio_max'] = float(np.max(acc / a_max)) if len(acc) else 0.0
+        lim['cmd_accel_over'] = int(np.sum(np.any(acc > a_max * 1.05, axis=1)))
+    if len(d.js_qd) and np.all(np.isfinite(d.js_qd)):
+        lim['measured_speed_max'] = float(np.max(np.abs(d.js_qd)))
+        lim['measured_speed_over_ur'] = int(np.sum(np.any(np.abs(d.js_qd) > cfg.ur_qd_max, axis=1)))
+    if len(T_js):
+        pts = np.einsum('nij,kj->nki', T_js[:, :3, :3], GRIPPER_POINTS) + T_js[:, None, :3, 3]
+        lim['gripper_min_z_above_table'] = float(pts[:, :, 2].min() - cfg.table_top_z)
+        lim['gripper_below_table'] = bool(lim['gripper_min_z_above_table'] < 0.0)
+    o['limits'] = lim
+
+    # ---- latency
+    lat, method = latencies(d)
+    o['latency'] = dict(method=method, n=int(len(lat)),
+                        p50_ms=percentile(lat, 50) * 1e3 if len(lat) else None,
+                        p99_ms=percentile(lat, 99) * 1e3 if len(lat) else None,
+                        max_ms=float(lat.max() * 1e3) if len(lat) else None)
+    o['latency_samples'] = lat
+
+    # ---- modes / hand
+    o['modes'] = d.modes
+    present = [f[cfg.arm_hand]['is_present'] for f in d.hands]
+    drops = sum(1 for a, b in zip(present, present[1:]) if a and not b)
+    dur = (d.hands[-1]['t'] - d.hands[0]['t']) if d.hands else 0.0
+    o['hand'] = dict(frames=len(d.hands), duration=dur, rate_hz=(len(d.hands) - 1) / dur if dur > 0 else None,
+                     dropouts=drops)
+    o['success'] = bool(lift['ok'] and place['ok'])
+    return o
+
+
+def _fmt(v, unit='', nd=1):
+    if v is None:
+        return 'n/a'
+    if isinstance(v, bool):
+        return 'yes' if v else 'no'
+    if isinstance(v, float):
+        return f'{v:.{nd}f}{unit}'
+    return f'{v}{unit}'
+
+
+def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
+    L, P, T, M, Y = o['lift'], o['place'], o['tracking'], o['limits'], o['latency']
+    rows = [
+        ('canister lifted', 'PASS' if L['ok'] else 'FAIL',
+         f"max height {_fmt(L['max_height'] and L['max_height'] * 100, ' cm')}, "
+         f"held >= {crit.lift_height * 100:.0f} cm for {_fmt(L['hold_time'], ' s')} (need {crit.lift_hold:.1f} s)"),
+        ('canister placed', 'PASS' if P['ok'] else 'FAIL',
+         f"distance to target {_fmt(P['distance'] and P['distance'] * 100, ' cm')} "
+         f"(need <= {crit.place_tolerance * 100:.0f} cm), standing {_fmt(P['standing'])}"),
+        ('tracking error', '', f"EE vs hand target RMS {_fmt(T['rms_mm'], ' mm')}, max {_fmt(T['max_mm'], ' mm')}; "
+         f"orientation RMS {_fmt(T['rot_rms_deg'], ' deg', 2)}, max {_fmt(T['rot_max_deg'], ' deg', 2)} "
+         f"({T['n']} frames)"),
+        ('limit events', '', f"{M.get('limit_events', 0)} controller limit events "
+         f"{ {k: v for k, v in M.get('status_events', {}).items() if k in LIMIT_EVENTS or k.startswith('ik_')} }; "
+         f"cmd speed max {_fmt(M.get('cmd_speed_ratio_max'), '', 2)} x limit, "
+         f"accel max {_fmt(M.get('cmd_accel_ratio_max'), '', 2)} x limit; "
+         f"gripper min {_fmt(M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100, ' cm')} above table"),
+        ('hand->command latency', '', f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
+         f"(n={Y['n']}; {Y['method']})"),
+        ('session', '', f"{o['hand']['frames']} hand frames, {_fmt(o['hand']['duration'], ' s')}, "
+         f"{_fmt(o['hand']['rate_hz'], ' Hz')}, {o['hand']['dropouts']} drop-outs, modes "
+         f"{[m for _, m in o['modes']]}"),
+    ]
+    w0 = max(len(r[0]) for r in rows)
+    lines = ['=' * 100, f"{'outcome':<{w0}}  {'':4}  {'SUCCESS' if o['success'] else 'FAILURE'}", '-' * 100]
+    lines += [f'{a:<{w0}}  {b:4}  {c}' for a, b, c in rows]
+    lines.append('=' * 100)
+    return '\n'.join(lines)
+
+
+def summary_json(o: dict) -> dict:
+    keys = ('success', 'lift', 'place', 'tracking', 'limits', 'latency', 'hand', 'modes', 'topics')
+    return json.loads(json.dumps({k: o[k] for k in keys if k in o}, default=lambda x: x.tolist()
+                                 if hasattr(x, 'tolist') else str(x)))

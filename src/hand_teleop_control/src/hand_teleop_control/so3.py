@@ -1,0 +1,72 @@
+"""Small SO(3) helpers on 3x3 numpy rotation matrices (no ROS): rotation vector <-> matrix,
+re-orthonormalisation and the angle between two rotations. Frames are the caller's."""
+import math
+
+import numpy as np
+
+
+def hat(w):
+    """Skew-symmetric matrix of a 3-vector: hat(w) @ v == cross(w, v)."""
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def exp(rv):
+    """Rotation matrix of the rotation vector rv (axis * angle, rad), Rodrigues' formula."""
+    x, y, z = float(rv[0]), float(rv[1]), float(rv[2])
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-18:
+        a, b = 1.0, 0.5
+    else:
+        th = math.sqrt(th2)
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    # R = I + a K + b K^2 with K = hat(rv); K^2 = rv rv^T - th2 I.
+    return np.array([[1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y],
+                     [b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x],
+                     [b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)]])
+
+
+def log(R):
+    """Rotation vector (rad) of a proper rotation matrix; angle in [0, pi]."""
+    R = np.asarray(R, dtype=float)
+    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    th = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-6:
+        return 0.5 * v
+    if math.pi - th > 1e-4:
+        return (th / (2.0 * math.sin(th))) * v
+    # Near pi: axis from the symmetric part (sin(th) ~ 0 makes v useless).
+    B = 0.5 * (R + np.eye(3))
+    k = int(np.argmax(np.diag(B)))
+    axis = B[:, k] / math.sqrt(max(B[k, k], 1e-12))
+    if np.dot(axis, v) < 0.0:
+        axis = -axis
+    return th * axis / np.linalg.norm(axis)
+
+
+def angle_between(Ra, Rb):
+    """Angle (rad) of the rotation taking Ra to Rb."""
+    return float(np.linalg.norm(log(Ra.T @ Rb)))
+
+
+def orthonormalize(R):
+    """Nearest rotation matrix (polar decomposition via SVD), det +1."""
+    U, _, Vt = np.linalg.svd(np.asarray(R, dtype=float))
+    D = np.eye(3)
+    D[2, 2] = np.sign(np.linalg.det(U @ Vt))
+    return U @ D @ Vt
+
+
+def renormalize(R):
+    """Cheap re-orthonormalisation of a rotation matrix that has drifted by round-off
+    (Gram-Schmidt on the first two columns, third = cross product)."""
+    (a0, b0, _), (a1, b1, _), (a2, b2, _) = np.asarray(R, dtype=float).tolist()
+    k = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    a0, a1, a2 = a0 * k, a1 * k, a2 * k
+    d = a0 * b0 + a1 * b1 + a2 * b2
+    b0, b1, b2 = b0 - d * a0, b1 - d * a1, b2 - d * a2
+    k = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+    b0, b1, b2 = b0 * k, b1 * k, b2 * k
+    return np.array([[a0, b0, a1 * b2 - a2 * b1],
+                     [a1, b1, a2 * b0 - a0 * b2],
+                     [a2, b2, a0 * b1 - a1 * b0]])

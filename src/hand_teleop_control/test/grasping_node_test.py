@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""rostest of grasping_node wiring: /SModelRobotOutput only in manipulating/grasping mode, position
+request follows f_P(grab) (0 below c2, 255 at a fist), speed from the grab speed within 0..255 with
+the floor, rACT = rGTO = 1 and the configured force; hand lost -> no command (gripper holds)."""
+import time
+import unittest
+
+import rospy
+import rostest
+from hand_teleop_msgs.msg import Human_Orion, SModel_robot_output
+from std_msgs.msg import String
+
+from teleop_test_utils import Recorder, human, mode_publisher, stream, wait_for
+
+
+def grab(g):
+    return human(left=dict(pos=(0.0, 0.2, 0.0), grab=g))
+
+
+class GraspingNodeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node('grasping_node_test')
+        cls.out = Recorder('/SModelRobotOutput', SModel_robot_output)
+        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.mode_pub = mode_publisher()
+        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.mode_pub.get_num_connections() > 0
+                        and cls.out.sub.get_num_connections() > 0, 20.0), 'grasping_node did not connect'
+        time.sleep(0.3)
+
+    def test_sequence(self):
+        self.mode_pub.publish(String(data='reaching'))
+        time.sleep(0.1)
+        t0 = time.monotonic()
+        stream(self.hand_pub, 0.4, lambda el: grab(min(1.0, 2.5 * el)))
+        time.sleep(0.1)
+        self.assertEqual(self.out.since(t0), [], 'gripper commanded in reaching mode')
+
+        self.mode_pub.publish(String(data='manipulating/grasping'))
+        time.sleep(0.1)
+        t1 = time.monotonic()
+        stream(self.hand_pub, 0.3, lambda el: grab(0.05))
+        stream(self.hand_pub, 1.0, lambda el: grab(0.05 + 0.95 * el))     # close over 1 s
+        stream(self.hand_pub, 0.3, lambda el: grab(1.0))
+        msgs = self.out.since(t1)
+        self.assertGreater(len(msgs), 100)
+        self.assertEqual(msgs[0].rPRA, 0)
+        self.assertEqual(msgs[-1].rPRA, 255)
+        for m in msgs:
+            self.assertEqual((m.rACT, m.rGTO, m.rMOD), (1, 1, 0))
+            self.assertEqual(m.rPRA, m.rPRB)
+            self.assertEqual(m.rPRA, m.rPRC)
+            self.assertEqual((m.rFRA, m.rFRB, m.rFRC), (100, 100, 100))
+            self.assertTrue(40 <= m.rSPA <= 255 and m.rSPA == m.rSPB == m.rSPC)
+        closing = [m.rSPA for m in msgs if 0 < m.rPRA < 255]
+        self.assertTrue(closing and max(closing) > 40, 'grab speed must raise rSPx above the floor')
+        self.assertEqual(msgs[-1].rSPA, 40, 'still fist: speed back at the floor')
+        positions = [m.rPRA for m in msgs]
+        self.assertEqual(positions, sorted(positions), 'closing the hand must not open the gripper')
+
+        # Hand lost: no command (the gripper keeps holding).
+        t2 = time.monotonic()
+        stream(self.hand_pub, 0.4, lambda el: human(left=None))
+        time.sleep(0.1)
+        self.assertEqual(self.out.since(t2), [])
+        # Open again: position 0.
+        stream(self.hand_pub, 0.3, lambda el: grab(0.0))
+        self.assertEqual(self.out.since(t2)[-1].rPRA, 0)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('hand_teleop_control', 'grasping_node', GraspingNodeTest)

@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""rostest of reaching_node wiring: mode gating, fist-clutched following of the palm
+displacement (direction and magnitude in base_link), clutch release/re-anchor, stale hand and
+stale joint_states -> zero, 'no arm mode' -> ramp down then silence, ~status JSON."""
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from hand_teleop_msgs.msg import Human_Orion
+from std_msgs.msg import String
+
+from teleop_test_utils import FakeArm, Recorder, human, mode_publisher, status_of, stream, wait_for
+
+REACHING, MANIP = 'reaching', 'manipulating/grasping'
+QD_MAX = np.array([1.0, 1.0, 1.5, 2.0, 2.0, 2.0])
+
+
+def fist(z, grab=1.0, x=0.0, y=0.2):
+    return human(left=dict(pos=(x, y, z), grab=grab))
+
+
+class ReachingNodeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node('reaching_node_test')
+        cls.arm = FakeArm()
+        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.mode_pub = mode_publisher()
+        cls.status = Recorder('/reaching_node/status', String)
+        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.arm.sub.get_num_connections() > 0
+                        and cls.mode_pub.get_num_connections() > 0, 20.0), 'reaching_node did not connect'
+        time.sleep(0.5)
+
+    def set_mode(self, m):
+        self.mode_pub.publish(String(data=m))
+        time.sleep(0.1)
+
+    def assert_at_rest(self, t0):
+        cmds = self.arm.since(t0)
+        self.assertTrue(cmds, 'no commands')
+        self.assertTrue(np.all(np.abs(cmds[-1][1]) < 1e-4), 'not at rest: %s' % cmds[-1][1])
+
+    def test_sequence(self):
+        arm = self.arm
+        # 1. Other arm mode: reaching_node publishes nothing, even with a closed moving fist.
+        self.set_mode(MANIP)
+        t0 = time.monotonic()
+        stream(self.hand_pub, 0.5, lambda el: fist(0.1 * el))
+        time.sleep(0.2)
+        self.assertEqual(arm.since(t0), [], 'reaching_node commanded in manipulating mode')
+
+        # 2. Reaching with a closed fist: 10 cm forward (Unity +z) -> tool0 +x by 10 cm.
+        self.set_mode(REACHING)
+        stream(self.hand_pub, 0.3, lambda el: fist(0.0))
+        p0 = arm.tool()[:3, 3]
+        t1 = time.monotonic()
+        stream(self.hand_pub, 1.0, lambda el: fist(0.1 * el))
+        stream(self.hand_pub, 0.6, lambda el: fist(0.1))
+        dp = arm.tool()[:3, 3] - p0
+        cmds = arm.since(t1)
+        self.assertGreater(len(cmds), 150, 'expected >= 125 Hz commands')
+        self.assertAlmostEqual(dp[0], 0.10, delta=0.02)
+        self.assertLess(abs(dp[1]), 0.01)
+        self.assertLess(abs(dp[2]), 0.01)
+        speeds = np.array([c[1] for c in cmds])
+        self.assertTrue(np.all(np.isfinite(speeds)))
+        self.assertTrue(np.all(np.abs(speeds) <= QD_MAX + 1e-9))
+        self.assertEqual(cmds[0][4][0], 'shoulder_pan_joint')
+        self.assertEqual(len(cmds[0][2]), 6)
+        self.assertEqual(cmds[0][3], [3.0] * 6)
+        self.assert_at_rest(t1)
+
+        # 3. Open hand (clutch released) moving: the arm stays.
+        p1 = arm.tool()[:3, 3]
+        stream(self.hand_pub, 0.5, lambda el: fist(0.1 + 0.1 * el, grab=0.3))
+        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 1e-3)
+        # 4. Re-engage 5 cm further forward: no jump; then 5 cm back -> tool0 -x 5 cm.
+        t2 = time.monotonic()
+        stream(self.hand_pub, 0.3, lambda el: fist(0.15))
+        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 1e-3, 'jump on re-engaging the clutch')
+        stream(self.hand_pub, 0.5, lambda el: fist(0.15 - 0.1 * el))
+        stream(self.hand_pub, 0.5, lambda el: fist(0.10))
+        self.assertAlmostEqual(arm.tool()[0, 3] - p1[0], -0.05, delta=0.012)
+        jumps = np.array([c[1] for c in arm.since(t2)])
+        self.assertTrue(np.all(np.abs(np.diff(jumps, axis=0)) <= 3.0 * 0.0085 + 0.02), 'acceleration jump')
+
+        # 5. Hand frames stop while moving: stale -> decelerate to zero, commands keep coming.
+        stream(self.hand_pub, 0.2, lambda el: fist(0.10 + 0.2 * el))
+        t3 = time.monotonic()
+        time.sleep(0.6)
+        cmds = arm.since(t3)
+        self.assertGreater(len(cmds), 40, 'ticks must continue while the hand is stale')
+        self.assertTrue(all(np.all(c[1] == 0.0) for c in arm.since(t3 + 0.4)), 'stale hand must stop the arm')
+        st = status_of(self.status, t3 + 0.2)
+        self.assertTrue(st and st[-1]['input_age'] > 0.1)
+        self.assertIn('stale_hand', st[-1]['events'])
+
+        # 6. joint_states stop: zero speed with the event in ~status.
+        stream(self.hand_pub, 0.3, lambda el: fist(0.14 + 0.1 * el))
+        arm.publishing = False
+        t4 = time.monotonic()
+        stream(self.hand_pub, 0.5, lambda el: fist(0.17 + 0.1 * el))
+        late = arm.since(t4 + 0.2)
+        self.assertTrue(late and all(np.all(c[1] == 0.0) for c in late))
+        self.assertTrue(any('stale_joint_states' in s['events'] for s in status_of(self.status, t4 + 0.2)))
+        arm.publishing = True
+        time.sleep(0.2)
+
+        # 7. Mode that is no arm mode: ramp down, then silence.
+        stream(self.hand_pub, 0.3, lambda el: fist(0.2 + 0.1 * el))
+        self.set_mode('idle')
+        stream(self.hand_pub, 0.6, lambda el: fist(0.23 + 0.1 * el))
+        t5 = time.monotonic()
+        stream(self.hand_pub, 0.3, lambda el: fist(0.29 + 0.1 * el))
+        self.assertEqual(arm.since(t5), [], 'commands after the mode left reaching')
+
+        # ~status carries the documented fields.
+        st = status_of(self.status, 0.0)[-1]
+        for key in ('mode', 'active', 'clutch_engaged', 'hand_present', 'input_age', 'joint_state_age',
+                    'events', 'latency_ms'):
+            self.assertIn(key, st)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('hand_teleop_control', 'reaching_node', ReachingNodeTest)
