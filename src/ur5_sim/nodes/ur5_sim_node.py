@@ -16,6 +16,7 @@ The physics/socket loop runs in the main thread; camera frames are published fro
 thread as they come back from the renderer process.
 """
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -193,8 +194,12 @@ def main():
     tgt_pub.publish(tgt)
     T_bl_world = np.linalg.inv(world.T_world_baselink)
 
+    # Stamp ground truth with the wall time the physics tick stands for, not the (possibly late,
+    # after a VM stall) time it was computed: stop times measured on these stamps are physical.
+    clock_to_wall = time.time() - runtime.loop.clock()
+
     def publish_truth(rt):
-        stamp = rospy.Time.now()
+        stamp = rospy.Time.from_sec(rt.loop.scheduled + clock_to_wall)
         q, qd, tau = world.arm_state()
         names, angles = world.gripper_joint_angles()
         js = JointState()

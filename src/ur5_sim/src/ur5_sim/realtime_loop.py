@@ -1,6 +1,8 @@
 """Wall-clock real-time stepping (pure, no ROS): calls `tick()` every `dt` seconds of wall time
 and `idle(timeout)` (socket polling) in between, and reports its real-time factor.
 
+Each tick knows the wall time it stands for (`scheduled`, its deadline): catch-up ticks after a
+stall run late, but their state belongs to their scheduled time, so ground truth is stamped with it.
 Deadlines accumulate (next += dt) so the average rate is exact even when a wake-up is late; if the
 loop falls more than `max_lag` behind (machine overloaded, process stopped) it drops the backlog
 instead of running a burst of catch-up ticks, and the real-time factor shows the loss.
@@ -19,6 +21,7 @@ class RealTimeLoop:
         self.dropped_ticks = 0
         self._win_start = None
         self._win_ticks = 0
+        self.scheduled = None     # clock() time this tick stands for (its deadline), set before tick()
         self.rtf = 0.0            # sim time / wall time over the last report window
         self.busy_fraction = 0.0  # wall time spent in tick() / window
 
@@ -31,6 +34,7 @@ class RealTimeLoop:
             now = self.clock()
             if now >= nxt:
                 t0 = now
+                self.scheduled = nxt
                 self.tick()
                 self.ticks += 1
                 self._win_ticks += 1

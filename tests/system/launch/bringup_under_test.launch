@@ -1,0 +1,18 @@
+<launch>
+  <!-- The lead's bringup (launch/bringup.launch, sim:=true) as the system tests run it: no rosbridge
+       endpoint and no cameras (neither is judged, and the camera renderer costs a core of the
+       2-core CI machine), config/system_test.yaml (test-only controller ports, 125 Hz ground truth,
+       no physics catch-up after a VM stall) and optionally one more override file (extra_config,
+       e.g. config/stop_timing.yaml). -->
+  <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
+  <arg name="extra_config" default=""/>
+  <include file="$(find hand_teleop_system_tests)/../launch/bringup.launch">
+    <arg name="sim" value="true"/>
+    <arg name="bridge" value="false"/>
+    <arg name="cameras" value="false"/>
+    <arg name="gripper_port" value="31502"/>
+    <arg name="scene" value="$(arg scene)"/>
+  </include>
+  <rosparam command="load" file="$(dirname)/../config/system_test.yaml"/>
+  <rosparam if="$(eval arg('extra_config') != '')" command="load" file="$(arg extra_config)"/>
+</launch>

@@ -1,0 +1,214 @@
+"""ROS side of the system tests: ground-truth recorder, session player, waits and the limits
+invariant checked on every run (imports rospy; the verdict arithmetic is in judge.py).
+
+Ground truth comes from the simulator only (/sim/joint_states, /sim/tcp_pose, /sim/canister_pose,
+/sim/place_target); times are the simulator's header stamps [s].
+"""
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PointStamped, PoseStamped
+from hand_teleop_msgs.msg import Human_Orion
+from sensor_msgs.msg import JointState
+
+import judge
+
+ARM_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
+              'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def workspace_root():
+    """Repository root (tests/ is its child; resolve the src/hand_teleop_system_tests symlink)."""
+    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
+
+
+def reference_session():
+    """The repository's reference session bag ($SYSTEST_REFERENCE_SESSION replaces it, for
+    trying the tests against another bag by hand)."""
+    if os.environ.get('SYSTEST_REFERENCE_SESSION'):
+        return os.environ['SYSTEST_REFERENCE_SESSION']
+    return os.path.join(workspace_root(), 'src', 'hand_teleop_control', 'sessions', 'reference_session.bag')
+
+
+class TruthLog:
+    """Records the simulator's ground truth (thread-safe appends from the subscriber threads)."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.js_t, self.js_q, self.js_qd = [], [], []
+        self.tcp_t, self.tcp_p, self.tcp_q = [], [], []
+        self.can_t, self.can_p = [], []
+        self.target = None
+        self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
+        self._idx = None
+        self._subs = [
+            rospy.Subscriber('/sim/joint_states', JointState, self._on_js, queue_size=200, tcp_nodelay=True),
+            rospy.Subscriber('/sim/tcp_pose', PoseStamped, self._on_tcp, queue_size=200, tcp_nodelay=True),
+            rospy.Subscriber('/sim/canister_pose', PoseStamped, self._on_can, queue_size=200, tcp_nodelay=True),
+            rospy.Subscriber('/sim/place_target', PointStamped, self._on_target, queue_size=1),
+            rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
+        ]
+
+    def _on_js(self, m):
+        if self._idx is None:
+            self._idx = [list(m.name).index(n) for n in ARM_JOINTS]
+        q = [m.position[i] for i in self._idx]
+        qd = [m.velocity[i] for i in self._idx]
+        with self.lock:
+            self.js_t.append(m.header.stamp.to_sec())
+            self.js_q.append(q)
+            self.js_qd.append(qd)
+
+    def _on_tcp(self, m):
+        p, o = m.pose.position, m.pose.orientation
+        with self.lock:
+            self.tcp_t.append(m.header.stamp.to_sec())
+            self.tcp_p.append((p.x, p.y, p.z))
+            self.tcp_q.append((o.x, o.y, o.z, o.w))
+
+    def _on_can(self, m):
+        p = m.pose.position
+        with self.lock:
+            self.can_t.append(m.header.stamp.to_sec())
+            self.can_p.append((p.x, p.y, p.z))
+
+    def _on_target(self, m):
+        self.target = (m.point.x, m.point.y, m.point.z)
+
+    def _on_hand(self, _m):
+        t = rospy.get_rostime().to_sec()
+        with self.lock:
+            self.hand_t.append(t)
+
+    def arrays(self):
+        """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p."""
+        with self.lock:
+            d = dict(js_t=np.array(self.js_t), js_q=np.array(self.js_q).reshape(-1, 6),
+                     js_qd=np.array(self.js_qd).reshape(-1, 6), tcp_t=np.array(self.tcp_t),
+                     tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
+                     can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
+                     hand_t=np.array(self.hand_t))
+        return d
+
+    def latest_speed(self):
+        """(stamp, max |qd| over the arm joints) of the newest /sim/joint_states, or (None, None)."""
+        with self.lock:
+            if not self.js_t:
+                return None, None
+            return self.js_t[-1], float(np.max(np.abs(self.js_qd[-1])))
+
+    def close(self):
+        for s in self._subs:
+            s.unregister()
+
+
+def wait_for(predicate, timeout, what, poll=0.05):
+    """Poll predicate() until true; AssertionError naming `what` after timeout s (wall time)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not rospy.is_shutdown():
+        if predicate():
+            return
+        time.sleep(poll)
+    raise AssertionError('timed out after %.0f s waiting for %s' % (timeout, what))
+
+
+def wait_for_cell(truth, timeout=90.0):
+    """Until the simulator publishes truth, the UR driver /joint_states and the gripper status."""
+    from hand_teleop_msgs.msg import SModel_robot_input
+    wait_for(lambda: len(truth.js_t) > 10 and truth.target is not None, timeout, '/sim ground truth')
+    deadline = time.monotonic() + timeout
+    for topic, cls in (('/joint_states', JointState), ('/SModelRobotInput', SModel_robot_input)):
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise AssertionError('no %s within %.0f s: the cell did not come up' % (topic, timeout))
+            try:
+                rospy.wait_for_message(topic, cls, timeout=min(left, 2.0))
+                break
+            except rospy.ROSException:
+                continue
+    # Nodes subscribe to /leap_motion_input once they are up: wait until the arm nodes listen.
+    wait_for(lambda: _subscriber_count('/leap_motion_input') >= 3, timeout, 'control nodes on /leap_motion_input')
+
+
+def _subscriber_count(topic):
+    try:
+        import rosgraph
+        master = rosgraph.Master(rospy.get_name())
+        _pubs, subs, _srvs = master.getSystemState()
+        for name, nodes in subs:
+            if name == topic:
+                return len([n for n in nodes if n != rospy.get_name()])
+    except Exception:
+        pass
+    return 0
+
+
+class SessionPlayer:
+    """`rosbag play` of a session bag (the session topics only) in its own process group."""
+
+    def __init__(self, bag, rate=1.0, start=0.0, duration=None, log_path=None):
+        cmd = ['rosbag', 'play', '--quiet', bag, '--rate', str(rate), '--start', str(start),
+               '--topics', '/leap_motion_input', '/system_mode']
+        if duration is not None:
+            cmd[4:4] = ['--duration', str(duration)]
+        self.log = open(log_path or os.devnull, 'w')
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.t_start = rospy.get_rostime().to_sec()
+
+    def running(self):
+        return self.proc.poll() is None
+
+    def wait(self, timeout):
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            raise AssertionError('rosbag play did not finish within %.0f s' % timeout)
+
+    def kill(self):
+        """SIGKILL: the session stops at once (no clean shutdown of the publisher)."""
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(5.0)
+        self.log.close()
+
+
+def arm_limits():
+    """(qd_max [rad/s], a_max [rad/s^2]) per joint from the running reaching node's parameters."""
+    qd = rospy.get_param('/reaching_node/qd_max')
+    a = rospy.get_param('/reaching_node/a_max')
+    qd2 = rospy.get_param('/manipulating_node/qd_max', qd)
+    a2 = rospy.get_param('/manipulating_node/a_max', a)
+    return np.maximum(qd, qd2), np.maximum(a, a2)
+
+
+def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, table_top_z=0.0):
+    """The invariant of every system run, on the simulator's ground truth (unittest.TestCase tc):
+    joint speeds never above the control nodes' qd_max, joint accelerations never above a_max
+    (outside the windows of `exclude`, where an emergency stop brakes harder on purpose), and
+    no gripper point below the table top (base_link z = table_top_z). Returns a summary dict."""
+    qd_max, a_max = arm_limits()
+    sv = judge.speed_violations(d['js_t'], d['js_qd'], qd_max, speed_tol)
+    av, peaks = judge.acceleration_violations(d['js_t'], d['js_qd'], a_max, acc_tol, exclude=exclude)
+    low = judge.lowest_gripper_z(d['tcp_p'], d['tcp_q']) if len(d['tcp_t']) else np.array([np.inf])
+    summary = {'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
+               'qd_max': list(qd_max), 'peak_acc': [round(x, 2) for x in peaks], 'a_max': list(a_max),
+               'lowest_gripper_z': float(low.min()), 'speed_violations': len(sv),
+               'acc_violations': len(av)}
+    rospy.loginfo('limits invariant: %s', summary)
+    tc.assertFalse(sv, 'joint speed above qd_max*(1+%.2f): first %s (summary %s)' % (speed_tol, sv[:5], summary))
+    tc.assertFalse(av, 'joint acceleration above a_max*(1+%.2f): first %s (summary %s)' % (acc_tol, av[:5], summary))
+    tc.assertGreaterEqual(float(low.min()), table_top_z,
+                          'gripper point %.4f m below the table top (base_link z=%.3f)' % (low.min(), table_top_z))
+    return summary
+
+
+__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits',
+           'check_limits_invariant', 'reference_session', 'workspace_root']
