@@ -14,6 +14,8 @@
        Off by default: with Unity (or a recorded Unity session) /system_mode comes from there. -->
   <arg name="gesture_modes" default="false"/>
   <arg name="cameras" default="true"/>
+  <!-- false: nodes may die without tearing the graph down (fault-injection tests) -->
+  <arg name="required" default="true"/>
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="regulator_config" default="$(find publishing_regulator)/config/regulator.yaml"/>
 
@@ -27,14 +29,17 @@
     <arg name="robot_ip" value="$(arg robot_ip)"/>
     <arg name="gripper_ip" value="$(arg gripper_ip)"/>
     <arg name="gripper_port" value="$(arg gripper_port)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
 
   <include file="$(find publishing_regulator)/launch/regulator.launch">
     <arg name="config" value="$(arg regulator_config)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
 
   <include if="$(arg control)" file="$(find hand_teleop_control)/launch/control.launch">
     <arg name="gesture_modes" value="$(arg gesture_modes)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
 
   <include if="$(arg bridge)" file="$(find hand_teleop_bridge)/launch/bridge.launch">

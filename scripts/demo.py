@@ -83,8 +83,10 @@ def main():
             return 2
         time.sleep(1.0)  # recorder subscriptions settle
         print(f'[demo] playing {os.path.relpath(args.session, WS)} at rate {args.rate}')
+        # rosbag play's progress line is redrawn in place: fine on a terminal, a flood in a log.
+        quiet = [] if sys.stdout.isatty() else ['--', '--quiet']
         play = subprocess.run([sys.executable, os.path.join(TOOLS, 'play_session.py'), args.session,
-                               '--rate', str(args.rate)])
+                               '--rate', str(args.rate)] + quiet)
         if play.returncode != 0:
             print('[demo] session playback failed', file=sys.stderr)
             return 3

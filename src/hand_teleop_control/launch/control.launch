@@ -3,21 +3,22 @@
        (Algorithm 3) nodes, switched by /system_mode, plus the optional ROS-side gesture mode
        selector (for set-ups without the Unity mode panel). Each node reads its YAML from config/. -->
   <arg name="gesture_modes" default="true" doc="start gesture_mode_node (publishes /system_mode from hand gestures)"/>
+  <arg name="required" default="true" doc="false: the graph keeps running when this node dies (kill tests)"/>
   <arg name="reaching_config" default="$(find hand_teleop_control)/config/reaching.yaml"/>
   <arg name="manipulating_config" default="$(find hand_teleop_control)/config/manipulating.yaml"/>
   <arg name="grasping_config" default="$(find hand_teleop_control)/config/grasping.yaml"/>
   <arg name="gesture_config" default="$(find hand_teleop_control)/config/gesture_mode.yaml"/>
 
-  <node pkg="hand_teleop_control" type="reaching_node.py" name="reaching_node" output="screen" required="true">
+  <node pkg="hand_teleop_control" type="reaching_node.py" name="reaching_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(arg reaching_config)"/>
   </node>
-  <node pkg="hand_teleop_control" type="manipulating_node.py" name="manipulating_node" output="screen" required="true">
+  <node pkg="hand_teleop_control" type="manipulating_node.py" name="manipulating_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(arg manipulating_config)"/>
   </node>
-  <node pkg="hand_teleop_control" type="grasping_node.py" name="grasping_node" output="screen" required="true">
+  <node pkg="hand_teleop_control" type="grasping_node.py" name="grasping_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(arg grasping_config)"/>
   </node>
-  <node if="$(arg gesture_modes)" pkg="hand_teleop_control" type="gesture_mode_node.py" name="gesture_mode_node" output="screen">
+  <node if="$(arg gesture_modes)" pkg="hand_teleop_control" type="gesture_mode_node.py" name="gesture_mode_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(arg gesture_config)"/>
   </node>
 </launch>

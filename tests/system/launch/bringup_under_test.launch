@@ -6,12 +6,14 @@
        e.g. config/stop_timing.yaml). -->
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="extra_config" default=""/>
+  <arg name="required" default="true"/>
   <include file="$(find hand_teleop_system_tests)/../launch/bringup.launch">
     <arg name="sim" value="true"/>
     <arg name="bridge" value="false"/>
     <arg name="cameras" value="false"/>
     <arg name="gripper_port" value="31502"/>
     <arg name="scene" value="$(arg scene)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
   <rosparam command="load" file="$(dirname)/../config/system_test.yaml"/>
   <rosparam if="$(eval arg('extra_config') != '')" command="load" file="$(arg extra_config)"/>

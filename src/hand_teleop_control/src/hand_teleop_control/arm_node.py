@@ -183,7 +183,7 @@ class ArmNode:
                 next_fifo = now + 2.0
                 set_fifo_priority(self.ns.sched_fifo_priority)
         if self.ctrl.active and np.any(self.ctrl.qd_prev != 0.0):
-            # Going down while commanding: leave a stop behind (speedj decelerates at a_max).
+            # Going down while commanding: leave a stop behind (speedj decelerates at speedj_acceleration).
             self._publish(self.ctrl.emergency_stop(time.monotonic()))
 
     def _count(self, ev):
@@ -195,7 +195,7 @@ class ArmNode:
         msg.joint_names = list(JOINT_NAMES)
         msg.points.append(JointTrajectoryPoint(
             positions=cmd.positions.tolist(), velocities=cmd.velocities.tolist(),
-            accelerations=[cmd.acceleration] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
+            accelerations=[max(cmd.acceleration, self.ns.speedj_acceleration)] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
         self.pub.publish(msg)
 
     def _publish_status(self, now, mode, q_time):

@@ -62,8 +62,11 @@ def arm_param_specs(law):
               'ignored (re-anchor)', min=1e-3, max=1.0),
         Param('qd_max', list, [1.0, 1.0, 1.5, 2.0, 2.0, 2.0], 'rad/s', 'joint speed limits (whole vector scaled)',
               length=6, min=1e-3, max=math.pi),
-        Param('a_max', list, [3.0] * 6, 'rad/s^2', 'joint acceleration limits; max() also sent as speedj '
-              'acceleration', length=6, min=0.01, max=40.0),
+        Param('a_max', list, [3.0] * 6, 'rad/s^2', 'joint acceleration limits of the commanded joint speeds',
+              length=6, min=0.01, max=40.0),
+        Param('speedj_acceleration', float, 15.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
+              '`a`): how fast the controller reaches each new speed and how hard it brakes when a command '
+              'expires (dead driver); the larger of this and max(a_max) is sent', min=0.01, max=40.0),
         Param('q_min', list, [-TWO_PI, -TWO_PI, -math.pi, -TWO_PI, -TWO_PI, -TWO_PI], 'rad', 'joint lower limits',
               length=6, min=-TWO_PI, max=TWO_PI),
         Param('q_max', list, [TWO_PI, TWO_PI, math.pi, TWO_PI, TWO_PI, TWO_PI], 'rad', 'joint upper limits',
