@@ -4,19 +4,22 @@ project(hand_teleop_bridge)
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 catkin_python_setup()
 
-# rosapi-compatible service types answered by the bridge (srv/*.srv).
+# rosapi-compatible types answered by the bridge (msg/TypeDef.msg, srv/*.srv).
+file(GLOB MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg msg/*.msg)
 file(GLOB SRV_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/srv srv/*.srv)
+if(MSG_FILES)
+  add_message_files(FILES ${MSG_FILES})
+endif()
 if(SRV_FILES)
   add_service_files(FILES ${SRV_FILES})
+endif()
+if(MSG_FILES OR SRV_FILES)
   generate_messages(DEPENDENCIES std_msgs)
 endif()
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
 
-file(GLOB NODE_SCRIPTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} nodes/*.py)
-if(NODE_SCRIPTS)
-  catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
+catkin_install_python(PROGRAMS nodes/bridge_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

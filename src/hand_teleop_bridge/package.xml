@@ -15,7 +15,13 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>hand_teleop_msgs</exec_depend>
+  <exec_depend>hand_teleop_control</exec_depend>
+  <exec_depend>rosservice</exec_depend>
+  <exec_depend>roslib</exec_depend>
+  <exec_depend>genpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>sensor_msgs</test_depend>
+  <test_depend>std_srvs</test_depend>
 </package>

@@ -1,0 +1,50 @@
+# hand_teleop_bridge: rosbridge v2 WebSocket endpoint (private params of the bridge node).
+# Every key is validated at start; a bad value makes the node refuse to start, naming the key.
+# Globs are fnmatch patterns on resolved names ('*' also matches '/'); an empty list allows nothing.
+
+address: "0.0.0.0"          # interface to listen on ("0.0.0.0" = all interfaces)
+port: 9090                  # TCP port (0 = pick a free one; the bound port is written to ~actual_port)
+retry_startup_delay: 2.0    # s, wait between bind attempts while the port is taken
+
+max_message_size: 10485760  # bytes, largest incoming WebSocket message (larger: connection closed, 1009)
+fragment_size: 0            # characters, default outgoing fragment size for JSON (0 = never fragment);
+                            #   a client's own fragment_size field overrides it (ROS#: 2147483647)
+fragment_timeout: 600.0     # s, incomplete incoming fragment lists older than this are dropped
+max_fragment_bytes: 16777216  # characters, per-client data held in fragment reassembly
+
+unregister_timeout: 10.0    # s, a client-created publisher stays this long after its last client left
+control_queue_frames: 1000  # frames, per-client bound for replies/status (oldest dropped when full)
+stream_queue_frames: 100    # frames, per-subscription bound when the client asks queue_length 0
+write_buffer_bytes: 262144  # bytes, per-client socket buffer above which sending pauses and the
+                            #   client's queues start dropping their oldest frames
+default_queue_size: 10      # messages, rospy Publisher queue_size when advertise/publish gives none
+service_timeout: 10.0       # s, wait for a ROS or client-provided service to answer
+service_workers: 4          # threads for service calls and rosapi queries
+
+bson_only_mode: false       # true: every frame is a BSON document in a binary frame (both ways)
+json_nonfinite: "null"      # NaN/Inf floats in outgoing JSON: "null" (as rosbridge; ROS#'s serializers
+                            #   cannot read null into a double) or "drop_message" (such a message is
+                            #   not sent to JSON clients at all)
+reject_nonfinite_input: true  # refuse incoming messages carrying NaN/Inf floats (status error)
+use_compression: false      # accept permessage-deflate (costs CPU and latency; off for teleoperation)
+websocket_ping_interval: 0.0  # s, keep-alive ping period (0 = off)
+websocket_ping_timeout: 30.0  # s, close a client whose ping is not answered in this time
+
+# What a Unity client may do (anything else gets a status error and is not done).
+publish_globs: ["/leap_motion_input", "/system_mode"]
+subscribe_globs: ["/joint_states", "/camera*/image/compressed", "/SModelRobotInput",
+                  "/teleop/*", "/reaching_node/status", "/manipulating_node/status",
+                  "/grasping_node/status", "/gesture_mode_node/status"]
+call_globs: ["/rosapi/*"]   # services a client may call
+provide_globs: []           # services a client may advertise (advertise_service)
+param_read_globs: ["*"]     # parameters /rosapi/get_param, has_param, get_param_names may read
+param_write_globs: []       # parameters /rosapi/set_param, delete_param may change
+
+# "alias_type target_type md5": the alias type name is accepted for the installed target only if the
+# target's md5 is the declared one (the authors' Unity app advertises rain_unity/Human_orion).
+type_aliases: ["rain_unity/Human_orion hand_teleop_msgs/Human_Orion 68d6ddc9f4bdf28d17d047e58c8d08d8",
+               "rain_unity/Hand_orion hand_teleop_msgs/Hand_Orion 70f41cb3af7827caf205ea4ae0ba2ae6"]
+
+auth_secret: ""             # shared secret for the auth op ("" = no authentication)
+auth_max_skew: 30.0         # s, allowed difference between the server clock and the auth op's t
+rosapi_ros_services: true   # also advertise the /rosapi/* services on ROS (rosservice can see them)

@@ -1,0 +1,177 @@
+"""The WebSocket transport with a fake backend: real `websockets` clients, no ROS master."""
+import asyncio
+import json
+import socket
+import time
+
+import pytest
+import websockets
+from bridge_fakes import FakeBackend
+
+from hand_teleop_bridge.allow_list import ALLOW_ALL
+from hand_teleop_bridge.session import ClientSession, SessionConfig
+from hand_teleop_bridge.type_registry import TypeRegistry
+from hand_teleop_bridge.ws_server import BridgeServer
+
+REG = TypeRegistry()
+
+
+@pytest.fixture
+def bridge():
+    backend = FakeBackend(REG)
+    backend.graph_topics['/joint_states'] = 'sensor_msgs/JointState'
+    sessions = []
+
+    def factory(conn):
+        s = ClientSession(conn, backend, REG, SessionConfig(allow=ALLOW_ALL))
+        sessions.append(s)
+        return s
+    counts = []
+    server = BridgeServer(factory, '127.0.0.1', 0, write_limit=4096, stream_cap=5,
+                          max_message_size=64 * 1024, on_clients_changed=lambda c: counts.append(len(c)))
+    port = server.start()
+    yield server, backend, port, sessions, counts
+    server.stop()
+
+
+def run(coro):
+    return asyncio.run(asyncio.wait_for(coro, 20))
+
+
+def test_binary_continuation_frames_like_ros_sharp(bridge):
+    server, backend, port, sessions, _ = bridge
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
+            adv = json.dumps({'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion',
+                              'op': 'advertise', 'id': '/leap_motion_input'}).encode()
+            pub = json.dumps({'topic': '/leap_motion_input', 'msg': {'lmc_frame_id': 42, 'to_string': 'x' * 3000},
+                              'op': 'publish', 'id': '/leap_motion_input'}).encode()
+            for payload in (adv, pub):  # 1024-byte continuation frames, as WebSocketNetProtocol sends
+                await ws.send([payload[i:i + 1024] for i in range(0, len(payload), 1024)])
+            await ws.send(json.dumps({'op': 'call_service', 'service': '/rosapi/get_time', 'id': 's'}).encode())
+            return json.loads(await ws.recv())
+    reply = run(go())
+    assert reply['op'] == 'service_response' and reply['id'] == 's'
+    assert [m.lmc_frame_id for _, m in backend.published] == [42]
+
+
+def test_tcp_nodelay_on_accepted_socket(bridge):
+    server, backend, port, sessions, _ = bridge
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
+            await ws.send('{"op":"set_level","level":"info"}')
+            await asyncio.sleep(0.2)
+            conn = next(iter(server.clients.values()))[0]
+            sock = conn.ws.transport.get_extra_info('socket')
+            return sock.getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY)
+    assert run(go()) and server.nodelay_ok
+
+
+def test_errors_come_back_as_status_and_connection_survives(bridge):
+    server, backend, port, sessions, _ = bridge
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
+            out = []
+            for frame in (b'\xff\x00', '{oops', '{"op":"nope","id":3}', '[]'):
+                await ws.send(frame)
+                out.append(json.loads(await ws.recv()))
+            await ws.send('{"op":"call_service","service":"/rosapi/get_time","id":"ok"}')
+            out.append(json.loads(await ws.recv()))
+            return out
+    out = run(go())
+    assert [o['op'] for o in out] == ['status'] * 4 + ['service_response']
+    assert out[2]['id'] == 3 and all(o['level'] == 'error' for o in out[:4])
+
+
+def test_too_big_message_closes_with_1009(bridge):
+    server, backend, port, sessions, _ = bridge
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}', max_size=None) as ws:
+            await ws.send('{"op":"publish","topic":"/a","msg":{"data":"' + 'x' * 70000 + '"}}')
+            try:
+                await ws.recv()
+            except websockets.exceptions.ConnectionClosed as e:
+                return e.rcvd.code
+    assert run(go()) == 1009
+
+
+def test_fragmented_output_when_client_asks(bridge):
+    server, backend, port, sessions, _ = bridge
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
+            await ws.send(json.dumps({'op': 'call_service', 'service': '/rosapi/message_details',
+                                      'args': {'type': 'sensor_msgs/JointState'}, 'fragment_size': 100, 'id': 7}))
+            frags = []
+            while True:
+                f = json.loads(await ws.recv())
+                frags.append(f)
+                if f['num'] == f['total'] - 1:
+                    return frags
+    frags = run(go())
+    assert all(f['op'] == 'fragment' and isinstance(f['total'], int) for f in frags)
+    whole = json.loads(''.join(f['data'] for f in frags))
+    assert whole['op'] == 'service_response' and whole['id'] == 7
+
+
+def test_slow_client_drops_old_frames_fast_client_unaffected(bridge):
+    server, backend, port, sessions, _ = bridge
+    cls = REG.message_class('sensor_msgs/JointState')
+
+    async def go():
+        slow = await websockets.connect(f'ws://127.0.0.1:{port}', max_queue=1, max_size=None)
+        fast = await websockets.connect(f'ws://127.0.0.1:{port}', max_size=None)
+        # the slow client asks for everything (queue_length 0 -> server cap 5), the fast one too
+        for ws in (slow, fast):
+            await ws.send('{"op":"subscribe","topic":"/joint_states","queue_length":0}')
+        await asyncio.sleep(0.3)
+        t0 = time.monotonic()
+        for i in range(300):  # ~300 x 8 kB: far beyond socket buffers for a client that never reads
+            backend.emit('/joint_states', cls(name=[str(i)], position=[0.0] * 1000))
+        emit_s = time.monotonic() - t0
+        got = []
+        while True:
+            d = json.loads(await asyncio.wait_for(fast.recv(), 5))
+            got.append(int(d['msg']['name'][0]))
+            if got[-1] == 299:
+                break
+        await asyncio.sleep(0.3)
+        slow_conn = [c for c, s, _ in server.clients.values() if s is sessions[0]][0]
+        dropped = slow_conn.streams['/joint_states'].dropped
+        await slow.close()
+        await fast.close()
+        return emit_s, got, dropped
+    emit_s, got, dropped = run(go())
+    assert emit_s < 2.0             # the "ROS side" never waited on a socket
+    assert got[-1] == 299           # the fast client got the newest
+    assert dropped > 100            # the slow one lost old frames instead of stalling anyone
+
+
+def test_several_clients_and_cleanup_on_disconnect(bridge):
+    server, backend, port, sessions, counts = bridge
+
+    async def go():
+        clients = [await websockets.connect(f'ws://127.0.0.1:{port}') for _ in range(4)]
+        for i, ws in enumerate(clients):
+            await ws.send(json.dumps({'op': 'subscribe', 'topic': '/joint_states', 'id': i}))
+            await ws.send(json.dumps({'op': 'advertise', 'topic': f'/t{i}', 'type': 'std_msgs/String'}))
+        await asyncio.sleep(0.3)
+        n_sinks = len(backend.subs['/joint_states'][1])
+        backend.emit('/joint_states', REG.message_class('sensor_msgs/JointState')(name=['x']))
+        recvd = [json.loads(await ws.recv())['msg']['name'] for ws in clients]
+        for ws in clients[:3]:
+            await ws.close()
+        await asyncio.sleep(0.5)
+        left = (len(backend.subs['/joint_states'][1]), sorted(backend.pubs))
+        await clients[3].close()
+        await asyncio.sleep(0.5)
+        return n_sinks, recvd, left
+    n_sinks, recvd, left = run(go())
+    assert n_sinks == 4 and recvd == [['x']] * 4
+    assert left == (1, ['/t3'])
+    assert '/joint_states' not in backend.subs and not backend.pubs
+    assert counts[-1] == 0 and max(counts) == 4
