@@ -181,12 +181,15 @@ class SessionPlayer:
 
 
 def arm_limits():
-    """(qd_max [rad/s], a_max [rad/s^2]) per joint from the running reaching node's parameters."""
-    qd = rospy.get_param('/reaching_node/qd_max')
-    a = rospy.get_param('/reaching_node/a_max')
-    qd2 = rospy.get_param('/manipulating_node/qd_max', qd)
-    a2 = rospy.get_param('/manipulating_node/a_max', a)
-    return np.maximum(qd, qd2), np.maximum(a, a2)
+    """(qd_max [rad/s], a [rad/s^2]) per joint from the running arm nodes' parameters. The physical
+    acceleration bound is the larger of the commanded-speed limit a_max and the speedj acceleration
+    the controller ramps (and brakes) with."""
+    qd, a = [], []
+    for node in ('reaching_node', 'manipulating_node'):
+        qd.append(rospy.get_param('/%s/qd_max' % node))
+        speedj_a = rospy.get_param('/%s/speedj_acceleration' % node, 0.0)
+        a.append(np.maximum(rospy.get_param('/%s/a_max' % node), speedj_a))
+    return np.max(qd, axis=0), np.max(a, axis=0)
 
 
 def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, table_top_z=0.0):

@@ -23,7 +23,7 @@ max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anc
 max_hand_step: 0.05   # [m] larger palm jump between two frames = tracking glitch, ignored (re-anchor)
 qd_max: [1.0, 1.0, 1.5, 2.0, 2.0, 2.0]   # [rad/s] joint speed limits (whole vector scaled)
 a_max: [3.0, 3.0, 3.0, 3.0, 3.0, 3.0]   # [rad/s^2] joint acceleration limits of the commanded joint speeds
-speedj_acceleration: 15.0   # [rad/s^2] speedj `a` sent with every command: ramp to each new speed, and braking when a command expires (the larger of this and max(a_max) is sent)
+speedj_acceleration: 3.0    # [rad/s^2] speedj `a` sent with every command: ramp to each new speed, and braking when a command expires (the larger of this and max(a_max) is sent)
 q_min: [-6.283185, -6.283185, -3.141593, -6.283185, -6.283185, -6.283185]   # [rad] joint lower limits
 q_max: [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # [rad] joint upper limits
 q_margin: 0.1   # [rad] band inside the joint limits never commanded into

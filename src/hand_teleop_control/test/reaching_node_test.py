@@ -69,7 +69,7 @@ class ReachingNodeTest(unittest.TestCase):
         self.assertTrue(np.all(np.abs(speeds) <= QD_MAX + 1e-9))
         self.assertEqual(cmds[0][4][0], 'shoulder_pan_joint')
         self.assertEqual(len(cmds[0][2]), 6)
-        self.assertEqual(cmds[0][3], [15.0] * 6)  # speedj_acceleration (> max a_max)
+        self.assertEqual(cmds[0][3], [3.0] * 6)  # max(speedj_acceleration, a_max)
         self.assert_at_rest(t1)
 
         # 3. Open hand (clutch released) moving: the arm stays.
