@@ -17,7 +17,7 @@ rotation_d_cutoff: 1.0   # [Hz] cutoff of the angular speed estimate
 filter_reset_after: 0.5   # [s] a longer gap between hand frames restarts the filters
 rate: 125.0   # [Hz] control tick between hand frames (UR needs 125 Hz)
 hand_timeout: 0.1   # [s] hand input older than this decelerates the arm to rest
-joint_state_timeout: 0.1   # [s] /joint_states older than this -> zero joint speed
+joint_state_timeout: 0.2   # [s] /joint_states older than this -> zero joint speed (a loaded 2-core VM stalls ~0.1 s; older states are compared with the reference as it was then)
 min_frame_interval: 0.004   # [s] lower bound of the frame interval over which a palm displacement is spread
 max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anchor)
 max_hand_step: 0.05   # [m] larger palm jump between two frames = tracking glitch, ignored (re-anchor)
@@ -27,12 +27,15 @@ speedj_acceleration: 3.0    # [rad/s^2] speedj `a` sent with every command: ramp
 q_min: [-6.283185, -6.283185, -3.141593, -6.283185, -6.283185, -6.283185]   # [rad] joint lower limits
 q_max: [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # [rad] joint upper limits
 q_margin: 0.1   # [rad] band inside the joint limits never commanded into
-w_stop: 0.002   # [unitless] manipulability at which motion towards a singularity stops
-w_slow: 0.01   # [unitless] manipulability below which motion towards a singularity slows
+w_stop: 0.001   # [unitless] manipulability at which motion towards a singularity stops (UR5: wrist centre ~1 cm from the shoulder singularity, or abs(sin q5) ~0.02)
+w_slow: 0.005   # [unitless] manipulability below which motion towards a singularity slows (~5 cm from the shoulder singularity; the pick-and-place path stays above 0.016)
 workspace_min: [-0.9, -0.9, 0.02]   # [m] base_link lower corner (x, y, z) of the box the TCP point stays in; z is the table-top floor
 workspace_max: [0.9, 0.9, 1.0]   # [m] base_link upper corner of the workspace box
 tcp_offset: [0.0, 0.0, 0.2]   # [m] point kept in the box, in tool0 (default: gripper finger tips ~0.2 m along the flange normal)
 workspace_decel: 0.5   # [m/s^2] braking deceleration towards a box wall (the step towards a wall is capped at sqrt(2 a d))
+tracking_gain: 5.0   # [1/s] correction of the execution error (what the arm did not execute of the commands) per second; 0 = open loop
+max_tracking_error: 0.03   # [m] the execution reference stays this close to the measured tool0 (larger errors are dropped, not stored)
+max_tracking_rotation_error: 0.3   # [rad] same for the tool0 orientation
 status_rate: 10.0   # [Hz] rate of the ~status JSON messages
 sched_fifo_priority: 0   # [unitless] 0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)
 max_hand_rotation_step: 0.6   # [rad] larger hand rotation between two frames = tracking glitch, ignored (re-anchor)

@@ -5,8 +5,11 @@ Subscribes /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_
 (trajectory_msgs/JointTrajectory) only while its mode is active (plus a ramp to rest when the
 mode becomes "no arm mode"), and ~status (std_msgs/String, JSON).
 
-Callbacks only store the newest input and wake the loop. The loop computes at once when a new
-hand frame (or mode) arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps
+Callbacks only store the input and wake the loop. Hand frames are queued, not overwritten: a
+loaded machine or rosbridge delivers them in bursts, and the control law needs every frame of a
+burst (positions are differenced frame to frame; skipping frames of a burst makes a > 0.1 s
+stamp gap, which the law treats as a tracking gap and re-anchors, losing that hand motion). The
+loop feeds all queued frames in order, then computes at once when a new hand frame (or mode) arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps
 between frames and the stale-input checks. Command header.stamp = ROS time at which the newest
 hand frame it is based on arrived (so downstream can see the input age).
 """
@@ -46,6 +49,9 @@ def set_fifo_priority(priority):
         except (ProcessLookupError, PermissionError, OSError):
             pass
     return n
+
+
+HAND_QUEUE = 50     # hand frames buffered between callback and loop (a 0.5 s burst at 100 Hz)
 
 
 class JointStateReader:
@@ -90,7 +96,7 @@ class ArmNode:
         self.joints = JointStateReader()
         self.lock = threading.Lock()
         self.wake = threading.Event()
-        self._hand = None            # (msg, monotonic arrival, ROS time arrival)
+        self._hands = deque(maxlen=HAND_QUEUE)   # (msg, monotonic arrival, ROS time arrival)
         self._mode = ''
         self._js = None              # (q, qd, monotonic arrival) of the newest valid joint_states
         self._bad_js = 0             # joint_states without the six UR5 joints / non-finite
@@ -100,7 +106,8 @@ class ArmNode:
         self.events = {}
         self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=1, tcp_nodelay=True)
         self.status_pub = rospy.Publisher('~status', String, queue_size=1)
-        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=HAND_QUEUE,
+                         tcp_nodelay=True)
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
         rospy.loginfo('%s: %s control on the %s hand, %.0f Hz tick', rospy.get_name(), law, ns.hand, ns.rate)
@@ -108,7 +115,7 @@ class ArmNode:
     # -- callbacks: store + wake ----------------------------------------------------------------
     def _on_hand(self, msg):
         with self.lock:
-            self._hand = (msg, time.monotonic(), rospy.Time.now())
+            self._hands.append((msg, time.monotonic(), rospy.Time.now()))
         self.wake.set()
 
     def _on_mode(self, msg):
@@ -141,7 +148,9 @@ class ArmNode:
                 self.wake.wait(min(wait, 0.1))
             self.wake.clear()
             with self.lock:
-                hand, self._hand = self._hand, None
+                hands = list(self._hands)
+                self._hands.clear()
+                hand = hands[-1] if hands else None
                 mode, js = self._mode, self._js
                 bad_js, self._bad_js = self._bad_js, 0
             now = time.monotonic()
@@ -153,8 +162,7 @@ class ArmNode:
                 continue
             last_mode = mode
             try:
-                if hand is not None:
-                    msg, t_arr, ros_arr = hand
+                for msg, t_arr, ros_arr in hands:      # a burst: every frame, in order
                     t_wake = now
                     mh, reason = self.pipeline(msg, t_arr)
                     self.ctrl.hand_frame(mh, t_arr, reason)
@@ -172,6 +180,7 @@ class ArmNode:
                     t_done = time.monotonic()
                     self.latencies.append(t_done - cmd.hand_arrival)
                     if hand is not None:
+                        t_arr = hand[1]
                         self.breakdown.append((t_wake - t_arr, t_pub - t_wake, t_done - t_pub))
                 for e in cmd.events:
                     self._count(e)

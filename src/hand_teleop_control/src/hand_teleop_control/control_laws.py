@@ -18,12 +18,35 @@ Clutch (Algorithm 1): the arm moves only while grab_strength >= c1 (0.9); it is 
 c1_release (hysteresis; the paper has a single threshold). The first frame after (re-)engaging
 only re-anchors (no dp from the released period), so there is never a jump.
 
-Stops: stale joint_states -> zero speed at once (nothing to integrate from); hand stale, lost,
-invalid, clutch open, IK failure -> decelerate to rest within the acceleration limit.
+Stops: stale joint_states -> zero speed at once (nothing to integrate from; the hand motion is
+kept, the arm catches up when they resume); hand stale -> decelerate, keeping the last frame and
+the budget (a late frame continues the motion); hand lost, invalid, clutch open, IK failure ->
+decelerate to rest within the acceleration limit.
+
+Closing the loop on the measured pose. Starting each step from the measured theta_k keeps the
+arm from overshooting on late joint_states, but whatever the arm does not execute of a command
+(the simulator or a loaded controller running slower than real time, dropped or timed-out
+commands, sag under load) was lost for good, and so was every share of the hand motion that the
+safety limiter scaled away. Now an execution reference, anchored at the measured pose when the
+hand starts driving, advances by what each command would have done on an ideal arm
+(J(theta) theta_dot times the time it ran, at most max_frame_interval like the regulator's and
+driver's stale timeouts), less its correction share, plus the share of each hand step that the
+limiter scaled away (singularity, joint margin, joint speed) and the hand motion that arrives
+while joint_states are stale; the next step adds g (p_ref - p_k) (and the rotation error in
+manipulating), g = tracking_gain dt, so the arm makes up what it did not execute:
+    p_{k+1} = p_k + dp + g (p_ref - p_k),
+with p_ref taken as it was when theta_k was measured (q_time; joint_states are tens of ms old on a
+loaded machine, and that age is not a shortfall). Frames that arrive in a burst (held up, then
+delivered at once: arrival gap < half their stamp gap) go into the reference directly instead of
+being spread over one frame interval. On an ideal arm the reference equals the arm and the law is exactly Algorithm 1/2. Reference
+and pending budget stay within max_tracking_error (rotation: max_tracking_rotation_error) of the
+measured pose: a leash, so an arm held back by a limit never stores a jump (event
+'tracking_limit'). With the hand at rest, errors below REST_ERROR are left alone.
 
 Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
 """
 import math
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -36,6 +59,8 @@ from hand_teleop_control.hand_mapping import MappedHand
 REACHING = 'reaching'
 MANIPULATING = 'manipulating/grasping'
 ARM_MODES = (REACHING, MANIPULATING)
+REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
+REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
 
 
 # ----------------------------------------------------------------------------------------------
@@ -101,6 +126,9 @@ class ArmConfig:
     max_frame_interval: float = 0.1         # s, frames further apart are not differenced (re-anchor)
     max_hand_step: float = 0.05             # m, larger palm jump between frames = tracking glitch
     max_hand_rotation_step: float = 0.6     # rad, same for the hand rotation
+    tracking_gain: float = 5.0              # 1/s, correction of the execution error per second
+    max_tracking_error: float = 0.03        # m, the execution reference stays this close to tool0
+    max_tracking_rotation_error: float = 0.3    # rad, same for the orientation
     limits: safety.Limits = field(default_factory=lambda: safety.Limits(
         qd_max=(1.0, 1.0, 1.5, 2.0, 2.0, 2.0), a_max=(3.0,) * 6, w_stop=0.002, w_slow=0.01))
     workspace: safety.WorkspaceBox = field(default_factory=lambda: safety.WorkspaceBox(
@@ -115,6 +143,10 @@ class ArmConfig:
             raise ValueError('need 0 <= c1_release <= c1 <= 1')
         if self.min_frame_interval > self.max_frame_interval:
             raise ValueError('min_frame_interval > max_frame_interval')
+        if not 0.0 <= self.tracking_gain * self.dt <= 1.0:
+            raise ValueError('need 0 <= tracking_gain * dt <= 1')
+        if not (self.max_tracking_error > 0.0 and self.max_tracking_rotation_error > 0.0):
+            raise ValueError('max_tracking_error and max_tracking_rotation_error must be > 0')
 
 
 @dataclass
@@ -160,6 +192,13 @@ class ArmController:
         self._box_lo = cfg.workspace.lower.tolist()
         self._box_hi = cfg.workspace.upper.tolist()
         self._brake = math.sqrt(2.0 * cfg.workspace_decel) * cfg.dt
+        self._gain = cfg.tracking_gain * cfg.dt
+        self._ref_p: Optional[np.ndarray] = None   # m, base_link, execution reference of tool0
+        self._ref_R: Optional[np.ndarray] = None   # base_link, its orientation
+        self._ref_step = None     # (q, qd, correction p, r, t) of the last command, advances the reference
+        self._ref_events: List[str] = []
+        self._held = (np.zeros(3), np.zeros(3))  # m/s, rad/s: hand motion the limiter held back
+        self._ref_hist = deque(maxlen=64)         # (t, p, R) of the reference at the last steps
 
     # -- inputs --------------------------------------------------------------------------------
     def _count(self, ev):
@@ -173,6 +212,68 @@ class ArmController:
         self._w[:] = 0.0
         self._cmd_v = np.zeros(3)
         self._cmd_w = np.zeros(3)
+        self._ref_p = self._ref_R = None
+        self._ref_step = None
+
+    @property
+    def tracking_error(self) -> Optional[np.ndarray]:
+        """m, base_link: execution reference minus tool0 at the last step (None: no reference)."""
+        return self._err_p if self._ref_p is not None else None
+
+    _err_p = np.zeros(3)
+
+    def _advance_reference(self, now):
+        """Advance the execution reference by what the last command would have done on an ideal
+        arm until `now`, less its correction share (call before every new command)."""
+        if self._ref_p is not None and self._ref_step is not None:
+            q_c, qd, corr_p, corr_r, t_cmd, (held_v, held_w) = self._ref_step
+            # the command ran (the regulator repeats it) until now, not necessarily one dt
+            span = min(max(now - t_cmd, 0.0), self.cfg.max_frame_interval)
+            tw = kin.jacobian(q_c) @ qd
+            k = span / self.cfg.dt
+            self._ref_p = self._ref_p + (tw[:3] + held_v) * span - corr_p * k
+            rot = (tw[3:] + held_w) * span - corr_r * k
+            if np.any(rot):
+                self._ref_R = so3.exp(rot) @ self._ref_R
+        self._ref_step = None
+
+    def _update_reference(self, B, now, q_time):
+        """Anchor the reference at the measured pose B if there is none, keep it on its leash
+        (event 'tracking_limit' in _ref_events). Returns the (position, rotation) error of B
+        against the reference as it was when B was measured (q_time): joint_states are up to
+        joint_state_timeout old on a loaded machine, and their age is not a shortfall."""
+        self._ref_events = []
+        p, R = B[:3, 3], B[:3, :3]
+        if self._ref_p is None:
+            self._ref_p, self._ref_R = p.copy(), R.copy()
+            self._ref_hist.clear()
+        self._ref_hist.append((now, self._ref_p.copy(), self._ref_R.copy()))
+        _t, rp, rR = self._ref_hist[0]
+        for t_h, p_h, R_h in reversed(self._ref_hist):
+            if t_h <= q_time:
+                rp, rR = p_h, R_h
+                break
+        e = rp - p
+        n = float(np.linalg.norm(e))
+        if n > self.cfg.max_tracking_error:
+            shift = e * (self.cfg.max_tracking_error / n - 1.0)
+            e = e + shift
+            self._ref_p = self._ref_p + shift
+            self._ref_hist = deque(((t_h, p_h + shift, R_h) for t_h, p_h, R_h in self._ref_hist),
+                                   maxlen=self._ref_hist.maxlen)
+            self._ref_events.append('tracking_limit')
+        er = so3.log(rR @ R.T)
+        nr = float(np.linalg.norm(er))
+        if nr > self.cfg.max_tracking_rotation_error:
+            turn = so3.exp(er * (self.cfg.max_tracking_rotation_error / nr - 1.0))
+            er = so3.log(turn @ rR @ R.T)
+            self._ref_R = turn @ self._ref_R
+            self._ref_hist = deque(((t_h, p_h, turn @ R_h) for t_h, p_h, R_h in self._ref_hist),
+                                   maxlen=self._ref_hist.maxlen)
+            if not self._ref_events:
+                self._ref_events.append('tracking_limit')
+        self._err_p = e
+        return e, er
 
     def hand_frame(self, hand: Optional[MappedHand], arrival: float, reject: str = ''):
         """A new hand frame arrived at `arrival`; hand is None if not present or rejected (reason)."""
@@ -205,8 +306,8 @@ class ArmController:
         if prev is None:
             return                                    # (re-)anchor: no displacement yet
         ds = hand.stamp - prev.stamp
-        interval = ds if (prev.stamp > 0.0 and 0.0 < ds <= self.cfg.max_frame_interval) \
-            else arrival - prev_arrival
+        stamped = prev.stamp > 0.0 and 0.0 < ds <= self.cfg.max_frame_interval
+        interval = ds if stamped else arrival - prev_arrival
         if interval > self.cfg.max_frame_interval:
             self._drop_motion()
             self._prev = hand
@@ -222,18 +323,42 @@ class ArmController:
             self._prev = hand
             self._count('hand_jump')
             return
+        if stamped and self._ref_p is not None and arrival - prev_arrival < 0.5 * ds:
+            # Part of a burst (frames held up, then delivered at once): the arm is already late
+            # by this motion; it goes into the reference, which the arm makes up smoothly, instead
+            # of being spread over one frame interval (tens of times the hand speed).
+            # (with what is pending: also pays back a run-ahead while this frame was late)
+            self._ref_p = self._ref_p + self._pending_p + dp
+            self._pending_p[:] = 0.0
+            self._v[:] = 0.0
+            if self.cfg.law == MANIPULATING:
+                self._ref_R = so3.exp(self._pending_r + rv) @ self._ref_R
+                self._pending_r[:] = 0.0
+                self._w[:] = 0.0
+            return
         self._pending_p += dp
+        self._pending_p = self._leash(self._pending_p, self.cfg.max_tracking_error)
         self._v = self._pending_p / interval
         if self.cfg.law == MANIPULATING:
             self._pending_r += rv
+            self._pending_r = self._leash(self._pending_r, self.cfg.max_tracking_rotation_error)
             self._w = self._pending_r / interval
+
+    @staticmethod
+    def _leash(v, limit):
+        """v scaled down to norm `limit` if longer: motion held back (limits, a stalled arm) is
+        kept pending up to the leash, never stored as a jump."""
+        n = float(np.linalg.norm(v))
+        return v * (limit / n) if n > limit else v
 
     # -- cycle ---------------------------------------------------------------------------------
     def _consume(self, now):
         """Remove from the budgets what the last command executed since they were last updated.
         A budget may go slightly negative (the arm ran on while a frame was late); the next frame's
         displacement pays that back, so late frames cause no drift."""
-        elapsed = 0.0 if self._t_used is None else max(0.0, now - self._t_used)
+        # capped like the reference: no command runs longer (regulator / driver stale timeouts)
+        elapsed = 0.0 if self._t_used is None else \
+            min(max(0.0, now - self._t_used), self.cfg.max_frame_interval)
         self._t_used = now if self._t_used is None else max(now, self._t_used)
         self._pending_p -= self._cmd_v * elapsed
         self._pending_r -= self._cmd_w * elapsed
@@ -248,8 +373,11 @@ class ArmController:
             return np.zeros(3)
         return pend.copy() if float(s @ s) >= float(pend @ pend) else s
 
-    def _command(self, qd, q, positions, events, now):
+    def _command(self, qd, q, positions, events, now, corr=(np.zeros(3), np.zeros(3))):
         self.qd_prev = np.asarray(qd, dtype=float)
+        if self._ref_p is not None:
+            held, self._held = self._held, (np.zeros(3), np.zeros(3))
+            self._ref_step = (np.asarray(q, dtype=float), self.qd_prev, corr[0], corr[1], now, held)
         self.t_prev = now
         new, self._new_frame = self._new_frame, False
         for e in events:
@@ -289,12 +417,22 @@ class ArmController:
             self._drop_motion()
         elapsed = cfg.dt if self.t_prev is None else min(max(now - self.t_prev, 1e-4), cfg.dt)
         self._consume(now)
+        self._advance_reference(now)
 
         events: List[str] = []
         q_ok = q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout \
             and len(q) == 6 and math.isfinite(sum(q))
         if not q_ok:
-            self._drop_motion()
+            # Keep the hand motion: it goes into the reference, which the arm catches up with
+            # (smoothly, at tracking_gain, within the leash) when joint_states resume.
+            self._cmd_v = np.zeros(3)
+            self._cmd_w = np.zeros(3)
+            if self._ref_p is not None:
+                self._ref_p = self._ref_p + self._pending_p
+                if np.any(self._pending_r):
+                    self._ref_R = so3.exp(self._pending_r) @ self._ref_R
+                self._pending_p[:] = 0.0
+                self._pending_r[:] = 0.0
             self.stopping = False if not own else self.stopping
             cmd = self._command(np.zeros(6), np.zeros(6) if q is None else q, q if q is not None else np.zeros(6),
                                 ['stale_joint_states'], now)
@@ -312,7 +450,14 @@ class ArmController:
         elif not self.engaged:
             events.append('clutch_open')
         if events:
-            self._drop_motion()
+            if events == ['stale_hand']:
+                # Late frames (a loaded machine, rosbridge bursts): stop taking up the budget but keep
+                # it, the last frame and the reference, so a late frame continues the motion; a frame
+                # after a real gap (> max_frame_interval by its stamp) re-anchors in hand_frame().
+                self._v[:] = 0.0
+                self._w[:] = 0.0
+            else:
+                self._drop_motion()
             qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
             if self.stopping and not np.any(qd):
                 self.stopping = False
@@ -322,17 +467,23 @@ class ArmController:
         dr = self._step_amount(now, self._pending_r, self._w) if cfg.law == MANIPULATING else np.zeros(3)
         self._cmd_v = dp / cfg.dt
         self._cmd_w = dr / cfg.dt
-        if not (np.any(dp) or np.any(dr)):
+        B = kin.forward(q)
+        e_p, e_r = self._update_reference(B, now, q_time)
+        events += self._ref_events
+        if cfg.law != MANIPULATING:
+            e_r = np.zeros(3)          # Algorithm 1 keeps E_k
+        corr_p, corr_r = self._gain * e_p, self._gain * e_r
+        if float(dp @ dp) < 1e-18 and float(dr @ dr) < 1e-18 and \
+                float(e_p @ e_p) < REST_ERROR ** 2 and float(e_r @ e_r) < REST_ROTATION_ERROR ** 2:
             # Nothing to follow this cycle: come to rest along the path (no IK round-off noise).
             qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
             return self._command(qd, q, q, events, now)
-        B = kin.forward(q)
         if cfg.law == MANIPULATING:
-            B_next = manipulating_target(B, dp, so3.exp(dr))
+            B_next = manipulating_target(B, dp + corr_p, so3.exp(dr + corr_r))
         else:
-            B_next = reaching_target(B, dp)
+            B_next = reaching_target(B, dp + corr_p)
         if self._clamp_workspace(B, B_next):
-            events.append('workspace')
+            events.append('workspace')      # what the wall holds back is dropped, not stored
         ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))
         if ik.q is None:
             events.append('ik_' + ik.status)
@@ -352,7 +503,14 @@ class ArmController:
             events.append('velocity_limit')
         if rep.rejected:
             events.append('rejected')
-        return self._command(qd, q, ik.q, events, now)
+        # A limited cycle must not lose hand displacement: the share of this hand step that the
+        # limiter scaled away goes into the reference, which the arm then makes up smoothly.
+        # (applied over the time the command runs, as the budget is charged: see _advance_reference)
+        held = (1.0 - rep.singularity * rep.margin * rep.velocity) / cfg.dt
+        self._held = (held * dp, held * dr)
+        nd = float(qd_des @ qd_des)
+        share = 0.0 if nd == 0.0 else min(1.0, max(0.0, float(qd @ qd_des) / nd))
+        return self._command(qd, q, ik.q, events, now, (share * corr_p, share * corr_r))
 
     def _clamp_workspace(self, B, B_next) -> bool:
         """Keep the TCP point of B_next in the box (modifies B_next). Towards a wall the step is

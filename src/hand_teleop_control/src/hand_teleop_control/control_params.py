@@ -72,8 +72,10 @@ def arm_param_specs(law):
         Param('q_max', list, [TWO_PI, TWO_PI, math.pi, TWO_PI, TWO_PI, TWO_PI], 'rad', 'joint upper limits',
               length=6, min=-TWO_PI, max=TWO_PI),
         Param('q_margin', float, 0.1, 'rad', 'band inside the joint limits never commanded into', min=0.0, max=1.0),
-        Param('w_stop', float, 0.002, '', 'manipulability at which motion towards a singularity stops', min=0.0),
-        Param('w_slow', float, 0.01, '', 'manipulability below which motion towards a singularity slows', min=0.0),
+        Param('w_stop', float, 0.001, '', 'manipulability at which motion towards a singularity stops '
+              '(UR5: wrist centre ~1 cm from the shoulder singularity, or abs(sin q5) ~0.02)', min=0.0),
+        Param('w_slow', float, 0.005, '', 'manipulability below which motion towards a singularity slows '
+              '(~5 cm from the shoulder singularity; the pick-and-place path stays above 0.016)', min=0.0),
         Param('workspace_min', list, [-0.9, -0.9, 0.02], 'm', 'base_link lower corner (x, y, z) of the box the '
               'TCP point stays in; z is the table-top floor', length=3),
         Param('workspace_max', list, [0.9, 0.9, 1.0], 'm', 'base_link upper corner of the workspace box', length=3),
@@ -81,6 +83,12 @@ def arm_param_specs(law):
               'finger tips ~0.2 m along the flange normal)', length=3),
         Param('workspace_decel', float, 0.5, 'm/s^2', 'braking deceleration towards a box wall (the step '
               'towards a wall is capped at sqrt(2 a d))', min=0.01, max=10.0),
+        Param('tracking_gain', float, 5.0, '1/s', 'correction of the execution error (what the arm did not '
+              'execute of the commands) per second; 0 = open loop', min=0.0, max=50.0),
+        Param('max_tracking_error', float, 0.03, 'm', 'the execution reference stays this close to the measured '
+              'tool0 (larger errors are dropped, not stored)', min=1e-4, max=0.5),
+        Param('max_tracking_rotation_error', float, 0.3, 'rad', 'same for the tool0 orientation',
+              min=1e-3, max=math.pi),
         Param('status_rate', float, 10.0, 'Hz', 'rate of the ~status JSON messages', min=0.1, max=125.0),
         Param('sched_fifo_priority', int, 0, '', '0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node '
               'threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)', min=0, max=99),
@@ -173,7 +181,9 @@ def arm_config_from(ns, law) -> ArmConfig:
                      joint_state_timeout=ns.joint_state_timeout, min_frame_interval=ns.min_frame_interval,
                      max_frame_interval=ns.max_frame_interval, max_hand_step=ns.max_hand_step,
                      limits=limits, workspace=box, tcp_offset=tuple(ns.tcp_offset),
-                     workspace_decel=ns.workspace_decel, **extra)
+                     workspace_decel=ns.workspace_decel, tracking_gain=ns.tracking_gain,
+                     max_tracking_error=ns.max_tracking_error,
+                     max_tracking_rotation_error=ns.max_tracking_rotation_error, **extra)
 
 
 def grasp_config_from(ns) -> GraspConfig:
