@@ -28,7 +28,8 @@ python3 -m pytest -q -p no:cacheprovider "${unit_dirs[@]}" --junitxml="$RESULTS/
 
 echo "== [2/3] gtest + rostests (catkin run_tests)"
 # catkin's run_tests exits 0 even when tests fail: the verdict comes from the XML files below.
-"$WS/scripts/build.sh" run_tests || status=1
+# One test at a time: the system tests bring up a whole cell on fixed ports.
+BUILD_JOBS=1 "$WS/scripts/build.sh" run_tests || status=1
 grep -E '^(\[ROSTEST\]|\[ RUN|\[  FAILED|\[       OK|-- run_tests|SUMMARY|\s+\* RESULT)' \
   "$WS/.bootstrap/build.log" | tail -n 80 || true
 
