@@ -39,6 +39,7 @@ WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(WS, 'tests', 'system'))
 from benchlib import StallDetector, pct, print_table, private_roscore  # noqa: E402
+from hand_teleop_control import so3  # noqa: E402
 
 REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
 
@@ -46,15 +47,6 @@ REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
 def rot_z(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def quat_to_matrix(q):
-    x, y, z, w = q
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 def angle_between(Ra, Rb):
@@ -77,7 +69,7 @@ class Truth:
         p, o = m.pose.position, m.pose.orientation
         with self.lock:
             self.tcp.append((m.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                             quat_to_matrix((o.x, o.y, o.z, o.w))))
+                             so3.matrix_from_quaternion((o.x, o.y, o.z, o.w))))
 
     def _on_js(self, m):
         if self._idx is None:

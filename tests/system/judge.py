@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from hand_teleop_control import so3
+
 # 3F gripper points in tool0 [m]: palm box corners (0.12 x 0.11 x 0.09 m box centred 0.045 m along
 # tool0 z, src/ur5_sim/urdf) and the finger-tip TCP 0.1525 m along tool0 z.
 GRIPPER_POINTS_TOOL0 = np.array([[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045]
@@ -127,14 +129,7 @@ def acceleration_violations(t, qd, a_max, tol=0.25, min_dt=0.016, exclude=()):
             [float(x) for x in qdd.max(axis=0)])
 
 
-def quat_matrix(q):
-    """3x3 rotation from a quaternion (x, y, z, w)."""
-    x, y, z, w = q
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+quat_matrix = so3.matrix_from_quaternion
 
 
 def lowest_gripper_z(tcp_xyz, tcp_quat, points=GRIPPER_POINTS_TOOL0):

@@ -70,3 +70,13 @@ def renormalize(R):
     return np.array([[a0, b0, a1 * b2 - a2 * b1],
                      [a1, b1, a2 * b0 - a0 * b2],
                      [a2, b2, a0 * b1 - a1 * b0]])
+
+
+def matrix_from_quaternion(xyzw):
+    """3x3 rotation matrix from a quaternion (x, y, z, w), normalised first (ROS message order)."""
+    x, y, z, w = xyzw
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
