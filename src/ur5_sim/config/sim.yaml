@@ -5,7 +5,7 @@ secondary_port: 30002          # UR secondary interface (10 Hz robot state)
 realtime_port: 30003           # UR realtime interface (125 Hz, 1060-byte software-3.4 packets)
 modbus_port: 1502              # Robotiq 3F Modbus TCP port; the real gripper uses 502 (needs root), bringup passes 1502
 physics_rate: 500.0            # Hz, physics + joint control tick; multiple of 125 Hz, >= 500
-solver_iterations: 20          # pybullet constraint solver iterations per tick (unitless)
+solver_iterations: 30          # pybullet constraint solver iterations per tick (unitless); 20 lets a squeezed 20 g can sink ~7 mm into the fingers
 max_lag: 0.5                   # s, backlog the real-time loop catches up (VM freezes reach ~0.3 s under load) before it drops ticks
 truth_rate: 50.0               # Hz, /sim/* ground-truth topics
 set_robot_description: true    # write the cell URDF to /robot_description

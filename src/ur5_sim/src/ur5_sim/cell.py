@@ -31,7 +31,7 @@ class CellConfig:
     canister_height: float = 0.115                # m
     canister_mass: float = 0.02                   # kg
     canister_friction: float = 0.8                # Coulomb coefficient
-    solver_iterations: int = 20
+    solver_iterations: int = 30                   # enough for a squeezed 20 g can (penetration < 6 mm)
     gripper_activation_time: float = 1.5          # s
     gripper_mode_change_time: float = 0.6         # s
     extra: dict = field(default_factory=dict)

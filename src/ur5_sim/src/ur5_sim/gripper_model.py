@@ -159,8 +159,19 @@ class GripperModel:
             for f in 'ABC':
                 self.goal[f] = max(OPEN_LIMIT[f], travel * req[f] / 255.0)
             self.goal['S'] = float(c['rPRS']) if c['rICS'] else self._mode_scissor()
-        self.detect = {f: 0 for f in FINGERS}
-        self.blocked = {f: False for f in FINGERS}
+        for f in FINGERS:
+            if self.blocked[f] and self._still_blocked(f):
+                continue        # the object is still in the way: keep pressing, keep reporting it
+            self.detect[f] = 0
+            self.blocked[f] = False
+
+    def _still_blocked(self, f):
+        """True if finger f's new goal lies beyond its contact position in the direction it was
+        blocked: a repeated or further go-to re-stalls at once on the real gripper, so the drive
+        keeps pressing instead of restarting its motion (the grasping node re-sends the request
+        with every hand frame)."""
+        direction = 1.0 if self.detect[f] == 2 else -1.0
+        return (self.goal[f] - self.actual[f]) * direction > STALL_COUNTS
 
     # ----- simulation step
     def _speed(self, f):
@@ -194,8 +205,17 @@ class GripperModel:
                 self._apply_goals() if self.cmd['rGTO'] and self.fault == 0 else self._hold()
         active = self.imc in (1, 2, 3) or self._release
         for f in FINGERS:
-            if not active or self.blocked[f]:
+            if not active:
                 self.moving[f] = False
+                continue
+            if self.blocked[f]:
+                # Stalled on an object: the drive keeps pushing with its force limit, its set
+                # point a small margin beyond the measured position (follows a yielding object
+                # without winding up).
+                self.moving[f] = False
+                direction = 1.0 if self.detect[f] == 2 else -1.0
+                hold = self.actual[f] + direction * HOLD_MARGIN_COUNTS
+                self.target[f] = min(hold, self.goal[f]) if direction > 0 else max(hold, self.goal[f])
                 continue
             err = self.goal[f] - self.target[f]
             stepmax = self._speed(f) * dt

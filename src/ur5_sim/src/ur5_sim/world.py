@@ -25,10 +25,13 @@ J2_UPPER = 1.5708
 J3_LOWER, J3_UPPER = -1.2217, -0.0523
 SCISSOR_LIMIT = 0.1919
 FINGER_LINK_PREFIX = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}
-# Lever arms turning the fingertip force limit into joint torque limits [m].
-LEVER_J1, LEVER_J23 = 0.10, 0.05
-# A stalled finger's drive is not backdrivable: it holds with this multiple of the force limit.
-HOLD_FACTOR = 2.0
+# Lever arms turning the register force limit (15..60 N) into joint torque limits [m]: joint_1 to
+# the middle of the proximal phalanx (where a can of 66 mm is gripped), joint_2/3 to the middle of
+# the distal phalanges. Longer levers (fingertip lever on joint_1, doubled holding torque) squeezed
+# a 20 g can with 100-160 N per finger and 10-20 mm of penetration, which the solver released as
+# a kick on opening.
+LEVER_J1, LEVER_J23 = 0.03, 0.02
+LEVER_SCISSOR = 0.10     # scissor axis to the finger's grip point [m]
 # Approximate joint torque per motor current [N m / A] (gear x torque constant); not published,
 # only used to fill i_actual with plausible magnitudes.
 TORQUE_PER_AMP = (13.5, 13.5, 13.5, 9.3, 9.3, 9.3)
@@ -110,7 +113,7 @@ class World:
     def __init__(self, dt=0.002, table_height=0.75, q0=ur5_model.Q0,
                  canister_xyz=(0.60, 0.25), canister_yaw=0.0,
                  canister=dict(radius=0.033, height=0.115, mass=0.02, friction=0.8),
-                 solver_iterations=20, arm_position_gain=0.5, arm_velocity_gain=1.0):
+                 solver_iterations=30, arm_position_gain=0.5, arm_velocity_gain=1.0):
         self.dt = float(dt)
         self.table_height = float(table_height)
         self.canister_params = dict(canister)
@@ -152,6 +155,11 @@ class World:
                 if pre + link in self.link_index:
                     self.finger_of_link[self.link_index[pre + link]] = f
         self.wrist3 = self.link_index['wrist_3_link']
+        # Static friction anchors at the canister's contacts: without them pybullet's velocity-level
+        # friction lets a squeezed light body creep a little every tick (mm/s slip in the grip).
+        pb.changeDynamics(self.can, -1, frictionAnchor=1, physicsClientId=c)
+        for link in self.finger_of_link:
+            pb.changeDynamics(self.robot, link, frictionAnchor=1, physicsClientId=c)
         self._gains = (float(arm_position_gain), float(arm_velocity_gain))
         # base_link is bolted at (0, 0, table_height) in world with identity rotation.
         self.T_world_baselink = np.eye(4)
@@ -209,7 +217,7 @@ class World:
             angles = finger_angles(p)
             # Not activated ("limp"): the worm-gear drive is not backdrivable, the finger stays.
             force = 15.0 if limp else force
-            t1 = force * LEVER_J1 * (HOLD_FACTOR if blocked else 1.0)
+            t1 = force * LEVER_J1
             t23 = force * LEVER_J23
             joints += self.finger_joints[f]
             pos += list(angles)
@@ -218,7 +226,7 @@ class World:
         a = scissor_angle(s)
         joints += self.scissor_joints
         pos += [a, -a]
-        ts = max(force, 15.0) * LEVER_J1
+        ts = max(force, 15.0) * LEVER_SCISSOR
         forces += [ts, ts]
         pb.setJointMotorControlArray(self.robot, joints, pb.POSITION_CONTROL, targetPositions=pos,
                                      forces=forces, positionGains=[0.2] * len(joints),

@@ -206,3 +206,31 @@ def test_automatic_release_opens_and_needs_reactivation():
     g.write({'rACT': 0})
     activate(g, f)
     assert g.status()['gFLT'] == 0
+
+
+def test_repeated_go_to_keeps_pressing_on_the_object():
+    # The grasping node re-sends its request with every hand frame (~110 Hz): a finger stalled
+    # on the object must stay stalled (gDT=2, gSTA=2) and keep its set point a small margin past
+    # the contact instead of restarting its motion on every write.
+    g = GripperModel()
+    f = FakeFingers(block={'A': 120.0, 'B': 125.0, 'C': 122.0})
+    activate(g, f)
+    cmd = {'rACT': 1, 'rGTO': 1, 'rPRA': 200, 'rSPA': 255, 'rFRA': 100}
+    g.write(cmd)
+    f.step(g, 2.0)
+    assert g.status()['gSTA'] == 2
+    for k in range(120):
+        cmd['rPRA'] = 200 + k % 2          # grab strength jitter: the goal stays past the object
+        g.write(cmd)
+        f.step(g, 0.009)
+        s = g.status()
+        assert (s['gSTA'], s['gDTA'], s['gDTB'], s['gDTC']) == (2, 2, 2, 2)
+        for finger, block in f.block.items():
+            assert 0.0 < g.finger_targets()[finger][0] - block <= 3.0 + 1e-9
+    # A request short of the contact position opens the fingers to it.
+    cmd['rPRA'] = 60
+    f.block = {}
+    g.write(cmd)
+    f.step(g, 2.0)
+    s = g.status()
+    assert s['gSTA'] == 3 and abs(s['gPOA'] - 60) <= 3
