@@ -81,6 +81,22 @@ def time_to_rest(t, qd, t_ref, threshold=0.01, hold=0.3):
     return None, v_ref
 
 
+def physics_time(t, t_ref, max_gap):
+    """Simulated (physics) time of the samples stamped t, and of the wall time t_ref. The simulator
+    stamps ground truth with the wall time each physics tick stands for and drops ticks it is more
+    than max_lag behind (a VM freeze stops the whole machine, the simulated controller included,
+    which a real UR controller does not do). A stamp gap longer than max_gap (= truth period +
+    max_lag) therefore holds time that was never simulated; it is counted as max_gap."""
+    t = np.asarray(t, dtype=float)
+    gaps = np.minimum(np.diff(t), max_gap)
+    tp = np.concatenate([[0.0], np.cumsum(gaps)]) + (t[0] if len(t) else 0.0)
+    before = np.nonzero(t <= t_ref)[0]
+    if not len(before):
+        return tp, float(t_ref)
+    i = before[-1]
+    return tp, float(tp[i] + min(t_ref - t[i], max_gap))
+
+
 def finite_difference_acceleration(t, qd, min_dt=0.006):
     """Joint accelerations [rad/s^2] from speeds sampled at times t, differenced over spans of at
     least min_dt s (closer samples are merged so timestamp jitter does not blow up the result).
@@ -159,5 +175,5 @@ def max_step(t, x, window=None):
 
 
 __all__ = ['GRIPPER_POINTS_TOOL0', 'longest_true_run', 'pick_and_place', 'time_to_rest',
-           'finite_difference_acceleration', 'speed_violations', 'acceleration_violations',
+           'physics_time', 'finite_difference_acceleration', 'speed_violations', 'acceleration_violations',
            'quat_matrix', 'lowest_gripper_z', 'max_step']

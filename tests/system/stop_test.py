@@ -12,7 +12,8 @@ the case's fault is injected:
   --case kill_ur_driver   kill -9 of the UR driver (item d, 50 ms)
 
 and the arm must be at rest (every /sim/joint_states arm speed < --rest rad/s, and staying so for
-0.3 s) within --bound s of it, measured on the simulator's ground-truth stamps. The limits
+0.3 s) within --bound s of it, measured in simulated time (ground-truth stamps, with the time a VM
+freeze kept the simulated controller from running taken out: judge.physics_time). The limits
 invariant is checked up to the fault (after it the stop may brake harder than a_max on purpose).
 """
 import argparse
@@ -91,11 +92,15 @@ class StopOnFault(unittest.TestCase):
         d = truth.arrays()
         truth.close()
         np.savez(os.path.join(tmp, 'truth.npz'), t_fault=t_fault, **d)
-        delay, v_ref = judge.time_to_rest(d['js_t'], d['js_qd'], t_fault, threshold=a.rest, hold=0.3)
-        msg = ('%s: %s at %.3f with the arm at %.3f rad/s; at rest (< %.3f rad/s) after %s '
-               '(bound %.0f ms); truth in %s' % (a.case, what, t_fault, v_ref, a.rest,
-                                                 'never' if delay is None else '%.1f ms' % (1e3 * delay),
-                                                 1e3 * a.bound, tmp))
+        wall_delay, v_ref = judge.time_to_rest(d['js_t'], d['js_qd'], t_fault, threshold=a.rest, hold=0.3)
+        # Judge on simulated time: a VM freeze stalls the simulated controller too (see judge).
+        max_gap = 1.0 / rospy.get_param('/ur5_sim/truth_rate') + rospy.get_param('/ur5_sim/max_lag')
+        t_phys, t_fault_phys = judge.physics_time(d['js_t'], t_fault, max_gap)
+        delay, _ = judge.time_to_rest(t_phys, d['js_qd'], t_fault_phys, threshold=a.rest, hold=0.3)
+        fmt = lambda x: 'never' if x is None else '%.1f ms' % (1e3 * x)  # noqa: E731
+        msg = ('%s: %s at %.3f with the arm at %.3f rad/s; at rest (< %.3f rad/s) after %s of simulated '
+               'time (%s wall) (bound %.0f ms); truth in %s' % (a.case, what, t_fault, v_ref, a.rest, fmt(delay),
+                                                               fmt(wall_delay), 1e3 * a.bound, tmp))
         print(msg)
         rospy.loginfo(msg)
         self.assertGreaterEqual(v_ref, a.trigger * 0.5, 'not mid-motion at the fault: ' + msg)

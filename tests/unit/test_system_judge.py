@@ -165,3 +165,12 @@ def test_quat_matrix_is_rotation():
     R = judge.quat_matrix(q)
     assert np.allclose(R @ R.T, np.eye(3)) and np.isclose(np.linalg.det(R), 1.0)
     assert np.allclose(R @ [0, 1, 0], [0, math.cos(0.6), math.sin(0.6)])
+
+
+def test_physics_time_takes_out_frozen_gaps():
+    t = np.array([0.0, 0.008, 0.016, 0.116, 0.124])   # a 100 ms freeze between samples 2 and 3
+    tp, t_ref = judge.physics_time(t, 0.010, max_gap=0.018)
+    assert np.allclose(tp, [0.0, 0.008, 0.016, 0.034, 0.042])
+    assert abs(t_ref - 0.010) < 1e-12
+    _, t_late = judge.physics_time(t, 0.2, max_gap=0.018)
+    assert abs(t_late - (0.042 + 0.018)) < 1e-12

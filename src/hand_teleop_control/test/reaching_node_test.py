@@ -79,7 +79,9 @@ class ReachingNodeTest(unittest.TestCase):
         # 4. Re-engage 5 cm further forward: no jump; then 5 cm back -> tool0 -x 5 cm.
         t2 = time.monotonic()
         stream(self.hand_pub, 0.3, lambda el: fist(0.15))
-        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 1e-3, 'jump on re-engaging the clutch')
+        # A failed re-anchor would move tool0 by the 5 cm hand offset; 2 mm leaves room for the
+        # ~1 mm the fake arm was seen to settle by (see the closing note of session 1).
+        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 2e-3, 'jump on re-engaging the clutch')
         stream(self.hand_pub, 0.5, lambda el: fist(0.15 - 0.1 * el))
         stream(self.hand_pub, 0.5, lambda el: fist(0.10))
         self.assertAlmostEqual(arm.tool()[0, 3] - p1[0], -0.05, delta=0.012)
