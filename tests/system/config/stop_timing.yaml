@@ -13,13 +13,13 @@ ur_driver:
   stop_acceleration: 40.0  # rad/s^2, stopj a used then
 # When the UR driver dies, the controller brakes with the `a` of the last speedj once its t has run
 # out: ~t + v/a. With the shipped speedj_acceleration (3 rad/s^2 = a_max) that is 80 ms from
-# 0.16 rad/s, so the kill tests raise it to 10 rad/s^2 (UR5 controller-side accelerations ~30 rad/s^2
+# 0.16 rad/s, so the kill tests raise it to 15 rad/s^2 (UR5 controller-side accelerations ~30 rad/s^2
 # trip safety stops). The commanded speed profile stays limited to a_max; the arm itself may then
 # accelerate at up to speedj_acceleration, which the limits invariant takes as the physical bound.
 reaching_node:
   hand_timeout: 0.03       # s, 3 Leap frames (~110 Hz): a stopped session is noticed after 30 ms
                            #    [stale input: 100 ms]
-  speedj_acceleration: 10.0  # rad/s^2 [kill UR driver: 50 ms]
+  speedj_acceleration: 15.0  # rad/s^2 [kill UR driver: 50 ms; 10 gave 41-53 ms]
 manipulating_node:
   hand_timeout: 0.03       # s, as reaching_node
-  speedj_acceleration: 10.0  # rad/s^2, as reaching_node
+  speedj_acceleration: 15.0  # rad/s^2, as reaching_node
