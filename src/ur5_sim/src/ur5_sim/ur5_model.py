@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from hand_teleop_control import so3
+
 JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
                'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 
@@ -67,14 +69,7 @@ def rotvec_from_matrix(R):
     return w / (2.0 * math.sin(angle)) * angle
 
 
-def matrix_from_quaternion(xyzw):
-    """3x3 rotation matrix from a quaternion (x, y, z, w)."""
-    x, y, z, w = xyzw
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+matrix_from_quaternion = so3.matrix_from_quaternion  # 3x3 rotation from (x, y, z, w)
 
 
 def tool_vector(T_base_tool):
