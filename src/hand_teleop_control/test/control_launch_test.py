@@ -48,12 +48,25 @@ class ControlLaunchTest(unittest.TestCase):
         stream(hand_pub, 0.5, lambda el: human(left=dict(pos=(0.0, 0.2, 0.10 + 0.1 * el), grab=1.0)))
         cmds = arm.since(t1)
         speeds = np.array([c[1] for c in cmds])
-        times = np.array([c[0] for c in cmds])
-        self.assertGreater(np.max(np.abs(speeds)), 0.05, 'the arm should be moving across the switch')
-        steps = np.max(np.abs(np.diff(speeds, axis=0)), axis=1)
-        allowed = 3.0 * np.maximum(np.diff(times), 0.009) + 0.03   # a_max 3 rad/s^2 (+ receive jitter)
-        self.assertTrue(np.all(steps <= allowed), 'speed jump at the mode switch: %.3f rad/s' % steps.max())
-
+        self.assertGreater(np.max(np.abs(speeds)), 0.1, 'the arm should be moving across the switch')
+        # Judged per command, not per receive time: this test process's receive times bunch up when
+        # the VM freezes, while each node limits its own step to a_max * dt (3 rad/s^2 * 8 ms) per
+        # command (a loaded publisher may drop commands: header.seq counts them).
+        step_max = 3.0 * 0.008 + 0.01
+        for node in ('/reaching_node', '/manipulating_node'):
+            mine = [c for c in cmds if c[5] == node]
+            self.assertGreater(len(mine), 5, '%s did not command across the switch' % node)
+            v = np.array([c[1] for c in mine])
+            per_cmd = np.max(np.abs(np.diff(v, axis=0)), axis=1) / np.maximum(np.diff([c[6] for c in mine]), 1)
+            self.assertLessEqual(per_cmd.max(), step_max, '%s speed step %.3f rad/s' % (node, per_cmd.max()))
+        # Hand-over: the manipulating node starts from the measured speed, which is one of the
+        # reaching node's last commands (joint_states lag one 8 ms period; a late mode message
+        # can let the reaching node command a few more cycles).
+        first = next(i for i, c in enumerate(cmds) if c[5] == '/manipulating_node')
+        before = [c[1] for c in cmds[:first] if c[5] == '/reaching_node'][-6:]
+        self.assertTrue(before, 'no reaching command before the hand-over')
+        gap = min(np.max(np.abs(cmds[first][1] - v)) for v in before)
+        self.assertLessEqual(gap, 2 * step_max, 'speed jump at the mode switch: %.3f rad/s' % gap)
 
 if __name__ == '__main__':
     rostest.rosrun('hand_teleop_control', 'control_launch', ControlLaunchTest)

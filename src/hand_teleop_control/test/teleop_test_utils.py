@@ -53,7 +53,9 @@ class FakeArm:
         self.lock = threading.Lock()
         self.q = np.array(q0, float)
         self.qd = np.zeros(6)
-        self.commands = []            # (monotonic time, velocities, positions, accelerations, stamp)
+        # (monotonic receive time, velocities, positions, accelerations, joint names, publisher node,
+        #  header.seq: rospy numbers each publisher's messages, so a dropped command shows as a gap)
+        self.commands = []
         self.publishing = True
         self.pub = rospy.Publisher('/joint_states', JointState, queue_size=5)
         self.sub = rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True)
@@ -65,7 +67,8 @@ class FakeArm:
         with self.lock:
             self.qd = np.array(msg.points[0].velocities, float)
             self.commands.append((time.monotonic(), self.qd.copy(), list(msg.points[0].positions),
-                                  list(msg.points[0].accelerations), list(msg.joint_names)))
+                                  list(msg.points[0].accelerations), list(msg.joint_names),
+                                  msg._connection_header.get('callerid', ''), msg.header.seq))
 
     def _run(self):
         t_prev = time.monotonic()
