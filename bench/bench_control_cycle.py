@@ -5,7 +5,13 @@ base_link, H) + One-Euro filters + Algorithm 1/2 step (FK + IK + safety limits).
 A synthetic hand moves on a circle at 100 Hz frames; every frame is one cycle (the node computes
 when a frame arrives) plus tick cycles between frames. Prints p50/p99/max per cycle and per part.
 Wall-clock times include preemption by other processes on a shared machine; the thread-CPU row
-(CLOCK_THREAD_CPUTIME_ID) excludes it. Goal: p99 <= 0.3 ms. Usage: python3 bench/bench_control_cycle.py [n_cycles]
+(CLOCK_THREAD_CPUTIME_ID) excludes it (a frozen VM still counts: the guest cannot see it). The
+'excl. stalls' row drops cycles that overlap a gap of an in-process detector thread (which also
+fires on preemption), the 'excl. VM stalls' row those that overlap a gap of a SCHED_FIFO 99
+detector process (benchlib.ProcessStallDetector: VM freezes only). --fifo P runs the bench itself
+under SCHED_FIFO P, as the arm nodes' sched_fifo_priority does, so other processes do not preempt
+it. Goal: p99 <= 0.3 ms.
+Usage: python3 bench/bench_control_cycle.py [n_cycles] [--fifo P]
 """
 import gc
 import os
@@ -16,7 +22,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from benchlib import StallDetector  # noqa: E402
+from benchlib import ProcessStallDetector, StallDetector  # noqa: E402
 from hand_teleop_control import control_params as cp
 from hand_teleop_control import ur5_kinematics as kin
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
@@ -79,8 +85,16 @@ def run(law, n):
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 20000
+    args = sys.argv[1:]
+    fifo = 0
+    if '--fifo' in args:
+        i = args.index('--fifo')
+        fifo = int(args[i + 1])
+        del args[i:i + 2]
+    n = int(args[0]) if args else 20000
     sys.setswitchinterval(0.0005)     # the stall detector thread must not wait 5 ms for the GIL
+    if fifo:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo))   # threads made later inherit it
     # Single-call references.
     q = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
     T = kin.forward(q)
@@ -93,29 +107,34 @@ def main():
             fn()
             xs.append((time.perf_counter_ns() - c0) / 1e3)
         ref[name] = xs
-    print(f'control cycle compute, {n} frame cycles per law (python {sys.version.split()[0]})')
+    print(f'control cycle compute, {n} frame cycles per law (python {sys.version.split()[0]}, '
+          f'{"SCHED_FIFO %d" % fifo if fifo else "normal scheduling"})')
     print(f'{"part":<34}{"p50 us":>10}{"p99 us":>10}{"max us":>10}')
     for name, xs in ref.items():
         print(f'{"  " + name:<34}{pct(xs, 50):>10.1f}{pct(xs, 99):>10.1f}{max(xs):>10.1f}')
-    ok = ok_cpu = ok_clean = True
+    ok = ok_cpu = ok_clean = ok_vm = True
     for law in (REACHING, MANIPULATING):
-        with StallDetector() as stalls:
+        with ProcessStallDetector() as vm, StallDetector() as stalls:
             res, counters = run(law, n)
         res['clean'] = stalls.excluding_stalls(res['windows'], res['total']).tolist()
-        print(f'{law}: {len(res["clean"])}/{n} frame cycles clear of VM stalls ({stalls.summary()})')
+        res['vm'] = vm.excluding_stalls(res['windows'], res['total']).tolist()
+        print(f'{law}: {len(res["clean"])}/{n} frame cycles clear of detector-thread stalls ({stalls.summary()}), '
+              f'{len(res["vm"])}/{n} clear of VM stalls ({vm.summary()}{"" if vm.fifo else ", detector NOT FIFO"})')
         print(f'{law}  (events: {dict(counters)})')
-        for part in ('mapping', 'filters', 'law', 'total', 'cpu', 'clean', 'tick'):
+        for part in ('mapping', 'filters', 'law', 'total', 'cpu', 'clean', 'vm', 'tick'):
             xs = res[part]
             label = {'law': 'step: FK+IK+limits (frame)', 'total': 'TOTAL frame cycle',
                      'tick': 'tick cycle (no new frame)', 'mapping': 'hand mapping + checks',
                      'filters': 'One-Euro pos + rot', 'cpu': 'TOTAL frame cycle, thread CPU',
-                     'clean': 'TOTAL frame cycle, excl. stalls'}[part]
+                     'clean': 'TOTAL frame cycle, excl. stalls', 'vm': 'TOTAL frame cycle, excl. VM stalls'}[part]
             print(f'{"  " + label:<34}{pct(xs, 50):>10.1f}{pct(xs, 99):>10.1f}{max(xs):>10.1f}')
         ok &= pct(res['total'], 99) <= 300.0
         ok_cpu &= pct(res['cpu'], 99) <= 300.0
         ok_clean &= pct(res['clean'], 99) <= 300.0
+        ok_vm &= pct(res['vm'], 99) <= 300.0
     print('goal p99 <= 300 us per frame cycle: wall', 'MET' if ok else 'NOT MET',
-          '| thread CPU', 'MET' if ok_cpu else 'NOT MET', '| excl. stalls', 'MET' if ok_clean else 'NOT MET')
+          '| thread CPU', 'MET' if ok_cpu else 'NOT MET', '| excl. stalls', 'MET' if ok_clean else 'NOT MET',
+          '| excl. VM stalls', 'MET' if ok_vm else 'NOT MET')
     try:
         print('load average during the run: %.2f %.2f %.2f (2 cores)' % os.getloadavg())
     except OSError:

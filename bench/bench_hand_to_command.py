@@ -9,11 +9,19 @@ newest hand frame arrived in the node; the first command stamped at/after frame 
 (and before frame i+1's) is frame i's command, latency = its receive time - frame i's send time.
 The node's own arrival -> publish latency (median of its ~status windows) is printed beside.
 Frames that produced no command of their own (overwritten in the node's 1-deep queue) are
-counted as 'merged'. A side thread detects VM stalls (wake-up gaps > 5 ms); the stall-excluded
-p99 drops samples whose window touches one. Goal: p99 <= 2 ms.
+counted as 'merged'. Two detectors look for stalls (wake-up gaps > 5 ms of a 1 ms sleep loop):
+a side thread of this process (benchlib.StallDetector; it also fires on CPU contention and on this
+process's GIL, so excluding its windows hides ordinary preemption), and a separate SCHED_FIFO 99
+process (benchlib.ProcessStallDetector; only a frozen VM delays it). Each stall-excluded p99 drops
+the samples whose window touches one of that detector's gaps. The node's own latency parts
+(p50 of callback -> loop wake-up, compute, publish, from its ~status) are printed too.
+Goal: p99 <= 2 ms.
 Scenarios: normal scheduling, and SCHED_FIFO (--fifo priority) for the node's and the bench's
 threads (the node's `sched_fifo_priority` parameter). Each scenario runs --repeat times.
-Usage: bench_hand_to_command.py [--frames 10000] [--rate 200] [--repeat 2] [--fifo 50]
+--sync-publish publishes the hand frames synchronously (rospy queue_size=None: the socket write
+happens in publish()); by default rospy's queued publisher hands each frame to a writer thread,
+so the time until that thread runs counts as latency too.
+Usage: bench_hand_to_command.py [--frames 10000] [--rate 200] [--repeat 2] [--fifo 50] [--sync-publish]
 """
 import argparse
 import json
@@ -27,7 +35,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from benchlib import StallDetector, pct, print_table, private_roscore  # noqa: E402
+from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
 from hand_teleop_control.arm_node import set_fifo_priority  # noqa: E402
 
 PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src', 'hand_teleop_control')
@@ -36,7 +44,7 @@ PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src', 'han
 class Bench:
     """One private roscore and one rospy node for all runs; each run restarts reaching_node."""
 
-    def __init__(self):
+    def __init__(self, sync_publish=False):
         import rospy
         from hand_teleop_msgs.msg import Human_Orion
         from sensor_msgs.msg import JointState
@@ -48,12 +56,14 @@ class Bench:
         self.lock = threading.Lock()
         self.received = []                     # (wall receive time, stamp seconds)
         self.node_lat = []                     # the node's own arrival -> published latency (~status)
+        self.node_parts = []                   # (wake, compute, publish) p50 ms per ~status
         self.q = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])
         self.qd = np.zeros(6)
         self.Human_Orion, self.JointState, self.String = Human_Orion, JointState, String
         rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True, queue_size=100)
         rospy.Subscriber('/reaching_node/status', String, self._on_status)
-        self.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=100, tcp_nodelay=True)
+        self.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=None if sync_publish else 100,
+                                        tcp_nodelay=True)
         self.mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
         self.js_pub = rospy.Publisher('/joint_states', JointState, queue_size=10, tcp_nodelay=True)
         threading.Thread(target=self._arm, daemon=True).start()
@@ -69,6 +79,9 @@ class Bench:
         if st.get('latency_ms') and st.get('active'):
             with self.lock:
                 self.node_lat.append((st['latency_ms']['p50'], st['latency_ms']['p99']))
+                parts = st.get('latency_parts_p50_ms')
+                if parts:
+                    self.node_parts.append((parts['wake'], parts['compute'], parts['publish']))
 
     def _arm(self):
         from hand_teleop_control.ur5_kinematics import JOINT_NAMES
@@ -104,6 +117,7 @@ class Bench:
             with self.lock:
                 self.received.clear()
                 self.node_lat.clear()
+                self.node_parts.clear()
                 self.q = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])
             msg = self.Human_Orion()
             h = msg.left_hand
@@ -113,7 +127,7 @@ class Bench:
             h.palm_direction.z = 1.0
             sends = np.zeros(frames)
             period = 1.0 / rate
-            with StallDetector() as stalls:
+            with ProcessStallDetector() as vm_stalls, StallDetector() as stalls:
                 t0 = time.monotonic()
                 for i in range(frames):
                     a = 2.0 * math.pi * 0.2 * i * period
@@ -128,6 +142,7 @@ class Bench:
             with self.lock:
                 rec = list(self.received)
                 node_lat = list(self.node_lat)
+                node_parts = list(self.node_parts)
         finally:
             node.terminate()
             node.wait(timeout=10)
@@ -147,8 +162,12 @@ class Bench:
                 windows.append((lo + off, recv[j] + off))
         lat = np.array(lat) * 1e3
         clean = stalls.excluding_stalls(windows, lat)
+        vm_clean = vm_stalls.excluding_stalls(windows, lat)
+        parts = np.median(np.array(node_parts), axis=0) if node_parts else [math.nan] * 3
         return dict(n=len(lat), merged=frames - len(lat), p50=pct(lat, 50), p99=pct(lat, 99), max=float(lat.max()),
                     p99_clean=pct(clean, 99), n_clean=len(clean), stalls=stalls.summary(),
+                    p99_vm=pct(vm_clean, 99), n_vm=len(vm_clean), vm_stalls=vm_stalls.summary(), vm_fifo=vm_stalls.fifo,
+                    parts=parts,
                     node_p50=float(np.median([x[0] for x in node_lat])) if node_lat else math.nan,
                     node_p99=float(np.median([x[1] for x in node_lat])) if node_lat else math.nan)
 
@@ -166,27 +185,34 @@ def main():
     ap.add_argument('--frames', type=int, default=10000)
     ap.add_argument('--rate', type=float, default=200.0, help='hand frames per second')
     ap.add_argument('--repeat', type=int, default=2)
+    ap.add_argument('--sync-publish', action='store_true', help='publish hand frames synchronously (queue_size=None)')
     ap.add_argument('--fifo', type=int, default=50,
                     help='SCHED_FIFO priority of the second scenario (node and bench threads); 0 = skip it')
     args = ap.parse_args()
     sys.setswitchinterval(0.0005)     # the stall detector thread must not wait 5 ms for the GIL
     rows = []
     with private_roscore():
-        bench = Bench()
+        bench = Bench(args.sync_publish)
         results = []
         for fifo in ([0, args.fifo] if args.fifo else [0]):
             results += [(f'fifo {fifo}' if fifo else 'normal', bench.run_once(args.frames, args.rate, fifo))
                         for _ in range(args.repeat)]
     for r, (scen, res) in enumerate(results):
-        s = res['stalls']
+        s, v = res['stalls'], res['vm_stalls']
         rows.append([r + 1, scen, res['n'], res['merged'], f"{res['p50']:.3f}", f"{res['p99']:.3f}", f"{res['max']:.1f}",
-                     f"{res['p99_clean']:.3f}", res['n_clean'], s['count'], f"{s['max_ms']:.0f}",
+                     f"{res['p99_clean']:.3f}", res['n_clean'], s['count'],
+                     f"{res['p99_vm']:.3f}", res['n_vm'], v['count'], f"{v['max_ms']:.0f}",
                      f"{res['node_p50']:.3f}", f"{res['node_p99']:.3f}",
-                     'MET' if res['p99_clean'] <= 2.0 else 'NOT MET'])
+                     '/'.join(f'{x:.2f}' for x in res['parts']),
+                     'MET' if res['p99_vm'] <= 2.0 else 'NOT MET'])
+    fifo_note = '' if all(res['vm_fifo'] for _, res in results) else ' (VM detector WITHOUT SCHED_FIFO: it also counts contention)'
     print_table(f'/leap_motion_input -> /joint_speed_temp latency through reaching_node, ms '
-                f'({args.frames} frames at {args.rate:.0f} Hz; load avg {os.getloadavg()[0]:.2f} on 2 cores)',
-                ['run', 'scheduling', 'n', 'merged', 'p50', 'p99', 'max', 'p99 excl. stalls', 'n excl.', 'stalls', 'stall max ms',
-                 'in-node p50', 'in-node p99', 'goal p99<=2ms'], rows)
+                f'({args.frames} frames at {args.rate:.0f} Hz, {"synchronous" if args.sync_publish else "queued"} '
+                f'hand publisher; load avg {os.getloadavg()[0]:.2f} on 2 cores){fifo_note}',
+                ['run', 'scheduling', 'n', 'merged', 'p50', 'p99', 'max',
+                 'p99 excl. thread-det. stalls', 'n excl.', 'stalls',
+                 'p99 excl. VM stalls', 'n excl.', 'VM stalls', 'VM stall max ms',
+                 'in-node p50', 'in-node p99', 'in-node wake/compute/publish p50', 'goal p99<=2ms (excl. VM)'], rows)
 
 
 if __name__ == '__main__':

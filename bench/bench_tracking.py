@@ -18,8 +18,10 @@ cameras) on a private roscore, ground truth at --truth-rate Hz.
    RMS / max (raw and lag-removed) [deg].
 2. Delay: the fist rests, then one frame steps the palm by --step m; delay = first ground-truth
    sample with some arm joint faster than --onset rad/s minus the publish time of that frame
-   (resolution 1/truth-rate). p50 / p99 over --trials trials, raw and without trials that
-   overlap a VM stall (benchlib.StallDetector).
+   (resolution 1/truth-rate). p50 / p99 over --trials trials, raw, without trials that overlap
+   a gap of an in-process detector thread (benchlib.StallDetector: VM freezes, but also CPU
+   contention and this process's GIL) and without trials that overlap a VM freeze (gaps of the
+   SCHED_FIFO 99 detector process benchlib.ProcessStallDetector).
 Goals (issue 6): RMS <= 1 mm and <= 1 deg at 0.25 m/s; delay p99 <= 16 ms.
 
     source scripts/env.sh && bench/bench_tracking.py [--speeds 0.1 0.25 0.5] [--laps 2] [--trials 60]
@@ -38,7 +40,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(WS, 'tests', 'system'))
-from benchlib import StallDetector, pct, print_table, private_roscore  # noqa: E402
+from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
 from hand_teleop_control import so3  # noqa: E402
 
 REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
@@ -128,11 +130,16 @@ def hand_message(Human_Orion, M, scale, home, off, yaw, grab, stamp, frame_id, f
     return m
 
 
-def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008):
+def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, frame_steps=True,
+                filter_params=None, noise=0.0, seed=1):
     """The same circle through the real control law + hand pipeline of the node (shipped YAML)
     with an ideal arm (q integrates the commanded speed exactly) on a simulated clock: what the
-    law itself costs, without the simulator, the transport or this VM's stalls. Returns the
-    (hand log, EE samples, t_anchor, t_a, t_b) that evaluate() takes."""
+    law itself costs, without the simulator, the transport or this VM's stalls. The loop is
+    scheduled as arm_node's: a step at every hand frame and dt after the last step
+    (frame_steps=False: on a fixed dt grid only, as before). filter_params: (position, rotation)
+    OneEuroParams instead of the YAML's; noise: std [m] of Leap-like white noise on the palm
+    position (the commanded path stays the clean one). Returns the (hand log, EE samples, t_anchor, t_a, t_b)
+    that evaluate() takes."""
     import types
     import rospy
     import yaml
@@ -149,7 +156,7 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008):
     cfg = cp.arm_config_from(ns, law)
     mapping = cp.mapping_from(ns, ns.motion_scale)
     ctrl = ArmController(cfg)
-    pipe = HandPipeline(ns.hand, mapping, *cp.filter_params_from(ns))
+    pipe = HandPipeline(ns.hand, mapping, *(filter_params or cp.filter_params_from(ns)))
     M = np.asarray(mapping.unity_to_base, dtype=float)
     home = np.array([-0.12, 1.0, 0.35])
     q = start_q(lift)
@@ -160,6 +167,7 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008):
     total = rest + ramp + laps * T_lap + ramp + 0.5
     t, t_frame, t_tick, phase, k = 0.0, 0.0, 0.0, 0.0, 0
     log, samples = [], []
+    rng = np.random.default_rng(seed)
     while t < total:
         if t_frame <= t_tick:
             q = q + qd * (t_frame - t)
@@ -170,21 +178,25 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008):
             off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])
             yaw = yaw_amp * math.sin(phase) if law == MANIPULATING else 0.0
             k += 1
-            msg = hand_message(Human_Orion, M, mapping.scale, home, off, yaw, 1.0, rospy.Time.from_sec(1000.0 + t),
+            seen = off + rng.normal(0.0, noise, 3) if noise > 0.0 else off
+            msg = hand_message(Human_Orion, M, mapping.scale, home, seen, yaw, 1.0, rospy.Time.from_sec(1000.0 + t),
                                k, rate)
             mh, why = pipe(msg, t)
             ctrl.hand_frame(mh, t, why)
             log.append((t, off, yaw))
             t_frame += 1.0 / rate
-            continue
-        q = q + qd * (t_tick - t)
-        t = t_tick
+            if not frame_steps:
+                continue
+            # like arm_node: a frame wakes the loop at once, the next tick is dt after it
+        else:
+            q = q + qd * (t_tick - t)
+            t = t_tick
         cmd = ctrl.step(t, law, q, t, qd)
         if cmd is not None:
             qd = cmd.velocities
         B = kin.forward(q)
         samples.append((t, B[:3, 3].copy(), B[:3, :3].copy()))
-        t_tick += dt
+        t_tick = t + dt
     t_a = rest + ramp + 0.3 * T_lap
     t_b = rest + ramp + laps * T_lap
     return log, samples, rest - 0.01, t_a, t_b
@@ -403,7 +415,8 @@ def evaluate(hand_log, samples, t_anchor, t_a, t_b):
                 ang_rms_lag=np.degrees(np.sqrt(np.mean(a1 ** 2))), n=int(sel.sum()))
 
 
-def delay_trials(rospy, hand, truth, mode_pub, n, step, onset, stalls):
+def delay_trials(rospy, hand, truth, mode_pub, n, step, onset):
+    """[(delay s, monotonic publish time)] of the trials that saw the arm move."""
     from std_msgs.msg import String
     mode_pub.publish(String(REACHING))
     reset_hand(hand)
@@ -425,8 +438,7 @@ def delay_trials(rospy, hand, truth, mode_pub, n, step, onset, stalls):
         after = [(t, v) for t, v in truth.js_since(t_pub) if v >= onset]
         if not after:
             continue
-        d = after[0][0] - t_pub
-        out.append((d, stalls.overlaps(t_mono, t_mono + d)))
+        out.append((after[0][0] - t_pub, t_mono))
     return out
 
 
@@ -486,7 +498,7 @@ def main():
             time.sleep(3.0)            # nodes connect, gripper activates
             lift_arm(rospy, hand, mode_pub, a.lift)
             rows = []
-            with StallDetector() as stalls:
+            with ProcessStallDetector() as vm_stalls, StallDetector() as stalls:
                 for law in (REACHING, MANIPULATING):
                     for v in a.speeds:
                         events.take(law)
@@ -507,24 +519,28 @@ def main():
                                      '%.1f' % (1e3 * r['drift']), events.take(law),
                                      '%.2f' % r['ang_rms'], '%.2f' % r['ang_max'], '%.2f' % r['ang_rms_lag'], r['n']))
                         print('.', end='', flush=True)
-                delays = delay_trials(rospy, hand, truth, mode_pub, a.trials, a.step, a.onset, stalls)
-                stall_summary = stalls.summary() if hasattr(stalls, 'summary') else ''
+                delays = delay_trials(rospy, hand, truth, mode_pub, a.trials, a.step, a.onset)
+            stall_summary = stalls.summary()
             hand.stop()
             print_table('Tracking on the simulator (EE = tool0 from /sim/tcp_pose vs the commanded path; '
                         'circle r = %.2f m%s)' % (a.radius, ', yaw +-%.2f rad in manipulating' % a.yaw),
                         ['loop', 'v m/s', 'RMS mm', 'max mm', 'lag ms', 'RMS-lag mm', 'max-lag mm', 'local mm',
                          'drift mm', 'controller events', 'ang RMS deg', 'ang max deg', 'ang RMS-lag deg', 'samples'], rows)
             d_all = [1e3 * d for d, _ in delays]
-            d_ok = [1e3 * d for d, s in delays if not s]
+            d_ok = [1e3 * d for d, t in delays if not stalls.overlaps(t, t + d)]
+            d_vm = [1e3 * d for d, t in delays if not vm_stalls.overlaps(t, t + d)]
             print_table('Hand message -> sim joint motion delay (onset %.3f rad/s, truth %.0f Hz)'
                         % (a.onset, a.truth_rate),
                         ['set', 'n', 'p50 ms', 'p99 ms', 'max ms'],
                         [('raw', len(d_all), '%.1f' % pct(d_all, 50), '%.1f' % pct(d_all, 99),
                           '%.1f' % (max(d_all) if d_all else float('nan'))),
-                         ('without VM stalls', len(d_ok), '%.1f' % pct(d_ok, 50), '%.1f' % pct(d_ok, 99),
-                          '%.1f' % (max(d_ok) if d_ok else float('nan')))])
-            if stall_summary:
-                print('\nVM stalls during the bench: %s' % (stall_summary,))
+                         ('without detector-thread stalls', len(d_ok), '%.1f' % pct(d_ok, 50), '%.1f' % pct(d_ok, 99),
+                          '%.1f' % (max(d_ok) if d_ok else float('nan'))),
+                         ('without VM stalls (FIFO detector)', len(d_vm), '%.1f' % pct(d_vm, 50), '%.1f' % pct(d_vm, 99),
+                          '%.1f' % (max(d_vm) if d_vm else float('nan')))])
+            print('\nStalls during the bench: detector thread %s; VM (SCHED_FIFO detector process%s) %s; '
+                  'load avg %.2f' % (stall_summary, '' if vm_stalls.fifo else ', NOT FIFO', vm_stalls.summary(),
+                                     os.getloadavg()[0]))
             print('Goals: RMS <= 1 mm and <= 1 deg at 0.25 m/s; delay p99 <= 16 ms.')
         finally:
             os.killpg(launch.pid, 2)

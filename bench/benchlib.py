@@ -5,6 +5,13 @@ These 2-core VMs freeze both CPUs for 10–140 ms every 1–2 s, so raw p99/max 
 `StallDetector` runs a side thread that sleeps 1 ms at a time and records every wake-up gap longer
 than `threshold`; `excluding_stalls()` drops samples whose time window overlaps one of those gaps,
 which gives the stall-excluded p99 the benches report next to the raw numbers.
+
+A side *thread* also misses its wake-up when its own process holds the GIL or when other
+processes keep both cores busy, so on a loaded machine it counts ordinary CPU contention as
+stalls (and the stall-excluded p99 hides it). `ProcessStallDetector` runs the same loop in a
+separate process under SCHED_FIFO 99 (falls back to normal scheduling without CAP_SYS_NICE), so
+only a frozen VM (or the kernel) delays it: its gaps are the VM freezes alone. Both use
+CLOCK_MONOTONIC, which is the same in every process.
 """
 import contextlib
 import os
@@ -52,6 +59,59 @@ class StallDetector:
         d = np.array([e - s for s, e in self.stalls]) if self.stalls else np.zeros(0)
         return {'count': len(d), 'max_ms': float(d.max() * 1e3) if len(d) else 0.0,
                 'total_ms': float(d.sum() * 1e3)}
+
+
+_DETECTOR_CODE = r"""
+import os, sys, time
+threshold, tick, prio = float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+fifo = 0
+if prio > 0:
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
+        fifo = prio
+    except OSError:
+        pass
+sys.stdout.write('fifo %d\n' % fifo)
+sys.stdout.flush()
+stalls = []
+last = time.monotonic()
+try:
+    while True:
+        time.sleep(tick)
+        now = time.monotonic()
+        if now - last > threshold + tick:
+            stalls.append((last, now))
+        last = now
+except KeyboardInterrupt:
+    pass
+sys.stdout.write(''.join('%r %r\n' % s for s in stalls))
+"""
+
+
+class ProcessStallDetector(StallDetector):
+    """StallDetector whose sleeping loop runs in its own process at SCHED_FIFO `priority`
+    (see the module docstring); `fifo` tells whether it got it. Stalls are known after exit."""
+
+    def __init__(self, threshold=0.005, tick=0.001, priority=99):
+        super().__init__(threshold, tick)
+        self.priority = priority
+        self.fifo = 0
+        self._proc = None
+
+    def __enter__(self):
+        import signal
+        import sys
+        self._proc = subprocess.Popen([sys.executable, '-c', _DETECTOR_CODE, str(self.threshold),
+                                       str(self.tick), str(self.priority)],
+                                      stdout=subprocess.PIPE, text=True)
+        self.fifo = int(self._proc.stdout.readline().split()[1])
+        self._signal = signal.SIGINT
+        return self
+
+    def __exit__(self, *exc):
+        self._proc.send_signal(self._signal)
+        out, _ = self._proc.communicate(timeout=10)
+        self.stalls = [tuple(float(x) for x in line.split()) for line in out.splitlines() if line.strip()]
 
 
 def free_port():

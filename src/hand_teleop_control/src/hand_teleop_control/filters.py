@@ -82,37 +82,54 @@ class OneEuroPosition:
 
 
 class OneEuroRotation:
-    """One-Euro filter for a 3x3 rotation matrix: slerp from the estimate towards the sample."""
+    """One-Euro filter for a 3x3 rotation matrix: slerp from the estimate towards the sample.
+    Scalar math on row tuples (the estimate is kept as rows): numpy on 3x3 costs more in call
+    overhead than the arithmetic."""
 
     def __init__(self, params: OneEuroParams = OneEuroParams()):
         self.p = params
         self.reset()
 
     def reset(self):
-        self._R = None
+        self._R = None        # estimate, three row tuples
         self._w = 0.0
         self._t = None
 
     def __call__(self, R, t: float) -> np.ndarray:
         R = np.asarray(R, dtype=float)
-        if not np.all(np.isfinite(R)) or not math.isfinite(t):
+        S = R.tolist()
+        (s00, s01, s02), (s10, s11, s12), (s20, s21, s22) = S
+        if not (math.isfinite(s00 + s01 + s02 + s10 + s11 + s12 + s20 + s21 + s22)
+                or np.all(np.isfinite(R))) or not math.isfinite(t):
             raise ValueError('One-Euro input must be finite')
         if not self.p.enabled:
             return R.copy()
         if self._R is None or t - self._t > self.p.reset_after:
-            self._R, self._w, self._t = R.copy(), 0.0, t
+            self._R, self._w, self._t = S, 0.0, t
             return R.copy()
         dt = t - self._t
         if dt <= 0.0:
-            return self._R.copy()
-        rv = so3.log(self._R.T @ R)          # rotation from estimate to sample, estimate's frame
+            return np.array(self._R)
+        (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = self._R
+        # rotation from estimate to sample, in the estimate's frame: E^T S
+        M = ((e00 * s00 + e10 * s10 + e20 * s20, e00 * s01 + e10 * s11 + e20 * s21, e00 * s02 + e10 * s12 + e20 * s22),
+             (e01 * s00 + e11 * s10 + e21 * s20, e01 * s01 + e11 * s11 + e21 * s21, e01 * s02 + e11 * s12 + e21 * s22),
+             (e02 * s00 + e12 * s10 + e22 * s20, e02 * s01 + e12 * s11 + e22 * s21, e02 * s02 + e12 * s12 + e22 * s22))
+        rv = so3.log_rows(M)
+        if rv is None:                          # within 1e-4 rad of a half turn
+            rv = so3.log(np.array(M)).tolist()
+        x, y, z = rv
         a_d = smoothing_factor(self.p.d_cutoff, dt)
-        self._w += a_d * (float(np.linalg.norm(rv)) / dt - self._w)
+        self._w += a_d * (math.sqrt(x * x + y * y + z * z) / dt - self._w)
         cutoff = self.p.min_cutoff + self.p.beta * self._w
         a = smoothing_factor(cutoff, dt)
-        self._R = so3.renormalize(self._R @ so3.exp(a * rv))
+        (x00, x01, x02), (x10, x11, x12), (x20, x21, x22) = so3.exp_rows((a * x, a * y, a * z))
+        self._R = so3.renormalize_rows((
+            (e00 * x00 + e01 * x10 + e02 * x20, e00 * x01 + e01 * x11 + e02 * x21, e00 * x02 + e01 * x12 + e02 * x22),
+            (e10 * x00 + e11 * x10 + e12 * x20, e10 * x01 + e11 * x11 + e12 * x21, e10 * x02 + e11 * x12 + e12 * x22),
+            (e20 * x00 + e21 * x10 + e22 * x20, e20 * x01 + e21 * x11 + e22 * x21, e20 * x02 + e21 * x12 + e22 * x22)))
         self._t = t
-        return self._R.copy()
+        return np.array(self._R)
 
 
 __all__ = ['OneEuroParams', 'OneEuroPosition', 'OneEuroRotation', 'smoothing_factor']

@@ -9,6 +9,12 @@ along its path or stops, it never swerves.
 
 Recommended order in a control cycle (see :func:`limit_joint_speed`): singularity slow-down ->
 joint position margins -> joint speed limits -> acceleration limit.
+
+:func:`limit_joint_speed` and :func:`decelerate_to_rest` run every control cycle. For the usual
+input (six finite floats, a validated :class:`Limits`) they take a scalar-``math`` path that does
+the same floating-point operations in the same order as the numpy functions (numpy's per-call
+overhead dominates on 6-vectors: ~50 us against ~8 us); anything else goes through the numpy
+functions, which define the semantics. test_safety_fast_path.py checks that both agree exactly.
 """
 import math
 from dataclasses import dataclass
@@ -58,6 +64,29 @@ def _positive(x) -> bool:
         return math.isfinite(x) and x > 0.0
     except TypeError:
         return False
+
+
+def _floats6(x) -> Optional[list]:
+    """x as a list of 6 Python floats if it is a float64 array of shape (6,) or a list/tuple of 6
+    ints/floats whose sum is finite (so every element is), else None: the caller then takes the
+    generic numpy path, which handles (and rejects) everything else."""
+    t = type(x)
+    if t is np.ndarray:
+        if x.shape != (N_JOINTS,) or x.dtype != np.float64:
+            return None
+        v = x.tolist()
+    elif (t is list or t is tuple) and len(x) == N_JOINTS:
+        try:
+            v = [float(e) for e in x if isinstance(e, (float, int))]
+        except OverflowError:
+            return None
+        if len(v) != N_JOINTS:
+            return None
+    else:
+        return None
+    if not math.isfinite(v[0] + v[1] + v[2] + v[3] + v[4] + v[5]):
+        return None
+    return v
 
 
 def is_finite_vector(v, size: Optional[int] = None) -> bool:
@@ -210,6 +239,24 @@ def decelerate_to_rest(qd_prev, a_max, dt) -> np.ndarray:
     """Next joint speed [rad/s] on a straight ramp from qd_prev to zero that respects a_max
     [rad/s^2] (scalar or per-joint) on every joint with all joints stopping together (direction
     kept); use when the hand is lost. Non-finite input gives zeros (an immediate stop)."""
+    p = _floats6(qd_prev)
+    if p is not None and _positive(dt):
+        if type(a_max) is float:
+            lim = [a_max] * N_JOINTS if math.isfinite(a_max) else None
+        else:
+            lim = _floats6(a_max)
+        if lim is not None and min(lim) > 0.0:
+            # scalar path: the numpy code below, operation for operation
+            t_stop = max([abs(p[i]) / lim[i] for i in range(N_JOINTS)])
+            if t_stop <= dt:
+                return np.zeros(N_JOINTS)
+            k = 1.0 - dt / t_stop
+            return np.array([x * k for x in p])
+    return _decelerate_to_rest_numpy(qd_prev, a_max, dt)
+
+
+def _decelerate_to_rest_numpy(qd_prev, a_max, dt) -> np.ndarray:
+    """decelerate_to_rest for any input (numpy)."""
     p = _vec(qd_prev)
     n = N_JOINTS if p is None else p.size
     lim = _limit(a_max, n)
@@ -248,6 +295,12 @@ class Limits:
         for name in ('qd_max', 'a_max', 'q_min', 'q_max'):
             object.__setattr__(self, name, _six(getattr(self, name)))
         self.validate()
+        # Constants of the scalar path of limit_joint_speed (not fields: no effect on eq/repr).
+        m = self.q_margin
+        object.__setattr__(self, '_fast', (
+            self.qd_max, self.a_max,
+            tuple(lo + m for lo in self.q_min), tuple(hi - m for hi in self.q_max),
+            tuple(0.5 * a for a in self.a_max), tuple(2.0 * a for a in self.a_max)))
 
     def validate(self):
         """Raise ValueError naming the first bad field."""
@@ -286,6 +339,70 @@ def limit_joint_speed(qd_cmd, q, qd_prev, limits: Limits, dt, manipulability=Non
     Non-finite qd_cmd/q/dt gives a deceleration to rest from qd_prev (zeros if that is not
     finite either), reported as rejected.
     """
+    fast = getattr(limits, '_fast', None) if isinstance(limits, Limits) else None
+    if fast is not None and _positive(dt):
+        c, qv, p = _floats6(qd_cmd), _floats6(q), _floats6(qd_prev)
+        if c is not None and qv is not None and p is not None:
+            try:
+                return _limit_joint_speed_scalar(c, qv, p, limits, fast, dt, manipulability)
+            except ZeroDivisionError:      # a_max * dt underflowed to 0: let numpy decide
+                pass
+    return _limit_joint_speed_numpy(qd_cmd, q, qd_prev, limits, dt, manipulability)
+
+
+def _limit_joint_speed_scalar(c, q, p, limits, fast, dt, manipulability):
+    """limit_joint_speed on 6 finite floats each and dt > 0: the numpy path's operations in the
+    same order on Python floats (np.maximum(a, b) is `a if a > b else b`, np.minimum likewise)."""
+    qd_max, a_max, lo_band, hi_band, half_a, two_a = fast
+    rep = LimitReport()
+    rng = range(N_JOINTS)
+    if manipulability is not None:
+        rep.singularity = s = singularity_scale(manipulability, limits.w_stop, limits.w_slow)
+        c = [x * s for x in c]
+    # joint_position_margin (with a_max)
+    scale = None
+    for i in rng:
+        v = c[i]
+        if v > 0.0:
+            d = hi_band[i] - q[i]
+        elif v < 0.0:
+            d = q[i] - lo_band[i]
+        else:
+            continue                        # not moving: never limits the scale
+        d = d if d > 0.0 else 0.0
+        allowed = d / dt
+        brake = math.sqrt(two_a[i] * d) - half_a[i] * dt
+        brake = brake if brake > 0.0 else 0.0
+        allowed = allowed if allowed < brake else brake
+        r = allowed / abs(v)
+        scale = r if scale is None or r < scale else scale
+    if scale is not None:
+        scale = min(1.0, scale)
+        m = [x * scale for x in c]
+    else:
+        m = c
+    nc = max([abs(x) for x in c])
+    rep.margin = max([abs(x) for x in m]) / nc if nc > 0.0 else 1.0
+    # scale_joint_velocity
+    ratio = max([abs(m[i]) / qd_max[i] for i in rng])
+    if ratio <= 1.0:
+        v = m
+    else:
+        rep.velocity = k = 1.0 / ratio
+        v = [x * k for x in m]
+    # limit_acceleration
+    delta = [v[i] - p[i] for i in rng]
+    ratio = max([abs(delta[i]) / (a_max[i] * dt) for i in rng])
+    if ratio <= 1.0:
+        out = v
+    else:
+        out = [p[i] + delta[i] / ratio for i in rng]
+        rep.accel_limited = out != v
+    return np.array(out), rep
+
+
+def _limit_joint_speed_numpy(qd_cmd, q, qd_prev, limits: Limits, dt, manipulability=None):
+    """limit_joint_speed composed of the public numpy functions (any input)."""
     rep = LimitReport()
     prev = _vec(qd_prev, N_JOINTS)
     cmd = _vec(qd_cmd, N_JOINTS)

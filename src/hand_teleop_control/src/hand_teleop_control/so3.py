@@ -1,5 +1,9 @@
 """Small SO(3) helpers on 3x3 numpy rotation matrices (no ROS): rotation vector <-> matrix,
-re-orthonormalisation and the angle between two rotations. Frames are the caller's."""
+re-orthonormalisation and the angle between two rotations. Frames are the caller's.
+
+exp/log/renormalize run several times per control cycle: they work on Python floats (one
+tolist() in, one array out), which is several times faster than numpy on 3x3 matrices. The
+``*_rows`` variants take and return row tuples for callers that chain them without arrays."""
 import math
 
 import numpy as np
@@ -12,6 +16,11 @@ def hat(w):
 
 def exp(rv):
     """Rotation matrix of the rotation vector rv (axis * angle, rad), Rodrigues' formula."""
+    return np.array(exp_rows(rv.tolist() if type(rv) is np.ndarray and rv.ndim == 1 else rv))
+
+
+def exp_rows(rv):
+    """exp() as a tuple of three row tuples (rv: any 3-sequence of numbers)."""
     x, y, z = float(rv[0]), float(rv[1]), float(rv[2])
     th2 = x * x + y * y + z * z
     if th2 < 1e-18:
@@ -20,21 +29,40 @@ def exp(rv):
         th = math.sqrt(th2)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
     # R = I + a K + b K^2 with K = hat(rv); K^2 = rv rv^T - th2 I.
-    return np.array([[1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y],
-                     [b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x],
-                     [b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)]])
+    return ((1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y),
+            (b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x),
+            (b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)))
 
 
 def log(R):
     """Rotation vector (rad) of a proper rotation matrix; angle in [0, pi]."""
-    R = np.asarray(R, dtype=float)
+    if type(R) is np.ndarray and R.shape == (3, 3):
+        rows = R.tolist()
+    else:
+        rows = np.asarray(R, dtype=float).tolist()
+    v = log_rows(rows)
+    return np.array(v) if v is not None else _log_near_pi(np.array(rows, dtype=float))
+
+
+def log_rows(R):
+    """log() of a rotation given as three rows of floats, as a 3-tuple; None within 1e-4 rad of
+    pi (log() handles that case)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    th = math.acos(c)
+    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
+    if th < 1e-6:
+        return 0.5 * vx, 0.5 * vy, 0.5 * vz
+    if math.pi - th > 1e-4:
+        k = th / (2.0 * math.sin(th))
+        return k * vx, k * vy, k * vz
+    return None
+
+
+def _log_near_pi(R):
     c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
     th = math.acos(c)
     v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if th < 1e-6:
-        return 0.5 * v
-    if math.pi - th > 1e-4:
-        return (th / (2.0 * math.sin(th))) * v
     # Near pi: axis from the symmetric part (sin(th) ~ 0 makes v useless).
     B = 0.5 * (R + np.eye(3))
     k = int(np.argmax(np.diag(B)))
@@ -60,16 +88,22 @@ def orthonormalize(R):
 def renormalize(R):
     """Cheap re-orthonormalisation of a rotation matrix that has drifted by round-off
     (Gram-Schmidt on the first two columns, third = cross product)."""
-    (a0, b0, _), (a1, b1, _), (a2, b2, _) = np.asarray(R, dtype=float).tolist()
+    rows = R.tolist() if type(R) is np.ndarray else np.asarray(R, dtype=float).tolist()
+    return np.array(renormalize_rows(rows))
+
+
+def renormalize_rows(R):
+    """renormalize() on three rows of floats, returning three row tuples."""
+    (a0, b0, _), (a1, b1, _), (a2, b2, _) = R
     k = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
     a0, a1, a2 = a0 * k, a1 * k, a2 * k
     d = a0 * b0 + a1 * b1 + a2 * b2
     b0, b1, b2 = b0 - d * a0, b1 - d * a1, b2 - d * a2
     k = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
     b0, b1, b2 = b0 * k, b1 * k, b2 * k
-    return np.array([[a0, b0, a1 * b2 - a2 * b1],
-                     [a1, b1, a2 * b0 - a0 * b2],
-                     [a2, b2, a0 * b1 - a1 * b0]])
+    return ((a0, b0, a1 * b2 - a2 * b1),
+            (a1, b1, a2 * b0 - a0 * b2),
+            (a2, b2, a0 * b1 - a1 * b0))
 
 
 def matrix_from_quaternion(xyzw):

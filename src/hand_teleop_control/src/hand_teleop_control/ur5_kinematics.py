@@ -87,12 +87,15 @@ def _wrap(a: float) -> float:
 
 
 def _q6(q):
-    """Validate and convert a joint vector to a tuple of 6 floats; raises ValueError."""
-    if isinstance(q, np.ndarray):
-        q = q.tolist()
-    if len(q) != 6:
-        raise ValueError('joint vector must have 6 elements, got %d' % len(q))
-    q = tuple(float(v) for v in q)
+    """Validate and convert a joint vector to a sequence of 6 floats; raises ValueError."""
+    if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (6,):
+        q = q.tolist()                      # already Python floats (the control loop's case)
+    else:
+        if isinstance(q, np.ndarray):
+            q = q.tolist()
+        if len(q) != 6:
+            raise ValueError('joint vector must have 6 elements, got %d' % len(q))
+        q = tuple(float(v) for v in q)
     if not math.isfinite(q[0] + q[1] + q[2] + q[3] + q[4] + q[5]):
         raise ValueError('joint vector must be finite, got %r' % (q,))
     return q
@@ -126,10 +129,7 @@ def _fk_rows(q):
 def forward_base(q: Sequence[float]) -> np.ndarray:
     """4x4 homogeneous transform UR controller ``base`` -> ``tool0`` for joints q [rad]."""
     r = _fk_rows(_q6(q))
-    return np.array([[r[0], r[1], r[2], r[3]],
-                     [r[4], r[5], r[6], r[7]],
-                     [r[8], r[9], r[10], r[11]],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return np.array(r + (0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
 
 
 def forward(q: Sequence[float]) -> np.ndarray:
@@ -137,10 +137,8 @@ def forward(q: Sequence[float]) -> np.ndarray:
     on a wrong length or non-finite values)."""
     r = _fk_rows(_q6(q))
     # base_link = Rz(pi) * base: negate the x and y rows.
-    return np.array([[-r[0], -r[1], -r[2], -r[3]],
-                     [-r[4], -r[5], -r[6], -r[7]],
-                     [r[8], r[9], r[10], r[11]],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return np.array((-r[0], -r[1], -r[2], -r[3], -r[4], -r[5], -r[6], -r[7],
+                     r[8], r[9], r[10], r[11], 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
 
 
 def base_to_base_link(T) -> np.ndarray:
@@ -179,12 +177,21 @@ def _target_base_rows(T):
     return (-nx, -ox, -ax, -px, -ny, -oy, -ay, -py, nz, oz, az, pz)
 
 
-def _solve(r, q6_hint):
+def _solve(r, q6_hint, select=None):
     """All analytic solutions for the DH-base target rows r.
 
     Returns (shoulder_distance [m], list of (branch, q1..q6, |s5|, |s3|)); the list is empty when
     the target is out of reach or inside the shoulder cylinder (shoulder_distance is -1 then).
     Angles are not wrapped (q2, q4 and q6 may be off by a multiple of 2 pi).
+
+    With select = (ref, lo, hi) the list holds at most one entry, (solution, wrapped joints): the
+    one inverse_nearest picks, i.e. the smallest (cost, branch index) over the solutions that fit
+    the limits (_nearest_cost), which is what taking the first strictly better one in branch
+    order gives. The shoulder branch with q1 nearer ref[0] is solved first (then the wrist branch
+    nearer ref[4]), and a branch is not solved further when the q1 (plus q5) part of its cost
+    alone already loses to the best so far: every part is >= its wrapped square difference and
+    float sums of non-negative terms do not decrease, so such a branch could not have won.
+    Usually 1-2 of the 8 solutions are solved; the result equals selecting from all of them.
     """
     nx, ox, ax, px, ny, oy, ay, py, nz, oz, az, pz = r
     # Wrist point (origin of DH frame 5) = flange pulled back by d6 along the flange z axis.
@@ -201,7 +208,21 @@ def _solve(r, q6_hint):
     phi = math.atan2(wy, wx)
     dphi = math.atan2(D4, h)              # = asin(d4 / r)
     sols = []
-    for i1, q1 in ((0, phi + dphi), (1, phi + PI - dphi)):
+    shoulders = ((0, phi + dphi), (1, phi + PI - dphi))
+    if select is not None:
+        ref, lo, hi = select
+        remainder = math.remainder
+        best = None
+        best_cost, best_branch = math.inf, 8
+        d0, d1 = remainder(shoulders[0][1] - ref[0], TWO_PI), remainder(shoulders[1][1] - ref[0], TWO_PI)
+        lbs = (d0 * d0, d1 * d1)
+        if lbs[1] < lbs[0]:
+            shoulders = (shoulders[1], shoulders[0])
+    for i1, q1 in shoulders:
+        if select is not None:
+            lb1 = lbs[i1]
+            if lb1 > best_cost or (lb1 == best_cost and 4 * i1 > best_branch):
+                continue
         s1, c1 = math.sin(q1), math.cos(q1)
         # q5 from the flange z axis in frame 1: (c1 ax + s1 ay, az, s1 ax - c1 ay) =
         # (-c234 s5, -s234 s5, c5). Hawkins' acos((s1 px - c1 py - d4)/d6) is the same angle
@@ -217,7 +238,17 @@ def _solve(r, q6_hint):
         orow1 = c1 * ox + s1 * oy        # = -c234 c5 s6 - s234 c6
         nrow3 = s1 * nx - c1 * ny        # = s5 c6
         orow3 = s1 * ox - c1 * oy        # = -s5 s6
-        for i5, q5 in ((0, q5p), (1, -q5p)):
+        wrists = ((0, q5p), (1, -q5p))
+        if select is not None:
+            e0, e1 = remainder(q5p - ref[4], TWO_PI), remainder(-q5p - ref[4], TWO_PI)
+            lb5 = (lb1 + e0 * e0, lb1 + e1 * e1)
+            if lb5[1] < lb5[0]:
+                wrists = (wrists[1], wrists[0])
+        for i5, q5 in wrists:
+            if select is not None:
+                lb = lb5[i5]
+                if lb > best_cost or (lb == best_cost and 4 * i1 + 2 * i5 > best_branch):
+                    continue
             s5 = math.sin(q5)
             as5 = abs(s5)
             if as5 > 1e-12:
@@ -244,8 +275,45 @@ def _solve(r, q6_hint):
             for i3, q3, s3 in ((0, q3p, s3p), (1, -q3p, -s3p)):
                 q2 = math.atan2(y, x) - math.atan2(A3 * s3, A2 + A3 * c3)
                 q4 = q234 - q2 - q3
-                sols.append((4 * i1 + 2 * i5 + i3, q1, q2, q3, q4, q5, q6, as5, abs(s3)))
+                sol = (4 * i1 + 2 * i5 + i3, q1, q2, q3, q4, q5, q6, as5, abs(s3))
+                if select is None:
+                    sols.append(sol)
+                    continue
+                cost, qs = _nearest_cost(sol, ref, lo, hi, best_cost, sol[0] > best_branch)
+                if qs is not None:
+                    best_cost, best_branch, best = cost, sol[0], (sol, qs)
+    if select is not None:
+        return h, ([] if best is None else [best])
     return h, sols
+
+
+def _nearest_cost(s, ref, lo, hi, best_cost, tie_loses):
+    """(cost, wrapped joints) of solution s against ref: every joint shifted by a multiple of
+    2 pi to the value nearest ref within [lo, hi]; cost = sum of squared differences (in joint
+    order). qs is None if a joint cannot fit or s does not beat best_cost: a larger cost, or an
+    equal one when tie_loses (the partial sum is then returned)."""
+    remainder = math.remainder
+    cost = 0.0
+    qs = [0.0] * 6
+    for j in range(6):
+        rj = ref[j]
+        d = remainder(s[j + 1] - rj, TWO_PI)     # in [-pi, pi]
+        w = rj + d
+        if w > hi[j]:
+            w -= TWO_PI
+            if w < lo[j]:
+                return cost, None
+            d -= TWO_PI
+        elif w < lo[j]:
+            w += TWO_PI
+            if w > hi[j]:
+                return cost, None
+            d += TWO_PI
+        qs[j] = w
+        cost += d * d
+        if cost > best_cost or (tie_loses and cost == best_cost):
+            return cost, None
+    return cost, qs
 
 
 def inverse_branches(T, q6_des: float = 0.0):
@@ -271,8 +339,24 @@ def inverse_all(T, q6_des: float = 0.0) -> np.ndarray:
     return inverse_branches(T, q6_des)[1]
 
 
+_NOTHING = object()
+_limits_cache = (_NOTHING, _NOTHING, None)     # (lo, hi, converted) of the last tuple limits
+
+
 def _limits6(joint_limits):
+    global _limits_cache
     lo, hi = joint_limits
+    c_lo, c_hi, conv = _limits_cache
+    if lo is c_lo and hi is c_hi:
+        return conv                        # the same (immutable) tuples as last call
+    if type(lo) is tuple and type(hi) is tuple:
+        conv = _limits6_convert(lo, hi)
+        _limits_cache = (lo, hi, conv)
+        return conv
+    return _limits6_convert(lo, hi)
+
+
+def _limits6_convert(lo, hi):
     lo = [float(lo)] * 6 if np.ndim(lo) == 0 else [float(v) for v in lo]
     hi = [float(hi)] * 6 if np.ndim(hi) == 0 else [float(v) for v in hi]
     if len(lo) != 6 or len(hi) != 6:
@@ -307,39 +391,10 @@ def inverse_nearest(T, q_ref, joint_limits=_DEFAULT_ARG, *,
     if r is None or not math.isfinite(ref[0] + ref[1] + ref[2] + ref[3] + ref[4] + ref[5]):
         return IKResult(None, UNREACHABLE, -1)
     lo, hi = _DEFAULT_LIMITS if joint_limits is _DEFAULT_ARG else _limits6(joint_limits)
-    h, sols = _solve(r, ref[5])
-    if not sols:
+    h, best = _solve(r, ref[5], (ref, lo, hi))
+    if not best:
         return IKResult(None, UNREACHABLE, -1)
-    best = None
-    best_cost = math.inf
-    remainder = math.remainder
-    for s in sols:
-        cost = 0.0
-        qs = [0.0] * 6
-        for j in range(6):
-            rj = ref[j]
-            d = remainder(s[j + 1] - rj, TWO_PI)     # in [-pi, pi]
-            w = rj + d
-            if w > hi[j]:
-                w -= TWO_PI
-                if w < lo[j]:
-                    break
-                d -= TWO_PI
-            elif w < lo[j]:
-                w += TWO_PI
-                if w > hi[j]:
-                    break
-                d += TWO_PI
-            qs[j] = w
-            cost += d * d
-            if cost >= best_cost:
-                break
-        else:
-            best_cost = cost
-            best = (s, qs)
-    if best is None:
-        return IKResult(None, UNREACHABLE, -1)
-    s, qs = best
+    s, qs = best[0]
     branch = s[0]
     if h < shoulder_tol:
         return IKResult(None, SINGULAR_SHOULDER, branch)
@@ -378,15 +433,66 @@ def _frames_base(q):
     return np.array(zs), np.array(os_), T
 
 
+def _jacobian_columns(q):
+    """The 6 Jacobian columns (vx, vy, vz, wx, wy, wz) in base_link as tuples, q: 6 floats.
+    Closed form of the DH chain (the generic chain is _frames_base). In the DH base frame:
+    z0 = (0, 0, 1); joints 2-4 share the axis z1 = (s1, -c1, 0); z4, z5 as in _fk_rows."""
+    q1, q2, q3, q4, q5, _ = q
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s5, c5 = math.sin(q5), math.cos(q5)
+    q23 = q2 + q3
+    q234 = q23 + q4
+    s234, c234 = math.sin(q234), math.cos(q234)
+    r2 = A2 * math.cos(q2)                     # horizontal reach of o2 (in the arm plane)
+    r3 = r2 + A3 * math.cos(q23)               # ... of o3
+    z2_ = D1 + A2 * math.sin(q2)               # heights of o2, o3
+    z3_ = z2_ + A3 * math.sin(q23)
+    # joint axes z_i and origins o_i (frame before joint i+1), DH base frame
+    z1x, z1y = s1, -c1
+    z4x, z4y, z4z = c1 * s234, s1 * s234, -c234
+    u5, w5 = -s5 * c234, c5                    # z5 in frame 1 (x1, z1 parts); its base z = -s5 s234
+    z5x, z5y, z5z = c1 * u5 + s1 * w5, s1 * u5 - c1 * w5, -s5 * s234
+    o3x, o3y, o3z = c1 * r3, s1 * r3, z3_
+    o4x, o4y, o4z = o3x + D4 * z1x, o3y + D4 * z1y, o3z
+    o5x, o5y, o5z = o4x + D5 * z4x, o4y + D5 * z4y, o4z + D5 * z4z
+    px, py, pz = o5x + D6 * z5x, o5y + D6 * z5y, o5z + D6 * z5z
+    # linear part z_i x (p - o_i); z1 = z2 = z3 has no z component
+    d1z = pz - D1
+    d2x, d2y, d2z = px - c1 * r2, py - s1 * r2, pz - z2_
+    d3x, d3y, d3z = px - o3x, py - o3y, pz - o3z
+    d4x, d4y, d4z = px - o4x, py - o4y, pz - o4z
+    d5x, d5y, d5z = px - o5x, py - o5y, pz - o5z
+    # base -> base_link: negate x and y of both the linear and the angular parts.
+    return ((py, -px, 0.0, 0.0, 0.0, 1.0),
+            (-(z1y * d1z), z1x * d1z, z1x * py - z1y * px, -z1x, -z1y, 0.0),
+            (-(z1y * d2z), z1x * d2z, z1x * d2y - z1y * d2x, -z1x, -z1y, 0.0),
+            (-(z1y * d3z), z1x * d3z, z1x * d3y - z1y * d3x, -z1x, -z1y, 0.0),
+            (-(z4y * d4z - z4z * d4y), -(z4z * d4x - z4x * d4z), z4x * d4y - z4y * d4x, -z4x, -z4y, z4z),
+            (-(z5y * d5z - z5z * d5y), -(z5z * d5x - z5x * d5z), z5x * d5y - z5y * d5x, -z5x, -z5y, z5z))
+
+
 def jacobian(q: Sequence[float]) -> np.ndarray:
     """6x6 geometric Jacobian of the ``tool0`` origin in ``base_link``: rows 0-2 linear velocity
     [m/s per rad/s], rows 3-5 angular velocity [rad/s per rad/s]."""
+    return np.array(_jacobian_columns(_q6(q))).T
+
+
+def twist(q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
+    """jacobian(q) @ qd without forming the matrix: ``tool0`` twist in ``base_link``, (6,) =
+    linear [m/s] then angular [rad/s] velocity, for joints q [rad] and joint speeds qd [rad/s]."""
+    cols = _jacobian_columns(_q6(q))
+    w = _q6(qd)
+    return np.array([cols[0][i] * w[0] + cols[1][i] * w[1] + cols[2][i] * w[2] + cols[3][i] * w[3]
+                     + cols[4][i] * w[4] + cols[5][i] * w[5] for i in range(6)])
+
+
+def _jacobian_chain(q: Sequence[float]) -> np.ndarray:
+    """The same Jacobian from the generic DH chain (reference for the tests)."""
     zs, os_, T = _frames_base(_q6(q))
     p = T[:3, 3]
     J = np.empty((6, 6))
     J[:3, :] = np.cross(zs, p - os_).T
     J[3:, :] = zs.T
-    # base -> base_link: negate x and y of both the linear and the angular parts.
     J[[0, 1, 3, 4], :] *= -1.0
     return J
 
@@ -400,4 +506,4 @@ def manipulability(q: Sequence[float]) -> float:
 
 __all__ = ['JOINT_NAMES', 'IKResult', 'STATUSES', 'forward', 'forward_base', 'inverse_all',
            'inverse_branches', 'inverse_nearest', 'base_to_base_link', 'base_link_to_base',
-           'jacobian', 'manipulability', 'singularity_measures', 'T_BASE_LINK_BASE']
+           'jacobian', 'twist', 'manipulability', 'singularity_measures', 'T_BASE_LINK_BASE']
