@@ -5,7 +5,8 @@ The whole graph runs (the bringup, sim:=true); a hand session is played with `ro
 real time, and the outcome is judged on the simulator's ground truth only: the canister centre
 rises >= 5 cm above its start for >= 2 s, and then ends standing within 3 cm (x-y) of the scene's
 place target (/sim/place_target). The limits invariant (judge / systest_ros) is checked over the
-whole run.
+whole run. The graph under test and the player run under SCHED_FIFO (systest_ros.realtime_priority:
+a starved node trips the stale-input stops, which brake harder than a_max on purpose).
 
 Arguments (rostest args="..."):
   --session reference      play the repository's reference session bag (item a)
@@ -65,8 +66,10 @@ class PickAndPlace(unittest.TestCase):
             bag = sr.reference_session()
             self.assertTrue(os.path.isfile(bag), 'reference session bag missing: %s' % bag)
         rospy.loginfo('playing %s', bag)
+        sr.realtime_priority()
         time.sleep(1.0)        # a little truth before the session: the canister's rest height
         player = sr.SessionPlayer(bag, rate=1.0, log_path=os.path.join(tmp, 'rosbag_play.log'))
+        player.realtime_priority()
         player.wait(timeout=a.timeout)
         time.sleep(a.settle)
         d = truth.arrays()

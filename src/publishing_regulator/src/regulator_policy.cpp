@@ -26,6 +26,7 @@ RegulatorPolicy::RegulatorPolicy(const RegulatorConfig& config)
 Action RegulatorPolicy::onInput(double now) {
   have_input_ = true;
   last_input_time_ = now;
+  grace_used_ = false;
   next_deadline_ = now + config_.period;
   return Action::kForward;
 }
@@ -42,7 +43,12 @@ Action RegulatorPolicy::onDeadline(double now) {
   const auto periods_late = static_cast<std::uint64_t>(std::floor(lateness / config_.period));
   missed_ += periods_late;
   next_deadline_ += static_cast<double>(periods_late + 1) * config_.period;
-  return stale(now) ? Action::kZero : Action::kRepeat;
+  if (!stale(now)) return Action::kRepeat;
+  // Overslept into a stale verdict: a producer frozen with us gets one period to publish. Once
+  // zeros went out (or the grace was given) the episode is decided: never back to the old speed.
+  const bool grace = periods_late > 0 && !grace_used_;
+  grace_used_ = true;
+  return grace ? Action::kRepeat : Action::kZero;
 }
 
 void RegulatorPolicy::resetStatistics() {

@@ -1,5 +1,6 @@
 // gtest of the ROS-free regulator policy: forwarding, repetition on the absolute grid, the stale
-// gate, resume, missed-deadline accounting and parameter validation.
+// gate (with its one-period grace after a late wake-up), resume, missed-deadline accounting and
+// parameter validation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,6 +78,36 @@ TEST(RegulatorPolicy, StaleInputGivesZerosThenResumes) {
   EXPECT_EQ(p.onInput(resume), Action::kForward);
   EXPECT_FALSE(p.stale(resume));
   EXPECT_EQ(p.onDeadline(p.nextDeadline()), Action::kRepeat);
+}
+
+TEST(RegulatorPolicy, LateWakeUpGivesTheProducerOnePeriod) {
+  RegulatorPolicy p(config());
+  p.onInput(0.0);
+  // The whole machine froze for 140 ms: the regulator wakes 17 periods late and finds the input
+  // 148 ms old. It repeats once instead of zeroing (the producer was frozen too) ...
+  EXPECT_EQ(p.onDeadline(0.148), Action::kRepeat);
+  // ... and the producer publishes right after: nothing was ever zeroed.
+  EXPECT_EQ(p.onInput(0.150), Action::kForward);
+  EXPECT_EQ(p.onDeadline(p.nextDeadline()), Action::kRepeat);
+  // A producer that stays silent is zeroed on the next punctual deadline, one period later.
+  RegulatorPolicy q(config());
+  q.onInput(0.0);
+  EXPECT_EQ(q.onDeadline(0.148), Action::kRepeat);
+  EXPECT_EQ(q.onDeadline(q.nextDeadline()), Action::kZero);
+  // Only one grace per stale episode, even if every wake-up is late.
+  EXPECT_EQ(q.onDeadline(q.nextDeadline() + 0.02), Action::kZero);
+  // A punctual regulator zeroes at once (a dead producer on a running machine), and a late
+  // wake-up once it is zeroing never brings the old speed back.
+  RegulatorPolicy r(config());
+  r.onInput(0.0);
+  while (r.nextDeadline() < 0.1 - 1e-9) r.onDeadline(r.nextDeadline());
+  EXPECT_EQ(r.onDeadline(r.nextDeadline()), Action::kZero);
+  EXPECT_EQ(r.onDeadline(r.nextDeadline() + 0.05), Action::kZero);
+  EXPECT_EQ(r.onDeadline(r.nextDeadline()), Action::kZero);
+  // Fresh input ends the episode: the next stale verdict after a late wake-up has its grace again.
+  r.onInput(1.0);
+  EXPECT_EQ(r.onDeadline(1.2), Action::kRepeat);
+  EXPECT_EQ(r.onDeadline(r.nextDeadline()), Action::kZero);
 }
 
 TEST(RegulatorConfig, ValidationNamesTheParameter) {

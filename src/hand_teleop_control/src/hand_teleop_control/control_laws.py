@@ -26,22 +26,26 @@ decelerate to rest within the acceleration limit.
 Closing the loop on the measured pose. Starting each step from the measured theta_k keeps the
 arm from overshooting on late joint_states, but whatever the arm does not execute of a command
 (the simulator or a loaded controller running slower than real time, dropped or timed-out
-commands, sag under load) was lost for good, and so was every share of the hand motion that the
-safety limiter scaled away. Now an execution reference, anchored at the measured pose when the
-hand starts driving, advances by what each command would have done on an ideal arm
-(J(theta) theta_dot times the time it ran, at most max_frame_interval like the regulator's and
-driver's stale timeouts), less its correction share, plus the share of each hand step that the
-limiter scaled away (singularity, joint margin, joint speed) and the hand motion that arrives
-while joint_states are stale; the next step adds g (p_ref - p_k) (and the rotation error in
-manipulating), g = tracking_gain dt, so the arm makes up what it did not execute:
+commands, a regulator stop after a stall, the acceleration limit clipping a step, sag under
+load) would be lost for good. So an execution reference p_ref, anchored at the measured pose
+when the hand starts driving, advances by exactly the hand motion taken from the budget
+(v*dt over the time each command ran, at most max_frame_interval like the regulator's and
+driver's stale timeouts; plus the motion of burst frames and of frames that arrive while
+joint_states are stale): p_ref is where the hand has put the arm, whatever the arm did. The
+next step adds g (p_ref - p_k) (and the rotation error in manipulating), g = tracking_gain dt,
+so the arm makes up every shortfall, whatever its cause:
     p_{k+1} = p_k + dp + g (p_ref - p_k),
-with p_ref taken as it was when theta_k was measured (q_time; joint_states are tens of ms old on a
+except for the lag that the arm's braking would cover if the hand stopped now (the travel
+b = v t_stop / 2 of a ramp down at a_max): that share is not made up, or an acceleration-limited
+arm would catch up a lag and then overshoot when the hand stops. p_ref is taken as it was when
+theta_k was measured (q_time; joint_states are tens of ms old on a
 loaded machine, and that age is not a shortfall). Frames that arrive in a burst (held up, then
 delivered at once: arrival gap < half their stamp gap) go into the reference directly instead of
-being spread over one frame interval. On an ideal arm the reference equals the arm and the law is exactly Algorithm 1/2. Reference
-and pending budget stay within max_tracking_error (rotation: max_tracking_rotation_error) of the
-measured pose: a leash, so an arm held back by a limit never stores a jump (event
-'tracking_limit'). With the hand at rest, errors below REST_ERROR are left alone.
+being spread over one frame interval. On an ideal arm the reference equals the arm and the law
+is exactly Algorithm 1/2. The reference stays within max_tracking_error (rotation:
+max_tracking_rotation_error) of the measured pose: a leash, so an arm held back by a limit never
+stores a jump (event 'tracking_limit'); what the workspace wall holds back is taken out of it.
+With the hand at rest, errors below REST_ERROR are left alone.
 
 Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
 """
@@ -109,6 +113,20 @@ def f_S(grab_speed: float, floor: int = 40, full_speed: float = 2.0) -> int:
     if not math.isfinite(grab_speed) or grab_speed <= 0.0:
         return int(floor)
     return int(round(min(255.0, floor + (255.0 - floor) * grab_speed / full_speed)))
+
+
+def _beyond_braking(e: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The execution error e less the part of it, along the braking travel b, that braking
+    covers: a lag along b is reduced by |b| (not below zero); being ahead, or off to the side,
+    counts in full."""
+    nb = float(np.linalg.norm(b))
+    if nb == 0.0:
+        return e
+    u = b / nb
+    along = float(e @ u)
+    if along <= 0.0:
+        return e
+    return e - min(along, nb) * u
 
 
 # ----------------------------------------------------------------------------------------------
@@ -195,9 +213,7 @@ class ArmController:
         self._gain = cfg.tracking_gain * cfg.dt
         self._ref_p: Optional[np.ndarray] = None   # m, base_link, execution reference of tool0
         self._ref_R: Optional[np.ndarray] = None   # base_link, its orientation
-        self._ref_step = None     # (q, qd, correction p, r, t) of the last command, advances the reference
         self._ref_events: List[str] = []
-        self._held = (np.zeros(3), np.zeros(3))  # m/s, rad/s: hand motion the limiter held back
         self._ref_hist = deque(maxlen=64)         # (t, p, R) of the reference at the last steps
 
     # -- inputs --------------------------------------------------------------------------------
@@ -213,7 +229,6 @@ class ArmController:
         self._cmd_v = np.zeros(3)
         self._cmd_w = np.zeros(3)
         self._ref_p = self._ref_R = None
-        self._ref_step = None
 
     @property
     def tracking_error(self) -> Optional[np.ndarray]:
@@ -221,21 +236,6 @@ class ArmController:
         return self._err_p if self._ref_p is not None else None
 
     _err_p = np.zeros(3)
-
-    def _advance_reference(self, now):
-        """Advance the execution reference by what the last command would have done on an ideal
-        arm until `now`, less its correction share (call before every new command)."""
-        if self._ref_p is not None and self._ref_step is not None:
-            q_c, qd, corr_p, corr_r, t_cmd, (held_v, held_w) = self._ref_step
-            # the command ran (the regulator repeats it) until now, not necessarily one dt
-            span = min(max(now - t_cmd, 0.0), self.cfg.max_frame_interval)
-            tw = kin.jacobian(q_c) @ qd
-            k = span / self.cfg.dt
-            self._ref_p = self._ref_p + (tw[:3] + held_v) * span - corr_p * k
-            rot = (tw[3:] + held_w) * span - corr_r * k
-            if np.any(rot):
-                self._ref_R = so3.exp(rot) @ self._ref_R
-        self._ref_step = None
 
     def _update_reference(self, B, now, q_time):
         """Anchor the reference at the measured pose B if there is none, keep it on its leash
@@ -362,6 +362,11 @@ class ArmController:
         self._t_used = now if self._t_used is None else max(now, self._t_used)
         self._pending_p -= self._cmd_v * elapsed
         self._pending_r -= self._cmd_w * elapsed
+        if self._ref_p is not None:
+            # what the budget gave away is where the hand put the arm, executed or not
+            self._ref_p = self._ref_p + self._cmd_v * elapsed
+            if self._ref_R is not None and np.any(self._cmd_w):
+                self._ref_R = so3.exp(self._cmd_w * elapsed) @ self._ref_R
 
     def _step_amount(self, now, pend, vel):
         """Displacement of the next cycle: v*dt while the next frame is due; once it is overdue,
@@ -373,11 +378,8 @@ class ArmController:
             return np.zeros(3)
         return pend.copy() if float(s @ s) >= float(pend @ pend) else s
 
-    def _command(self, qd, q, positions, events, now, corr=(np.zeros(3), np.zeros(3))):
+    def _command(self, qd, positions, events, now):
         self.qd_prev = np.asarray(qd, dtype=float)
-        if self._ref_p is not None:
-            held, self._held = self._held, (np.zeros(3), np.zeros(3))
-            self._ref_step = (np.asarray(q, dtype=float), self.qd_prev, corr[0], corr[1], now, held)
         self.t_prev = now
         new, self._new_frame = self._new_frame, False
         for e in events:
@@ -388,7 +390,7 @@ class ArmController:
     def emergency_stop(self, now: float) -> ArmCommand:
         """Zero joint speed at once (used by a node after an unexpected internal error)."""
         self._drop_motion()
-        return self._command(np.zeros(6), np.zeros(6), np.zeros(6), ['internal_error'], now)
+        return self._command(np.zeros(6), np.zeros(6), ['internal_error'], now)
 
     def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
              qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:
@@ -417,7 +419,6 @@ class ArmController:
             self._drop_motion()
         elapsed = cfg.dt if self.t_prev is None else min(max(now - self.t_prev, 1e-4), cfg.dt)
         self._consume(now)
-        self._advance_reference(now)
 
         events: List[str] = []
         q_ok = q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout \
@@ -434,8 +435,7 @@ class ArmController:
                 self._pending_p[:] = 0.0
                 self._pending_r[:] = 0.0
             self.stopping = False if not own else self.stopping
-            cmd = self._command(np.zeros(6), np.zeros(6) if q is None else q, q if q is not None else np.zeros(6),
-                                ['stale_joint_states'], now)
+            cmd = self._command(np.zeros(6), q if q is not None else np.zeros(6), ['stale_joint_states'], now)
             return cmd
         q = np.asarray(q, dtype=float)
 
@@ -456,12 +456,14 @@ class ArmController:
                 # after a real gap (> max_frame_interval by its stamp) re-anchors in hand_frame().
                 self._v[:] = 0.0
                 self._w[:] = 0.0
+                self._cmd_v = np.zeros(3)
+                self._cmd_w = np.zeros(3)
             else:
                 self._drop_motion()
             qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
             if self.stopping and not np.any(qd):
                 self.stopping = False
-            return self._command(qd, q, q, events, now)
+            return self._command(qd, q, events, now)
 
         dp = self._step_amount(now, self._pending_p, self._v)
         dr = self._step_amount(now, self._pending_r, self._w) if cfg.law == MANIPULATING else np.zeros(3)
@@ -472,24 +474,34 @@ class ArmController:
         events += self._ref_events
         if cfg.law != MANIPULATING:
             e_r = np.zeros(3)          # Algorithm 1 keeps E_k
-        corr_p, corr_r = self._gain * e_p, self._gain * e_r
+        # A lag the arm's braking would recover is not a shortfall yet: if the hand stopped now,
+        # the arm (ramping down within a_max, all joints together) would still travel
+        # b = v t_stop / 2. Making up that share of the lag would make an acceleration-limited
+        # arm overshoot the hand target when the hand stops, so it is left to the braking.
+        b_p, b_r = self._braking_travel(q)
+        corr_p = self._gain * _beyond_braking(e_p, b_p)
+        corr_r = self._gain * _beyond_braking(e_r, b_r) if cfg.law == MANIPULATING else np.zeros(3)
         if float(dp @ dp) < 1e-18 and float(dr @ dr) < 1e-18 and \
                 float(e_p @ e_p) < REST_ERROR ** 2 and float(e_r @ e_r) < REST_ROTATION_ERROR ** 2:
             # Nothing to follow this cycle: come to rest along the path (no IK round-off noise).
             qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            return self._command(qd, q, q, events, now)
+            return self._command(qd, q, events, now)
         if cfg.law == MANIPULATING:
             B_next = manipulating_target(B, dp + corr_p, so3.exp(dr + corr_r))
         else:
             B_next = reaching_target(B, dp + corr_p)
-        if self._clamp_workspace(B, B_next):
+        held_back = self._clamp_workspace(B, B_next)
+        if held_back is not None:
             events.append('workspace')      # what the wall holds back is dropped, not stored
+            self._ref_p = self._ref_p + held_back
+            self._ref_hist = deque(((t_h, p_h + held_back, R_h) for t_h, p_h, R_h in self._ref_hist),
+                                   maxlen=self._ref_hist.maxlen)
         ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))
         if ik.q is None:
             events.append('ik_' + ik.status)
             self._drop_motion()
             qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            return self._command(qd, q, q, events, now)
+            return self._command(qd, q, events, now)
         qd_des = joint_speed(ik.q, q, cfg.dt)
         w_now, w_next = kin.manipulability(q), kin.manipulability(ik.q)
         # Slow down only when approaching a singularity, so the arm can always back out of one.
@@ -503,19 +515,24 @@ class ArmController:
             events.append('velocity_limit')
         if rep.rejected:
             events.append('rejected')
-        # A limited cycle must not lose hand displacement: the share of this hand step that the
-        # limiter scaled away goes into the reference, which the arm then makes up smoothly.
-        # (applied over the time the command runs, as the budget is charged: see _advance_reference)
-        held = (1.0 - rep.singularity * rep.margin * rep.velocity) / cfg.dt
-        self._held = (held * dp, held * dr)
-        nd = float(qd_des @ qd_des)
-        share = 0.0 if nd == 0.0 else min(1.0, max(0.0, float(qd @ qd_des) / nd))
-        return self._command(qd, q, ik.q, events, now, (share * corr_p, share * corr_r))
+        # A limited cycle loses no hand displacement: the reference holds it (see _consume).
+        return self._command(qd, ik.q, events, now)
 
-    def _clamp_workspace(self, B, B_next) -> bool:
+    def _braking_travel(self, q):
+        """(m, rad) base_link translation and rotation of tool0 while the last command ramps
+        down to rest at the acceleration limit (decelerate_to_rest): twist(qd_prev) t_stop / 2."""
+        qd = self.qd_prev
+        if not np.any(qd):
+            return np.zeros(3), np.zeros(3)
+        t_stop = float(np.max(np.abs(qd) / np.asarray(self.cfg.limits.a_max, dtype=float)))
+        tw = kin.jacobian(q) @ qd * (0.5 * t_stop)
+        return tw[:3], tw[3:]
+
+    def _clamp_workspace(self, B, B_next) -> Optional[np.ndarray]:
         """Keep the TCP point of B_next in the box (modifies B_next). Towards a wall the step is
         also capped at the braking speed sqrt(2 a d) (a = workspace_decel) so the arm can stop at
-        the wall under its acceleration limit; an axis already outside may only move inwards."""
+        the wall under its acceleration limit; an axis already outside may only move inwards.
+        Returns the shift applied to B_next's position [m, base_link], None if none."""
         ox, oy, oz = self._tcp
         cur = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B[:3].tolist()]
         nxt = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B_next[:3].tolist()]
@@ -534,9 +551,11 @@ class ArmController:
             if abs(step) > allowed:
                 fixed[i] = cur[i] + math.copysign(allowed, step)
                 hit = True
-        if hit:
-            B_next[:3, 3] += np.subtract(fixed, nxt)
-        return hit
+        if not hit:
+            return None
+        shift = np.subtract(fixed, nxt)
+        B_next[:3, 3] += shift
+        return shift
 
 
 # ----------------------------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """Outcome of a recorded teleoperation run (a rosbag of the live graph), pure (no ROS; rosbags).
 
 Reads /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joint_speed_temp,
-/SModelRobotOutput, /SModelRobotInput, /sim/canister_pose, /sim/tcp_pose and every */status
+/SModelRobotOutput, /SModelRobotInput, /sim/canister_pose, /sim/tcp_pose, /sim/joint_states and every */status
 topic (std_msgs/String JSON of the control nodes), then judges:
 
 * lifted: canister height above its initial height (max, longest hold >= 5 cm);
@@ -13,7 +13,9 @@ topic (std_msgs/String JSON of the control nodes), then judges:
   reaching, manipulating entered, hand reacquired after a drop-out or a frame gap > 0.1 s) and
   then moves by the mapped palm displacements (and hand rotation changes in manipulating):
   Algorithms 1-2 without lag. Error = position distance at each hand frame (lag included);
-* limits: controller status event counts, commanded joint speed/acceleration vs the limits,
+* limits: controller status event counts, commanded joint speed/acceleration vs the limits
+  (accelerations differenced over >= 16 ms; stop commands, which brake at their own speedj `a`
+  by design, counted apart), measured joint acceleration (/sim/joint_states if recorded),
   lowest gripper point above the table top;
 * latency hand -> command: if /joint_speed_temp header stamps equal Human_Orion header stamps
   (stamp-copy contract), latency = record time of the first command carrying a stamp - record time
@@ -91,6 +93,8 @@ class RunData:
     cameras: Dict[str, List[float]] = field(default_factory=dict)
     topics: Dict[str, Tuple[str, int]] = field(default_factory=dict)
     place_xy: Optional[Tuple[float, float]] = None     # from /sim/place_target (latched), base_link
+    sim_js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))        # /sim/joint_states stamps
+    sim_js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # rad/s, arm joints
 
 
 JOINT_NAMES = kin.JOINT_NAMES
@@ -124,6 +128,7 @@ def load_run(path, typestore=None) -> RunData:
     d.topics = session_bag.bag_topics(path)
     want = [t for t in d.topics if t not in CAMERA_TOPICS and not t.endswith('/image_raw')]
     js_t, js_q, js_qd = [], [], []
+    sim_t, sim_qd = [], []
     for topic, t_ns, msg in session_bag.iter_bag(path, want, typestore):
         t = t_ns * 1e-9
         try:
@@ -144,6 +149,16 @@ def load_run(path, typestore=None) -> RunData:
                 js_t.append(t)
                 js_q.append(pos[idx])
                 js_qd.append(vel[idx] if len(vel) == len(names) else np.full(6, np.nan))
+            elif topic == '/sim/joint_states':
+                names = list(msg.name)
+                vel = np.asarray(msg.velocity, dtype=float)
+                try:
+                    idx = [names.index(n) for n in JOINT_NAMES]
+                except ValueError:
+                    continue
+                if len(vel) == len(names):
+                    sim_t.append(session_bag.stamp_ns(msg.header) * 1e-9)
+                    sim_qd.append(vel[idx])
             elif topic in ('/joint_speed_temp', '/joint_speed'):
                 if not msg.points:
                     continue
@@ -181,6 +196,8 @@ def load_run(path, typestore=None) -> RunData:
     d.js_t = np.array(js_t)
     d.js_q = np.array(js_q).reshape(-1, 6)
     d.js_qd = np.array(js_qd).reshape(-1, 6)
+    d.sim_js_t = np.array(sim_t)
+    d.sim_js_qd = np.array(sim_qd).reshape(-1, 6)
     from rosbags.rosbag1 import Reader
     with Reader(str(path)) as r:
         conns = [c for c in r.connections if c.topic in CAMERA_TOPICS]
@@ -224,6 +241,24 @@ def longest_run(t, mask) -> float:
         else:
             start = None
     return best
+
+
+ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two control periods)
+
+
+def difference_over(t, v, min_dt):
+    """(t_mid, dv/dt) of a speed series v (N, k) at times t, each difference spanning >= min_dt s
+    (closer samples are merged, so bunched-up record times do not blow the result up)."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v, dtype=float)
+    tm, acc = [], []
+    j = 0
+    for i in range(1, len(t)):
+        if t[i] - t[j] >= min_dt:
+            acc.append((v[i] - v[j]) / (t[i] - t[j]))
+            tm.append(0.5 * (t[i] + t[j]))
+            j = i
+    return np.array(tm), np.array(acc).reshape(-1, v.shape[1] if v.ndim == 2 else 1)
 
 
 def percentile(x, p):
@@ -381,16 +416,35 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
     if d.cmd:
         v = np.array([c[2] for c in d.cmd])
         tc = np.array([c[0] for c in d.cmd])
+        ac = np.array([c[3] for c in d.cmd])
         lim['cmd_speed_ratio_max'] = float(np.max(np.abs(v) / qd_max))
         lim['cmd_speed_over'] = int(np.sum(np.any(np.abs(v) > qd_max * (1 + 1e-6), axis=1)))
-        # acceleration between consecutive distinct commands at the 8 ms command period
-        dv = np.abs(np.diff(v, axis=0))
-        dt = np.maximum(np.diff(tc), 0.008)
-        acc = dv / dt[:, None]
-        lim['cmd_accel_ratio_max'] = float(np.max(acc / a_max)) if len(acc) else 0.0
-        lim['cmd_accel_over'] = int(np.sum(np.any(acc > a_max * 1.05, axis=1)))
+        # Stop commands (all-zero speeds sent with a speedj acceleration above a_max: the
+        # regulator's stale-input zeros, a node's emergency stop) brake at their own `a` by
+        # design; they are counted, not differenced as if they were the commanded profile.
+        stop = np.all(v == 0.0, axis=1) & (ac > float(np.max(a_max)) * (1 + 1e-6))
+        lim['stop_commands'] = int(np.sum(stop & ~np.r_[False, stop[:-1]]))
+        # Acceleration of the commanded profile, differenced over >= 16 ms of record time: the
+        # recorder receives in bursts after a stall (record times bunch up), and the regulator
+        # repeats each command, so message-to-message differences are no acceleration.
+        keep = ~stop
+        tm, acc = difference_over(tc[keep], v[keep], ACCEL_SPAN)
+        lim['cmd_accel_ratio_max'] = float(np.max(np.abs(acc) / a_max)) if len(acc) else 0.0
+        lim['cmd_accel_over'] = int(np.sum(np.any(np.abs(acc) > a_max * 1.05, axis=1))) if len(acc) else 0
     if len(d.js_qd) and np.all(np.isfinite(d.js_qd)):
         lim['measured_speed_max'] = float(np.max(np.abs(d.js_qd)))
+    # Measured joint acceleration: on the simulator's truth if recorded (stamped with the physics
+    # tick each sample stands for), else on /joint_states record times (stalls of the recorder or
+    # the driver bunch those up: an upper bound, not a measurement).
+    if len(d.sim_js_t) > 1:
+        _tm, macc = difference_over(d.sim_js_t, d.sim_js_qd, ACCEL_SPAN)
+        lim['measured_accel_source'] = '/sim/joint_states stamps'
+    else:
+        _tm, macc = difference_over(d.js_t, d.js_qd, ACCEL_SPAN) if len(d.js_qd) and \
+            np.all(np.isfinite(d.js_qd)) else (None, np.zeros((0, 6)))
+        lim['measured_accel_source'] = '/joint_states record times'
+    if len(macc):
+        lim['measured_accel_ratio_max'] = float(np.max(np.abs(macc) / a_max))
         lim['measured_speed_over_ur'] = int(np.sum(np.any(np.abs(d.js_qd) > cfg.ur_qd_max, axis=1)))
     if len(T_js):
         pts = np.einsum('nij,kj->nki', T_js[:, :3, :3], GRIPPER_POINTS) + T_js[:, None, :3, 3]
@@ -442,7 +496,9 @@ def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
         ('limit events', '', f"{M.get('limit_events', 0)} controller limit events "
          f"{ {k: v for k, v in M.get('status_events', {}).items() if k in LIMIT_EVENTS or k.startswith('ik_')} }; "
          f"cmd speed max {_fmt(M.get('cmd_speed_ratio_max'), '', 2)} x limit, "
-         f"accel max {_fmt(M.get('cmd_accel_ratio_max'), '', 2)} x limit; "
+         f"accel max {_fmt(M.get('cmd_accel_ratio_max'), '', 2)} x limit "
+         f"({M.get('stop_commands', 0)} stop commands apart), measured accel max "
+         f"{_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit; "
          f"gripper min {_fmt(M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100, ' cm')} above table"),
         ('hand->command latency', '', f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
          f"(n={Y['n']}; {Y['method']})"),

@@ -31,8 +31,8 @@ Phases (HandSample.phase of the arm hand):
   -> withdrawn (hand leaves the view).
 The grasp: tool0 z horizontal towards the canister axis (side grasp; the 3F fingers close along
 tool0 x, here horizontal), the canister axis `grasp_offset` (0.115 m) along tool0 z,
-`grasp_height` above the table top; the carry/place poses use `held_offset` (where the held
-canister ends up). Both were measured in the ur5_sim pybullet world
+`grasp_height` above the table top; the carry/place poses use `held_offset` and `held_lateral`
+(where the held canister ends up in tool0). Both were measured in the ur5_sim pybullet world
 (scripts/physics_check_session.py; src/ur5_sim/urdf: finger bases 0.086 m, open fingertips
 ~0.2 m out along tool0 z, +-0.085 m to the sides).
 
@@ -136,8 +136,11 @@ class PlanParams:
     reach_back: float = 0.10               # m, back-off before a sideways reach past the canister
     stroke_settle: float = 0.35            # s, fist held still at the end of a reaching stroke
     grasp_offset: float = 0.115            # m, tool0 -> canister axis along tool0 z at the grasp
-    held_offset: float = 0.115             # m, the same once held (in the ur5_sim world the canister
-                                           # is first pulled in, then slides back out to ~0.115-0.12)
+    held_offset: float = 0.122             # m, the same once held: in the ur5_sim world the closed
+                                           # 3F holds the canister axis 0.120-0.124 m out along tool0 z
+                                           # (/sim truth of 6 closed-loop runs, 2 scenes)
+    held_lateral: float = 0.006            # m, and 0.004-0.008 m along tool0 x (the single middle
+                                           # finger pushes it against the two others: off-centre)
     grasp_height: float = 0.07             # m, tool0 axis height above the table top at the grasp
     min_standoff: float = 0.08             # m, shortest pre-grasp standoff tried
     standoff: float = 0.20                 # m, longest pre-grasp standoff (the open 3F, fingertips
@@ -447,8 +450,9 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
     zp = Rp[:, 2]
     lift = np.array([0.0, 0.0, P.lift_height])
     p_lift = p_grasp + lift
-    p_carry = place - P.held_offset * zp + lift
-    p_place = place - P.held_offset * zp
+    held = P.held_offset * zp + P.held_lateral * Rp[:, 0]     # tool0 -> held canister axis
+    p_carry = place - held + lift
+    p_place = place - held
     p_back = p_place - P.retreat * zp
     p_retreat = p_back + np.array([0.0, 0.0, P.retreat_up])
     targets = {'start': T0, 'pre_grasp': _pose(R0, p_pre), 'pre_grasp_rotated': _pose(Rg, p_pre),

@@ -37,6 +37,7 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
     # canister relative to tool0 at the grasp
     rel = np.linalg.inv(grasp_T) @ np.append(c0, 1.0)
     rel[2] = session.params.held_offset          # the closing 3F pulls the canister to its palm
+    rel[0] = session.params.held_lateral
     w = _Collector()
     if True:
         # hand frames + modes exactly as the session bag would play them

@@ -73,7 +73,8 @@ def test_scene_changes_targets(ref, other):
         axis = s.targets['grasp'][:3, 3] + s.params.grasp_offset * s.targets['grasp'][:3, 2]
         np.testing.assert_allclose(axis[:2], s.scene.canister_xy, atol=1e-9)
         assert axis[2] == pytest.approx(s.scene.table_top_z + s.params.grasp_height)
-        placed = s.targets["placed"][:3, 3] + s.params.held_offset * s.targets["placed"][:3, 2]
+        placed = s.targets["placed"][:3, 3] + s.params.held_offset * s.targets["placed"][:3, 2] \
+            + s.params.held_lateral * s.targets["placed"][:3, 0]
         np.testing.assert_allclose(placed[:2], s.scene.place_xy, atol=1e-9)
 
 

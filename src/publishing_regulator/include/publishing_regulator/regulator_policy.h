@@ -39,6 +39,10 @@ class RegulatorPolicy {
   // The caller woke at time now >= nextDeadline(). Returns what to publish and advances the
   // deadline by whole periods on the absolute grid; deadlines already passed by more than one
   // period are counted as missed (overruns) rather than published in a burst.
+  // Input found stale on a wake-up that came a period or more late is repeated once more instead
+  // of zeroed: the regulator did not run either (VM freeze, CPU starvation), so the producer may
+  // have been held up with it and publish right after; the verdict waits one period (once until
+  // the next input), so a dead producer is still stopped at most one period later.
   Action onDeadline(double now);
 
   // Absolute time of the next deadline; +infinity until the first input arrives.
@@ -54,6 +58,7 @@ class RegulatorPolicy {
   bool have_input_ = false;
   double last_input_time_ = 0.0;
   double next_deadline_;
+  bool grace_used_ = false;  // the current stale episode is decided (zeros sent or grace given)
   std::uint64_t missed_ = 0;
   double max_lateness_ = 0.0;
 };
