@@ -75,7 +75,7 @@ class RosBackend:
         self.unregister_timeout = unregister_timeout
         self.service_timeout = service_timeout
         self.executor = ThreadPoolExecutor(max_workers=workers, thread_name_prefix='bridge_call')
-        self.master = rosgraph.Master(rospy.get_name())
+        self._local = threading.local()
         self.log = log or (lambda level, text: None)
         self._lock = threading.RLock()
         self._pubs = {}
@@ -105,6 +105,15 @@ class RosBackend:
         except Exception as e:
             self.log('error', f'master getTopicTypes failed: {e!r}')
         return None
+
+    @property
+    def master(self):
+        """This thread's master proxy: an xmlrpc ServerProxy is not thread-safe, and the service
+        workers query the master concurrently (a shared one fails with CannotSendRequest)."""
+        m = getattr(self._local, 'master', None)
+        if m is None:
+            m = self._local.master = rosgraph.Master(rospy.get_name())
+        return m
 
     def _check_against_master(self, topic, cls):
         existing = self.topic_type(topic)

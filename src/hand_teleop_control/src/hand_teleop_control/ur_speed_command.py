@@ -76,6 +76,10 @@ class SpeedjScheduler:
       was sent for `period`, so the short speedj t never runs out while input is alive.
     - Once the newest command is older than `command_timeout` the arm is braked with one
       stopj(stop_acceleration), unless the last thing sent already was a zero speed or a stop.
+    - Except once after an oversleep: if this driver's own poll came two periods or more late while
+      the command was still fresh (the whole VM froze, the publishers with it), the command is
+      re-sent once instead, so the publishers get one period to catch up. Fresh input re-arms
+      this; a real loss of input still ends in the stopj one poll later.
     Times are seconds on any monotonic clock supplied by the caller.
     """
 
@@ -94,9 +98,13 @@ class SpeedjScheduler:
         self._pending = False
         self._last_send = -math.inf
         self._stopped = True       # nothing moving that we know of
+        self._last_poll = -math.inf
+        self._fresh_at_last_poll = False
+        self._grace_used = False
 
     def new_command(self, cmd: SpeedCommand, now: float):
         self._cmd, self._cmd_time, self._pending = cmd, now, True
+        self._grace_used = False
 
     def next_deadline(self, now: float) -> float:
         """Latest time at which poll() should run again (new_command() calls need an earlier
@@ -111,6 +119,13 @@ class SpeedjScheduler:
     def poll(self, now: float) -> Optional[str]:
         """The line to send now, or None. Call after new_command() and at least every period."""
         fresh = self._cmd is not None and now - self._cmd_time <= self.command_timeout
+        overslept = self._fresh_at_last_poll and now - self._last_poll >= 2.0 * self.period
+        self._last_poll, self._fresh_at_last_poll = now, fresh
+        if not fresh and overslept and not self._grace_used and not self._pending \
+                and not self._stopped:
+            self._grace_used = True
+            self._last_send = now
+            return up.format_speedj(self._cmd.qd, self._cmd.a, self.speedj_time)
         if self._pending or (fresh and now - self._last_send >= self.period):
             self._pending = False
             if not fresh:        # a new command that is already old (clock jump): treat as stale

@@ -65,6 +65,20 @@ def test_stale_input_sends_one_stopj():
     assert s.next_deadline(0.3) == pytest.approx(0.4)    # idle: no busy loop
 
 
+def test_oversleep_into_stale_resends_once_then_stops():
+    s = SpeedjScheduler(period=0.008, speedj_time=0.02, command_timeout=0.05, stop_acceleration=4.0)
+    s.new_command(cmd(), 0.0)
+    s.poll(0.0)
+    assert s.poll(0.008).startswith('speedj')
+    # The VM freezes 80 ms: the command went stale while this driver slept too.
+    assert s.poll(0.088).startswith('speedj')        # grace: one re-send
+    assert s.poll(0.096) == 'stopj(4.000000)\n'      # nothing came: stop
+    # Fresh input re-arms the grace; without an oversleep a stale command stops at once.
+    s.new_command(cmd(), 0.2)
+    s.poll(0.2)
+    assert [s.poll(0.2 + k * 0.008) for k in range(1, 8)][-1] == 'stopj(4.000000)\n'
+
+
 def test_zero_command_needs_no_stopj():
     s = SpeedjScheduler(period=0.008, speedj_time=0.02, command_timeout=0.05)
     s.new_command(cmd(0.0), 0.0)
