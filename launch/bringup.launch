@@ -14,6 +14,10 @@
        Off by default: with Unity (or a recorded Unity session) /system_mode comes from there. -->
   <arg name="gesture_modes" default="false"/>
   <arg name="cameras" default="true"/>
+  <!-- Browser operator console (hand_teleop_console) on http://127.0.0.1:console_port, talking to the
+       bridge on bridge_port, plus the session replay node its replay panel drives. -->
+  <arg name="console" default="false"/>
+  <arg name="console_port" default="8080"/>
   <!-- false: nodes may die without tearing the graph down (fault-injection tests) -->
   <arg name="required" default="true"/>
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
@@ -45,4 +49,10 @@
   <include if="$(arg bridge)" file="$(find hand_teleop_bridge)/launch/bridge.launch">
     <arg name="port" value="$(arg bridge_port)"/>
   </include>
+
+  <include if="$(arg console)" file="$(find hand_teleop_console)/launch/console.launch">
+    <arg name="port" value="$(arg console_port)"/>
+    <arg name="bridge_url" value="ws://127.0.0.1:$(arg bridge_port)"/>
+  </include>
+  <include if="$(arg console)" file="$(find hand_teleop_control)/launch/session_replay.launch"/>
 </launch>

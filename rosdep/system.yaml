@@ -11,3 +11,7 @@ python3-pytest:
   debian: [python3-pytest]
 python3-pil:
   debian: [python3-pil]
+nodejs:
+  debian: [nodejs]
+chromium:
+  debian: [chromium]

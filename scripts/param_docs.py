@@ -33,6 +33,8 @@ def declarations():
     out.append(('ur5_sim (sim.yaml)', 'src/ur5_sim/config/sim.yaml', list(sim_params.SIM_PARAMS)))
     out.append(('ur5_sim (scene.yaml)', 'src/ur5_sim/config/scene.yaml', list(sim_params.SCENE_PARAMS)))
     out.append(('hand_teleop_bridge', 'src/hand_teleop_bridge/config/bridge.yaml', list(bridge_params.SPECS)))
+    from hand_teleop_console import console_params
+    out.append(('hand_teleop_console', 'src/hand_teleop_console/config/console.yaml', list(console_params.SPECS)))
     return out
 
 

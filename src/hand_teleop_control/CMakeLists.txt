@@ -11,6 +11,8 @@ catkin_install_python(PROGRAMS
   nodes/gripper_driver_node.py
   nodes/manipulating_node.py
   nodes/reaching_node.py
+  nodes/session_replay_node.py
+  nodes/teleop_status_node.py
   nodes/ur_driver_node.py
   scripts/analyze_session.py
   scripts/generate_session.py

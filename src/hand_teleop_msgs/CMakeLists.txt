@@ -9,6 +9,7 @@ add_message_files(
   Human_Orion.msg
   SModel_robot_input.msg
   SModel_robot_output.msg
+  TeleopStatus.msg
 )
 
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)

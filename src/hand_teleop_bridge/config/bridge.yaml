@@ -31,10 +31,13 @@ websocket_ping_interval: 0.0  # s, keep-alive ping period (0 = off)
 websocket_ping_timeout: 30.0  # s, close a client whose ping is not answered in this time
 
 # What a Unity client may do (anything else gets a status error and is not done).
-publish_globs: ["/leap_motion_input", "/system_mode"]
-subscribe_globs: ["/joint_states", "/camera*/image/compressed", "/SModelRobotInput",
+# (the /teleop/* commands are the operator console's: software stop, gripper, session replay)
+publish_globs: ["/leap_motion_input", "/system_mode", "/teleop/software_stop",
+                "/teleop/gripper_command", "/teleop/replay/command"]
+subscribe_globs: ["/joint_states", "/camera*/image/compressed", "/SModelRobotInput", "/system_mode",
                   "/teleop/*", "/reaching_node/status", "/manipulating_node/status",
-                  "/grasping_node/status", "/gesture_mode_node/status"]
+                  "/grasping_node/status", "/gesture_mode_node/status",
+                  "/sim/canister_pose", "/sim/place_target"]
 call_globs: ["/rosapi/*"]   # services a client may call
 provide_globs: []           # services a client may advertise (advertise_service)
 param_read_globs: ["*"]     # parameters /rosapi/get_param, has_param, get_param_names may read

@@ -11,3 +11,5 @@ force: 100   # [register] rFRx, 0 (~15 N) .. 255 (~60 N)
 gripper_mode: 0   # [unitless] rMOD: 0 basic, 1 pinch, 2 wide, 3 scissor
 min_frame_interval: 0.004   # [s] lower bound of the interval used for the grab speed
 max_frame_interval: 0.1   # [s] a longer gap gives grab speed 0
+hand_timeout: 0.5   # [s] console open/close are refused while a present hand drives the gripper (manipulating mode, frames newer than this)
+command_speed: 128   # [register] rSPx of the console open/close commands

@@ -56,9 +56,9 @@ def main(argv=None):
     if not os.path.isfile(a.bag):
         print(f'play_session: no such bag: {a.bag}', file=sys.stderr)
         return 2
-    topics = None if a.all_topics else list(session_bag.SESSION_TOPICS)
+    topics = session_bag.playback_topics(a.all_topics)
     try:
-        md5s = session_bag.check_bag_md5s(a.bag, topics=topics, require=[session_bag.LEAP_TOPIC])
+        md5s = session_bag.check_playable(a.bag, all_topics=a.all_topics)
     except session_bag.SessionBagError as e:
         print(f'play_session: refusing {a.bag}: {e}', file=sys.stderr)
         return 2

@@ -7,10 +7,19 @@
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="extra_config" default=""/>
   <arg name="required" default="true"/>
+  <!-- The browser console test (hand_teleop_console) needs the endpoint, the cameras and the console. -->
+  <arg name="bridge" default="false"/>
+  <arg name="bridge_port" default="9090"/>
+  <arg name="cameras" default="false"/>
+  <arg name="console" default="false"/>
+  <arg name="console_port" default="8080"/>
   <include file="$(find hand_teleop_system_tests)/../launch/bringup.launch">
     <arg name="sim" value="true"/>
-    <arg name="bridge" value="false"/>
-    <arg name="cameras" value="false"/>
+    <arg name="bridge" value="$(arg bridge)"/>
+    <arg name="bridge_port" value="$(arg bridge_port)"/>
+    <arg name="cameras" value="$(arg cameras)"/>
+    <arg name="console" value="$(arg console)"/>
+    <arg name="console_port" value="$(arg console_port)"/>
     <arg name="gripper_port" value="31502"/>
     <arg name="scene" value="$(arg scene)"/>
     <arg name="required" value="$(arg required)"/>

@@ -5,6 +5,10 @@ Subscribes /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_
 (trajectory_msgs/JointTrajectory) only while its mode is active (plus a ramp to rest when the
 mode becomes "no arm mode"), and ~status (std_msgs/String, JSON).
 
+Software stop (/teleop/software_stop, std_msgs/Bool): true engages it, latched until a false
+arrives. While engaged the law sees "no arm mode" (ramp to rest at a_max, then silence); on
+release it re-activates from the measured joint speed like a mode switch (the hand re-anchors).
+
 Callbacks only store the input and wake the loop. Hand frames are queued, not overwritten: a
 loaded machine or rosbridge delivers them in bursts, and the control law needs every frame of a
 burst (positions are differenced frame to frame; skipping frames of a burst makes a > 0.1 s
@@ -24,7 +28,7 @@ import numpy as np
 import rospy
 from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hand_teleop_control import control_params as cp
@@ -51,6 +55,7 @@ def set_fifo_priority(priority):
     return n
 
 
+STOPPED = 'software_stop'   # the mode the law is given while the software stop is engaged (no arm mode)
 HAND_QUEUE = 50     # hand frames buffered between callback and loop (a 0.5 s burst at 100 Hz)
 
 
@@ -98,6 +103,7 @@ class ArmNode:
         self.wake = threading.Event()
         self._hands = deque(maxlen=HAND_QUEUE)   # (msg, monotonic arrival, ROS time arrival)
         self._mode = ''
+        self._stop = False           # software stop engaged (latched until a false arrives)
         self._js = None              # (q, qd, monotonic arrival) of the newest valid joint_states
         self._bad_js = 0             # joint_states without the six UR5 joints / non-finite
         self._hand_stamp = rospy.Time(0)
@@ -110,6 +116,7 @@ class ArmNode:
                          tcp_nodelay=True)
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber('/teleop/software_stop', Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
         rospy.loginfo('%s: %s control on the %s hand, %.0f Hz tick', rospy.get_name(), law, ns.hand, ns.rate)
 
     # -- callbacks: store + wake ----------------------------------------------------------------
@@ -121,6 +128,11 @@ class ArmNode:
     def _on_mode(self, msg):
         with self.lock:
             self._mode = msg.data
+        self.wake.set()
+
+    def _on_stop(self, msg):
+        with self.lock:
+            self._stop = bool(msg.data)
         self.wake.set()
 
     def _on_joints(self, msg):
@@ -140,6 +152,7 @@ class ArmNode:
         next_status = time.monotonic()
         next_fifo = time.monotonic()
         last_mode = None
+        last_stop = False
         q = qd = None
         q_time = None
         while node_runner.running(stop):
@@ -151,27 +164,32 @@ class ArmNode:
                 hands = list(self._hands)
                 self._hands.clear()
                 hand = hands[-1] if hands else None
-                mode, js = self._mode, self._js
+                mode, js, stopped = self._mode, self._js, self._stop
                 bad_js, self._bad_js = self._bad_js, 0
             now = time.monotonic()
             if js is not None:
                 q, qd, q_time = js
             if bad_js:
                 self.events['bad_joint_states'] = self.events.get('bad_joint_states', 0) + bad_js
-            if hand is None and mode == last_mode and now < next_tick:
+            law_mode = STOPPED if stopped else mode
+            if stopped != last_stop:
+                last_stop = stopped
+                next_status = now            # report the stop state at once
+                rospy.loginfo('%s: software stop %s', rospy.get_name(), 'engaged' if stopped else 'released')
+            if hand is None and law_mode == last_mode and now < next_tick:
                 continue
-            last_mode = mode
+            last_mode = law_mode
             try:
                 for msg, t_arr, ros_arr in hands:      # a burst: every frame, in order
                     t_wake = now
                     mh, reason = self.pipeline(msg, t_arr)
                     self.ctrl.hand_frame(mh, t_arr, reason)
                     self._hand_stamp = ros_arr
-                cmd = self.ctrl.step(now, mode, q, q_time, qd)
+                cmd = self.ctrl.step(now, law_mode, q, q_time, qd)
             except Exception as e:       # never die with the arm moving: stop it and report
                 rospy.logerr_throttle(1.0, '%s: internal error, stopping the arm: %r' % (rospy.get_name(), e))
                 self._count('internal_error')
-                cmd = self.ctrl.emergency_stop(now) if mode == self.law else None
+                cmd = self.ctrl.emergency_stop(now) if law_mode == self.law else None
             next_tick = now + dt
             if cmd is not None:
                 t_pub = time.monotonic()
@@ -186,7 +204,7 @@ class ArmNode:
                     self._count(e)
             if now >= next_status:
                 next_status = now + 1.0 / self.ns.status_rate
-                self._publish_status(now, mode, q_time)
+                self._publish_status(now, mode, q_time, stopped)
             if self.ns.sched_fifo_priority > 0 and now >= next_fifo:
                 # rospy starts a thread per connection; catch those too (they inherit afterwards).
                 next_fifo = now + 2.0
@@ -207,12 +225,12 @@ class ArmNode:
             accelerations=[max(cmd.acceleration, self.ns.speedj_acceleration)] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
         self.pub.publish(msg)
 
-    def _publish_status(self, now, mode, q_time):
+    def _publish_status(self, now, mode, q_time, stopped=False):
         c = self.ctrl
         lat = sorted(self.latencies)
         self.latencies.clear()
         status = {
-            'law': self.law, 'mode': mode, 'active': c.active, 'stopping': c.stopping,
+            'law': self.law, 'mode': mode, 'software_stop': stopped, 'active': c.active, 'stopping': c.stopping,
             'hand_present': c.present, 'clutch_engaged': c.engaged if self.law == REACHING else c.present,
             'input_age': None if c.last_frame_arrival is None else round(now - c.last_frame_arrival, 4),
             'joint_state_age': None if q_time is None else round(now - q_time, 4),

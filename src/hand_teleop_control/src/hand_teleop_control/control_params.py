@@ -1,8 +1,9 @@
-"""Declared parameters of the four control nodes and builders from a validated namespace to the
+"""Declared parameters of the control nodes (and, for the docs, of teleop_status_node and
+session_replay_node) and builders from a validated namespace to the
 pure configs (no ROS import). README tables: `python3 -m hand_teleop_control.control_params`."""
 import math
 
-from hand_teleop_control import safety
+from hand_teleop_control import safety, session_replay, teleop_status
 from hand_teleop_control.control_laws import ArmConfig, GraspConfig, MANIPULATING, REACHING
 from hand_teleop_control.filters import OneEuroParams
 from hand_teleop_control.gestures import GestureConfig
@@ -122,6 +123,9 @@ def grasp_param_specs():
         Param('min_frame_interval', float, 0.004, 's', 'lower bound of the interval used for the grab speed',
               min=1e-4, max=0.1),
         Param('max_frame_interval', float, 0.1, 's', 'a longer gap gives grab speed 0', min=0.005, max=1.0),
+        Param('hand_timeout', float, 0.5, 's', 'console open/close are refused while a present hand drives the '
+              'gripper (manipulating mode, frames newer than this)', min=0.01, max=10.0),
+        Param('command_speed', int, 128, 'register', 'rSPx of the console open/close commands', min=0, max=255),
     ]
 
 
@@ -210,6 +214,8 @@ NODE_SPECS = {
     'manipulating_node': lambda: arm_param_specs(MANIPULATING),
     'grasping_node': grasp_param_specs,
     'gesture_mode_node': gesture_param_specs,
+    'teleop_status_node': teleop_status.param_specs,
+    'session_replay_node': session_replay.param_specs,
 }
 
 if __name__ == '__main__':

@@ -12,8 +12,9 @@ paper's originals: Human_Orion 68d6ddc9f4bdf28d17d047e58c8d08d8). The connection
 message_definition is genpy's `_full_text` when the built message module is importable
 (byte-identical to what `rosbag record` stores), else the definition rosbags generates.
 
-`check_bag_md5s()` is the gate of the playback tool: it refuses a bag whose topic types have md5
-sums that differ from the installed definitions, naming the topic.
+`check_bag_md5s()` is the gate of the playback tools (`check_playable()`: play_session.py and
+session_replay_node): it refuses a bag whose topic types have md5 sums that differ from the
+installed definitions, naming the topic. `read_raw()` gives the undecoded messages to publish.
 
 The reference session src/hand_teleop_control/sessions/reference_session.bag (seed 1, the
 simulator's scene, the control nodes' hand mapping and hands, bz2 chunks) is regenerated,
@@ -158,6 +159,30 @@ def check_bag_md5s(path, topics: Optional[Sequence[str]] = None, typestore=None,
                         f'with a different message definition)')
                 result[topic] = conn.digest
     return result
+
+
+def playback_topics(all_topics: bool = False) -> Optional[List[str]]:
+    """Topics a session playback publishes: the session topics, or None (= every topic)."""
+    return None if all_topics else list(SESSION_TOPICS)
+
+
+def check_playable(path, all_topics: bool = False) -> Dict[str, str]:
+    """The gate of every session playback (play_session.py, session_replay_node): the played
+    topics' md5 sums must match the installed definitions and /leap_motion_input must be there.
+    Returns {topic: md5}; raises SessionBagError naming the topic (other exceptions: unreadable)."""
+    return check_bag_md5s(path, topics=playback_topics(all_topics), require=[LEAP_TOPIC])
+
+
+def read_raw(path, topics: Optional[Iterable[str]] = None) -> List[Tuple[str, int, str, bytes]]:
+    """[(topic, bag time ns, ROS 1 type, serialized message)] in time order, undecoded: what
+    `rosbag play` publishes (header stamps as recorded, not re-stamped)."""
+    topics = set(topics) if topics is not None else None
+    with Reader(str(path)) as reader:
+        conns = [c for c in reader.connections if topics is None or c.topic in topics]
+        if not conns:
+            return []
+        return [(conn.topic, int(t_ns), ros1_name(conn.msgtype), bytes(raw))
+                for conn, t_ns, raw in reader.messages(connections=conns)]
 
 
 def _stamp(ts, t_ns: int):

@@ -1,0 +1,1 @@
+"""hand_teleop_console: HTTP serving of the browser operator console (no ROS import)."""
