@@ -79,14 +79,18 @@ class ReachingNodeTest(unittest.TestCase):
         # 4. Re-engage 5 cm further forward: no jump; then 5 cm back -> tool0 -x 5 cm.
         t2 = time.monotonic()
         stream(self.hand_pub, 0.3, lambda el: fist(0.15))
-        # A failed re-anchor would move tool0 by the 5 cm hand offset; 2 mm leaves room for the
-        # ~1 mm the fake arm was seen to settle by (see the closing note of session 1).
-        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 2e-3, 'jump on re-engaging the clutch')
+        # A failed re-anchor would move tool0 by the 5 cm hand offset. The filters restart while the
+        # clutch is open, so re-engaging anchors on the palm itself (a filter lagging the open-hand
+        # motion used to deliver ~1 mm of arm motion here).
+        self.assertLess(np.linalg.norm(arm.tool()[:3, 3] - p1), 0.5e-3, 'jump on re-engaging the clutch')
         stream(self.hand_pub, 0.5, lambda el: fist(0.15 - 0.1 * el))
         stream(self.hand_pub, 0.5, lambda el: fist(0.10))
         self.assertAlmostEqual(arm.tool()[0, 3] - p1[0], -0.05, delta=0.012)
-        jumps = np.array([c[1] for c in arm.since(t2)])
-        self.assertTrue(np.all(np.abs(np.diff(jumps, axis=0)) <= 3.0 * 0.0085 + 0.02), 'acceleration jump')
+        # Per command (a_max * dt), a dropped command (header.seq gap) allowing its share.
+        cmds = arm.since(t2)
+        steps = np.max(np.abs(np.diff([c[1] for c in cmds], axis=0)), axis=1) / \
+            np.maximum(np.diff([c[6] for c in cmds]), 1)
+        self.assertLessEqual(steps.max(), 3.0 * 0.008 + 0.01, 'acceleration jump')
 
         # 5. Hand frames stop while moving: stale -> decelerate to zero, commands keep coming.
         stream(self.hand_pub, 0.2, lambda el: fist(0.10 + 0.2 * el))
@@ -102,10 +106,14 @@ class ReachingNodeTest(unittest.TestCase):
         # 6. joint_states stop: zero speed with the event in ~status.
         stream(self.hand_pub, 0.3, lambda el: fist(0.14 + 0.1 * el))
         arm.publishing = False
-        t4 = time.monotonic()
+        t4, t4_ros = time.monotonic(), rospy.get_time()
         stream(self.hand_pub, 0.5, lambda el: fist(0.17 + 0.1 * el))
-        late = arm.since(t4 + 0.2)
-        self.assertTrue(late and all(np.all(c[1] == 0.0) for c in late))
+        # joint_state_timeout is 0.2 s (reaching.yaml): from 0.3 s on every command must be zero.
+        # Judged on the node's clock (the command's stamp is when its hand frame reached the node):
+        # this process may receive commands late when the VM freezes.
+        late = [c for c in arm.since(t4) if c[7] > t4_ros + 0.3]
+        self.assertTrue(late, 'commands must continue while joint_states are stale')
+        self.assertTrue(all(np.all(c[1] == 0.0) for c in late), 'stale joint_states must stop the arm')
         self.assertTrue(any('stale_joint_states' in s['events'] for s in status_of(self.status, t4 + 0.2)))
         arm.publishing = True
         time.sleep(0.2)

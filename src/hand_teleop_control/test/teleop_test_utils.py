@@ -54,7 +54,8 @@ class FakeArm:
         self.q = np.array(q0, float)
         self.qd = np.zeros(6)
         # (monotonic receive time, velocities, positions, accelerations, joint names, publisher node,
-        #  header.seq: rospy numbers each publisher's messages, so a dropped command shows as a gap)
+        #  header.seq: rospy numbers each publisher's messages, so a dropped command shows as a gap,
+        #  header.stamp s: ROS time at which the hand frame behind the command reached the node)
         self.commands = []
         self.publishing = True
         self.pub = rospy.Publisher('/joint_states', JointState, queue_size=5)
@@ -68,7 +69,8 @@ class FakeArm:
             self.qd = np.array(msg.points[0].velocities, float)
             self.commands.append((time.monotonic(), self.qd.copy(), list(msg.points[0].positions),
                                   list(msg.points[0].accelerations), list(msg.joint_names),
-                                  msg._connection_header.get('callerid', ''), msg.header.seq))
+                                  msg._connection_header.get('callerid', ''), msg.header.seq,
+                                  msg.header.stamp.to_sec()))
 
     def _run(self):
         t_prev = time.monotonic()

@@ -184,6 +184,8 @@ class ArmNode:
                     t_wake = now
                     mh, reason = self.pipeline(msg, t_arr)
                     self.ctrl.hand_frame(mh, t_arr, reason)
+                    if not self.ctrl.engaged:
+                        self.pipeline.restart_filters()
                     self._hand_stamp = ros_arr
                 cmd = self.ctrl.step(now, law_mode, q, q_time, qd)
             except Exception as e:       # never die with the arm moving: stop it and report

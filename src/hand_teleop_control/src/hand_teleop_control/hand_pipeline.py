@@ -16,6 +16,13 @@ class HandPipeline:
         self._last = None            # (stamp, arrival) of the previous valid frame
         self._tf = 0.0
 
+    def restart_filters(self):
+        """Forget the filters' state: the next frame passes through unfiltered. Called while the
+        clutch is open, so re-engaging anchors on the palm itself and not on a filter estimate
+        that still lags the open-hand motion (that lag would then be delivered as arm motion)."""
+        self.fp.reset()
+        self.fr.reset()
+
     def _clock(self, stamp, arrival):
         """Strictly increasing filter time: advances by the header-stamp step when the stamps look
         sane (Unity's stamps are not ROS time, only their differences are used), else by the
@@ -35,8 +42,7 @@ class HandPipeline:
                               stamp=human_msg.header.stamp.to_sec())
             hand = map_hand(sample, self.mapping)
         except (InvalidHand, ValueError, TypeError, AttributeError) as e:
-            self.fp.reset()
-            self.fr.reset()
+            self.restart_filters()
             self._last = None
             return None, str(e) or type(e).__name__
         ts = self._clock(hand.stamp, t)

@@ -63,3 +63,13 @@ def test_filtered_motion_lags_little():
     for i in range(100):
         h, _ = p(msg(0.5 * i / 100.0, stamp=1.0 + i / 100.0), 50.0 + i / 100.0)
     assert abs(h.position[0] - 0.5 * 99 / 100.0) < 0.01
+
+
+def test_restart_filters_passes_the_next_frame_raw():
+    p = HandPipeline('left', HandMapping(), ON, ON)
+    for k in range(50):                              # a moving hand: the filter lags behind it
+        h, _ = p(msg(0.002 * k, stamp=1.0 + 0.01 * k), 10.0 + 0.01 * k)
+    assert abs(h.position[0] - 0.098) > 1e-4
+    p.restart_filters()
+    h, _ = p(msg(0.1, stamp=1.5), 10.5)
+    assert h.position[0] == pytest.approx(0.1, abs=1e-12)
