@@ -16,6 +16,7 @@ from hand_teleop_bridge.ros_backend import RosBackend
 from hand_teleop_bridge.session import ClientSession, SessionConfig
 from hand_teleop_bridge.type_registry import TypeRegistry
 from hand_teleop_bridge.ws_server import BridgeServer
+from hand_teleop_control import node_runner
 from hand_teleop_control.ros_params import load_private_params
 
 
@@ -72,15 +73,8 @@ def main():
                           bson_only=p.bson_only_mode, fragment_size=p.fragment_size, log=_log,
                           on_clients_changed=lambda clients: count_pub.publish(Int32(len(clients))),
                           blocking_executor=backend.executor)
-    while not rospy.is_shutdown():
-        try:
-            port = server.start()
-            break
-        except OSError as e:
-            rospy.logwarn('cannot listen on %s:%d (%s); retrying in %.1f s', p.address, p.port, e,
-                          p.retry_startup_delay)
-            rospy.sleep(p.retry_startup_delay)
-    else:
+    port = node_runner.listen_with_retry(server.start, p.address, p.port, p.retry_startup_delay)
+    if port is None:
         return
     rospy.set_param('~actual_port', port)
     services = _advertise_rosapi(Rosapi(backend, allow, registry), registry) if p.rosapi_ros_services else []

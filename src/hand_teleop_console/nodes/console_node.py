@@ -12,6 +12,7 @@ import rospy
 
 from hand_teleop_console import console_params
 from hand_teleop_console.http_server import ConsoleServer, missing_vendor_files
+from hand_teleop_control import node_runner
 from hand_teleop_control.ros_params import load_private_params
 
 PKG_DIR = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
@@ -42,15 +43,8 @@ def main():
                      'the page will not work', rospy.get_name(), node_modules, ', '.join(missing))
     server = ConsoleServer(os.path.join(pkg, 'web'), node_modules, console_params.page_config(p),
                            address=p.address, port=p.port, log=_log)
-    while not rospy.is_shutdown():
-        try:
-            port = server.start()
-            break
-        except OSError as e:
-            rospy.logwarn('cannot listen on %s:%d (%s); retrying in %.1f s', p.address, p.port, e,
-                          p.retry_startup_delay)
-            rospy.sleep(p.retry_startup_delay)
-    else:
+    port = node_runner.listen_with_retry(server.start, p.address, p.port, p.retry_startup_delay)
+    if port is None:
         return
     rospy.set_param('~actual_port', port)
     rospy.on_shutdown(server.stop)

@@ -30,3 +30,16 @@ def running(stop: threading.Event) -> bool:
 def shutdown(reason: str = 'signal'):
     if not rospy.is_shutdown():
         rospy.signal_shutdown(reason)
+
+
+def listen_with_retry(start, address, port, delay):
+    """Call start() (binds a server socket, returns the bound port) until it succeeds, waiting
+    `delay` s after each OSError (port still taken, e.g. by a previous instance shutting down).
+    Returns the port, or None if ROS shut down first."""
+    while not rospy.is_shutdown():
+        try:
+            return start()
+        except OSError as e:
+            rospy.logwarn('cannot listen on %s:%d (%s); retrying in %.1f s', address, port, e, delay)
+            rospy.sleep(delay)
+    return None
