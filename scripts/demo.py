@@ -4,8 +4,9 @@
 1. roslaunch launch/demo.launch (its own roscore on a free port): ur5_sim, UR + gripper drivers,
    publishing regulator, control nodes, rosbridge endpoint, and a rosbag recorder;
 2. waits until the cell is up (/joint_states from the UR driver, gripper status from its driver);
-3. plays the session bag into the live graph (play_session.py: md5 check, then `rosbag play`,
-   whose progress line is shown);
+3. puts the control graph and the player under SCHED_FIFO (as a robot PC runs its control stack;
+   the system tests do the same; skipped without CAP_SYS_NICE) and plays the session bag into the
+   live graph (play_session.py: md5 check, then `rosbag play`, whose progress line is shown);
 4. stops the recorder, runs the analyzer on the recorded run and prints its outcome table; the
    report (plots, camera montage, the run bag) is written to report/<UTC timestamp>/.
 Exit status 0 only if the analyzer judges the pick-and-place successful.
@@ -22,6 +23,7 @@ import time
 
 WS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(WS, 'src', 'hand_teleop_control', 'scripts')
+FIFO_PRIORITY = 10   # SCHED_FIFO priority of the control graph and the player during the run
 DEFAULT_SESSION = os.path.join(WS, 'src', 'hand_teleop_control', 'sessions', 'reference_session.bag')
 
 
@@ -81,13 +83,20 @@ def main():
     try:
         if not wait_for_cell(args.startup_timeout):
             return 2
+        import rospy
+        from hand_teleop_control import realtime
         time.sleep(1.0)  # recorder subscriptions settle
+        fifo = realtime.prioritise_graph(rospy.get_name(), FIFO_PRIORITY)
+        print(f'[demo] SCHED_FIFO {FIFO_PRIORITY} for the control graph: '
+              f'{sum(1 for n in fifo.values() if n)} of {len(fifo)} nodes (needs CAP_SYS_NICE)')
         print(f'[demo] playing {os.path.relpath(args.session, WS)} at rate {args.rate}')
         # rosbag play's progress line is redrawn in place: fine on a terminal, a flood in a log.
         quiet = [] if sys.stdout.isatty() else ['--', '--quiet']
-        play = subprocess.run([sys.executable, os.path.join(TOOLS, 'play_session.py'), args.session,
-                               '--rate', str(args.rate)] + quiet)
-        if play.returncode != 0:
+        play = subprocess.Popen([sys.executable, os.path.join(TOOLS, 'play_session.py'), args.session,
+                                 '--rate', str(args.rate)] + quiet)
+        time.sleep(0.3)   # play_session execs rosbag play, which starts its threads
+        realtime.set_fifo(play.pid, FIFO_PRIORITY)
+        if play.wait() != 0:
             print('[demo] session playback failed', file=sys.stderr)
             return 3
         time.sleep(3.0)  # let the arm settle and the recorder catch the end

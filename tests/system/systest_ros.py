@@ -13,6 +13,7 @@ import time
 import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
+from hand_teleop_control import realtime
 from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState
 
@@ -150,56 +151,14 @@ def _subscriber_count(topic):
     return 0
 
 
-GRAPH_NODES = ('ur5_sim', 'ur_driver', 'gripper_driver', 'publishing_regulator', 'reaching_node',
-               'manipulating_node', 'grasping_node')
-
-
-def set_fifo(pid, priority):
-    """SCHED_FIFO at `priority` for every thread of process `pid` (threads it starts later
-    inherit it). Returns the number of threads changed; 0 without CAP_SYS_NICE."""
-    n = 0
-    try:
-        tids = os.listdir('/proc/%d/task' % pid)
-    except OSError:
-        return 0
-    for tid in tids:
-        try:
-            if os.sched_getscheduler(int(tid)) != os.SCHED_FIFO:
-                os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
-                n += 1
-        except OSError:
-            pass
-    return n
-
-
-def node_pids(names=GRAPH_NODES):
-    """{node name: pid} of the running graph nodes whose last name component is in `names`."""
-    import xmlrpc.client
-    import rosgraph
-    master = rosgraph.Master(rospy.get_name())
-    pubs, subs, srvs = master.getSystemState()
-    nodes = {n for group in (pubs, subs, srvs) for _t, ns in group for n in ns}
-    out = {}
-    for n in sorted(nodes):
-        if n.rsplit('/', 1)[-1] not in names:
-            continue
-        try:
-            code, _msg, pid = xmlrpc.client.ServerProxy(master.lookupNode(n)).getPid(rospy.get_name())
-            if code == 1:
-                out[n] = int(pid)
-        except Exception:          # a node going down: nothing to prioritise
-            continue
-    return out
-
-
-def realtime_priority(priority=10, names=GRAPH_NODES):
+def realtime_priority(priority=10, names=realtime.GRAPH_NODES):
     """Put the graph under test (the simulated cell, drivers, regulator, control nodes) under
     SCHED_FIFO, as a robot PC runs its control stack. On a loaded machine (CI's VM, other jobs
     on a shared one) a SCHED_OTHER node was starved for 100+ ms while the rest ran on: the
     regulator then found its input stale and sent zeros with its stop acceleration (10 rad/s^2),
     or the UR driver sent stopj (4 rad/s^2), and the simulator ran at 0.3-0.9 x real time. Returns
     {node: threads changed} (all 0 without CAP_SYS_NICE: the test then runs unprioritised)."""
-    res = {n: set_fifo(pid, priority) for n, pid in node_pids(names).items()}
+    res = realtime.prioritise_graph(rospy.get_name(), priority, names)
     rospy.loginfo('SCHED_FIFO %d for the graph under test: %s', priority, res)
     return res
 
@@ -219,7 +178,7 @@ class SessionPlayer:
     def realtime_priority(self, priority=10):
         """SCHED_FIFO for the player too (the hand input of the run; see realtime_priority())."""
         time.sleep(0.2)               # rosbag play starts its threads first
-        return set_fifo(self.proc.pid, priority)
+        return realtime.set_fifo(self.proc.pid, priority)
 
     def running(self):
         return self.proc.poll() is None
@@ -273,5 +232,4 @@ def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, tabl
 
 
 __all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits',
-           'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority',
-           'node_pids', 'set_fifo', 'GRAPH_NODES']
+           'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority']

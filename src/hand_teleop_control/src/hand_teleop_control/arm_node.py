@@ -32,7 +32,7 @@ from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hand_teleop_control import control_params as cp
-from hand_teleop_control import node_runner
+from hand_teleop_control import node_runner, realtime
 from hand_teleop_control.control_laws import REACHING, ArmController
 from hand_teleop_control.hand_pipeline import HandPipeline
 from hand_teleop_control.ros_params import load_private_params
@@ -40,19 +40,9 @@ from hand_teleop_control.ur5_kinematics import JOINT_NAMES
 
 
 def set_fifo_priority(priority):
-    """Put every thread of this process under SCHED_FIFO at `priority` (1..99); threads created
-    later by these threads inherit it. Returns the number of threads changed. Needs CAP_SYS_NICE."""
-    if priority <= 0:
-        return 0
-    n = 0
-    for tid in os.listdir('/proc/self/task'):
-        try:
-            if os.sched_getscheduler(int(tid)) != os.SCHED_FIFO:
-                os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
-                n += 1
-        except (ProcessLookupError, PermissionError, OSError):
-            pass
-    return n
+    """Put every thread of this process under SCHED_FIFO at `priority` (1..99; 0 = leave as is).
+    Returns the number of threads changed. Needs CAP_SYS_NICE."""
+    return realtime.set_fifo(os.getpid(), priority) if priority > 0 else 0
 
 
 STOPPED = 'software_stop'   # the mode the law is given while the software stop is engaged (no arm mode)
