@@ -15,7 +15,7 @@ from hand_teleop_control import modbus_tcp as mb
 from hand_teleop_control import robotiq_registers as rq
 from hand_teleop_msgs.msg import SModel_robot_input, SModel_robot_output
 
-PORT = 35502
+PORT = 25502
 
 
 class FakeGripper:

@@ -119,10 +119,14 @@ class SessionReplayTest(unittest.TestCase):
         # Seek forward to 34.0 s while playing (the hand is at rest at 32.8 .. 33.4 s): the hand there
         # is 3.6 cm lower and moves down another ~6 cm. The arm must move by that motion only
         # (re-anchored after the gap), not by the jump.
-        p_a = self.arm.tool()[:3, 3]
         last_before = self.frames.since(0.0)[-1]
         t_seek = time.monotonic()
         self.command(op='seek', t=34.0)
+        # The arm's reference is taken when the first frame after the seek arrives: by then (after
+        # the gap) the arm has made up any lag of the motion before the seek and is at rest.
+        self.assertTrue(wait_for(lambda: any(t >= t_seek and m.header.stamp.to_sec() - T0 >= 34.0
+                                             for t, m in list(self.frames.msgs)), 10.0))
+        p_a = self.arm.tool()[:3, 3]
         self.wait_bag_time(36.5, 10.0)
         arrivals = [(t, m) for t, m in self.frames.msgs if t >= t_seek]
         t_last = max(t for t, m in self.frames.msgs if t < t_seek)
