@@ -58,7 +58,9 @@ class GraspingNodeTest(unittest.TestCase):
         positions = [m.rPRA for m in msgs]
         self.assertEqual(positions, sorted(positions), 'closing the hand must not open the gripper')
 
-        # Hand lost: no command (the gripper keeps holding).
+        # Hand lost: no command (the gripper keeps holding). Commands of the last frames may still
+        # be on their way to this (possibly starved) process: let them arrive first.
+        time.sleep(0.3)
         t2 = time.monotonic()
         stream(self.hand_pub, 0.4, lambda el: human(left=None))
         time.sleep(0.1)

@@ -38,9 +38,11 @@ class ReachingNodeTest(unittest.TestCase):
         time.sleep(0.1)
 
     def assert_at_rest(self, t0):
+        # A starved node ramps down in more wall time (its step is capped at a_max * dt per cycle).
+        at_rest = wait_for(lambda: self.arm.since(t0) and np.all(np.abs(self.arm.since(t0)[-1][1]) < 1e-4), 2.0)
         cmds = self.arm.since(t0)
         self.assertTrue(cmds, 'no commands')
-        self.assertTrue(np.all(np.abs(cmds[-1][1]) < 1e-4), 'not at rest: %s' % cmds[-1][1])
+        self.assertTrue(at_rest, 'not at rest: %s' % cmds[-1][1])
 
     def test_sequence(self):
         arm = self.arm
