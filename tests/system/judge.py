@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from hand_teleop_control import so3
+from hand_teleop_control import run_analysis, so3
 
 # 3F gripper points in tool0 [m]: palm box corners (0.12 x 0.11 x 0.09 m box centred 0.045 m along
 # tool0 z, src/ur5_sim/urdf) and the finger-tip TCP 0.1525 m along tool0 z.
@@ -101,16 +101,7 @@ def finite_difference_acceleration(t, qd, min_dt=0.006):
     """Joint accelerations [rad/s^2] from speeds sampled at times t, differenced over spans of at
     least min_dt s (closer samples are merged so timestamp jitter does not blow up the result).
     Returns (t_mid, qdd) arrays."""
-    t = np.asarray(t, dtype=float)
-    qd = np.asarray(qd, dtype=float)
-    tm, acc = [], []
-    j = 0
-    for i in range(1, len(t)):
-        if t[i] - t[j] >= min_dt:
-            acc.append((qd[i] - qd[j]) / (t[i] - t[j]))
-            tm.append(0.5 * (t[i] + t[j]))
-            j = i
-    return np.array(tm), np.array(acc).reshape(-1, qd.shape[1] if qd.ndim == 2 else 1)
+    return run_analysis.difference_over(t, qd, min_dt)
 
 
 def speed_violations(t, qd, qd_max, tol=0.05):
