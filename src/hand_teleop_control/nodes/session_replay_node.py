@@ -27,7 +27,7 @@ from std_msgs.msg import String
 
 from hand_teleop_control import node_runner, session_bag
 from hand_teleop_control.ros_params import load_private_params
-from hand_teleop_control.session_replay import ReplayTimeline, list_bags, param_specs, parse_command
+from hand_teleop_control.session_replay import ReplayTimeline, command_id, list_bags, param_specs, parse_command
 
 CLASSES = {session_bag.LEAP_TOPIC: Human_Orion, session_bag.MODE_TOPIC: String}
 
@@ -43,6 +43,7 @@ class SessionReplayNode:
         self._last_pub = None        # monotonic s of the last message published (from any bag)
         self.rate = self.ns.rate
         self.error = None
+        self.last_id = None          # "id" of the last command handled (echoed in the state)
         self.pubs = {session_bag.LEAP_TOPIC: rospy.Publisher(session_bag.LEAP_TOPIC, Human_Orion, queue_size=100,
                                                              tcp_nodelay=True),
                      session_bag.MODE_TOPIC: rospy.Publisher(session_bag.MODE_TOPIC, String, queue_size=10)}
@@ -108,7 +109,8 @@ class SessionReplayNode:
         return {'bags': sorted(list_bags(self.dirs)), 'bag': self.bag,
                 'duration': round(tl.duration, 3) if tl else 0.0,
                 'position': round(tl.position(now), 3) if tl else 0.0,
-                'playing': bool(tl and tl.playing), 'rate': self.rate, 'error': self.error}
+                'playing': bool(tl and tl.playing), 'rate': self.rate, 'error': self.error,
+                'last_id': self.last_id}
 
     def spin(self, stop):
         period = 1.0 / self.ns.state_rate
@@ -126,6 +128,7 @@ class SessionReplayNode:
                 text = None
             now = time.monotonic()
             if text is not None:
+                self.last_id = command_id(text)
                 try:
                     self._handle(text, now)
                     self.error = None

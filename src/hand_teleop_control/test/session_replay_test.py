@@ -41,6 +41,8 @@ def write_bad_bag(path):
 
 
 class SessionReplayTest(unittest.TestCase):
+    next_id = 0
+
     @classmethod
     def setUpClass(cls):
         os.makedirs(BAD_DIR, exist_ok=True)
@@ -60,11 +62,17 @@ class SessionReplayTest(unittest.TestCase):
         return json.loads(self.states.since(0.0)[-1].data)
 
     def command(self, **cmd):
+        """Send a command; the first state that echoes its id (the node handled it)."""
+        SessionReplayTest.next_id += 1
+        cmd['id'] = self.next_id
         t0 = time.monotonic()
         self.cmd_pub.publish(String(data=json.dumps(cmd)))
-        self.assertTrue(wait_for(lambda: self.states.since(t0), 3.0), 'no state after %s' % cmd)
+
+        def handled():
+            return [st for st in (json.loads(m.data) for m in self.states.since(t0)) if st.get('last_id') == cmd['id']]
+        self.assertTrue(wait_for(handled, 3.0), 'no state after %s' % cmd)
         time.sleep(0.05)
-        return json.loads(self.states.since(t0)[0].data)
+        return handled()[0]
 
     def stamps(self, t0):
         return [m.header.stamp.to_sec() - T0 for m in self.frames.since(t0)]
@@ -128,10 +136,12 @@ class SessionReplayTest(unittest.TestCase):
                                              for t, m in list(self.frames.msgs)), 10.0))
         p_a = self.arm.tool()[:3, 3]
         self.wait_bag_time(36.5, 10.0)
+        # Frames published before the seek may still arrive after t_seek; the gap is measured from
+        # the last of them to the first frame of the new position.
         arrivals = [(t, m) for t, m in self.frames.msgs if t >= t_seek]
-        t_last = max(t for t, m in self.frames.msgs if t < t_seek)
-        after_i = next(i for i, (t, m) in enumerate(arrivals) if m.header.stamp.to_sec() - T0 < 34.5)
+        after_i = next(i for i, (t, m) in enumerate(arrivals) if m.header.stamp.to_sec() - T0 >= 34.0)
         self.assertTrue(all(m.header.stamp.to_sec() - T0 < 33.6 for _, m in arrivals[:after_i]))
+        t_last = arrivals[after_i - 1][0] if after_i > 0 else max(t for t, m in self.frames.msgs if t < t_seek)
         t_first, first = arrivals[after_i]
         self.assertGreater(t_first - t_last, GAP - 0.2, 'the first frame after a seek must wait for the gap')
         self.assertTrue(34.0 <= first.header.stamp.to_sec() - T0 < 34.02)

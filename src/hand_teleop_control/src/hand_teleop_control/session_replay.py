@@ -57,6 +57,18 @@ def list_bags(dirs: Sequence[str]) -> Dict[str, str]:
     return out
 
 
+def command_id(text):
+    """The command's "id" if it is a valid one (echoed as state.last_id even when the command
+    itself is refused, so a client can tell its command was handled), else None."""
+    try:
+        cid = json.loads(text).get('id')
+    except (TypeError, ValueError, AttributeError):
+        return None
+    if isinstance(cid, bool) or not isinstance(cid, (int, str)) or len(str(cid)) > 64:
+        return None
+    return cid
+
+
 def parse_command(text) -> dict:
     """Validated replay command from its JSON text; raises ValueError saying what is wrong."""
     try:
@@ -66,23 +78,28 @@ def parse_command(text) -> dict:
     if not isinstance(d, dict) or d.get('op') not in OPS:
         raise ValueError(f'command needs "op" one of {list(OPS)}')
     op = d['op']
+    cmd = {'op': op}
+    if d.get('id') is not None:
+        if command_id(text) is None:
+            raise ValueError('"id" must be an integer or a string of up to 64 characters')
+        cmd['id'] = d['id']
     if op == 'load':
         bag = d.get('bag')
         if not isinstance(bag, str) or not bag or '/' in bag or '\\' in bag or bag in ('.', '..'):
             raise ValueError('load needs "bag": a name from state.bags')
-        return {'op': op, 'bag': bag}
+        return dict(cmd, bag=bag)
     if op == 'seek':
         t = d.get('t')
         if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
             raise ValueError('seek needs "t": s from the bag start, >= 0')
-        return {'op': op, 't': float(t)}
+        return dict(cmd, t=float(t))
     if op == 'rate':
         r = d.get('rate')
         if isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or \
                 not MIN_RATE <= r <= MAX_RATE:
             raise ValueError(f'rate needs "rate" in {MIN_RATE}..{MAX_RATE}')
-        return {'op': op, 'rate': float(r)}
-    return {'op': op}
+        return dict(cmd, rate=float(r))
+    return cmd
 
 
 class ReplayTimeline:

@@ -8,7 +8,7 @@ import pytest
 
 from hand_teleop_control import session_bag as sb
 from hand_teleop_control.params import validate
-from hand_teleop_control.session_replay import ReplayTimeline, list_bags, param_specs, parse_command
+from hand_teleop_control.session_replay import ReplayTimeline, command_id, list_bags, param_specs, parse_command
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFERENCE = os.path.join(HERE, '..', '..', 'sessions', 'reference_session.bag')
@@ -115,13 +115,22 @@ def test_parse_command():
     assert parse_command('{"op":"seek","t":3}') == {'op': 'seek', 't': 3.0}
     assert parse_command('{"op":"rate","rate":0.1}') == {'op': 'rate', 'rate': 0.1}
     assert parse_command('{"op":"play","extra":1}') == {'op': 'play'}
+    assert parse_command('{"op":"seek","t":3,"id":7}') == {'op': 'seek', 't': 3.0, 'id': 7}
     for bad, what in (('x', 'JSON'), ('[]', 'op'), ('{"op":"jump"}', 'op'),
                       ('{"op":"load","bag":"../etc/passwd"}', 'bag'), ('{"op":"load","bag":"/tmp/x.bag"}', 'bag'),
                       ('{"op":"load"}', 'bag'), ('{"op":"seek","t":-1}', 't'), ('{"op":"seek","t":"1"}', 't'),
                       ('{"op":"seek","t":NaN}', 't'), ('{"op":"rate","rate":5}', 'rate'),
-                      ('{"op":"rate","rate":true}', 'rate'), (None, 'JSON')):
+                      ('{"op":"rate","rate":true}', 'rate'), (None, 'JSON'),
+                      ('{"op":"play","id":[1]}', 'id'), ('{"op":"play","id":true}', 'id')):
         with pytest.raises(ValueError, match=what):
             parse_command(bad)
+
+
+def test_command_id_is_echoed_even_for_refused_commands():
+    assert command_id('{"op":"jump","id":"a1"}') == 'a1'
+    assert command_id('{"op":"play","id":3}') == 3
+    for text in ('x', '[]', '{"op":"play"}', '{"id":true}', '{"id":1.5}', '{"id":"%s"}' % ('x' * 65), None):
+        assert command_id(text) is None
 
 
 def test_params():
