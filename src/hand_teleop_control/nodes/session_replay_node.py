@@ -11,9 +11,12 @@ the topic in state.error). The session topics are published as recorded, header 
 Sub: /teleop/replay/command (std_msgs/String JSON): {"op":"load","bag":name} | {"op":"play"} |
      {"op":"pause"} | {"op":"seek","t":s from the bag start} | {"op":"rate","rate":0.1..4} |
      {"op":"stop"} (stop: playback ends and the position returns to 0; the bag stays loaded).
+     Any command may carry "id" (an integer or a string of up to 64 characters).
 Pub: /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_msgs/String) while
      playing; /teleop/replay/state (std_msgs/String JSON {"bags", "bag", "duration", "position",
-     "playing", "rate", "error"}) at ~state_rate and at once after each command.
+     "playing", "rate", "error", "last_id"}) at ~state_rate and at once after each command;
+     last_id is the id of the last command handled (refused ones too), so a client can tell
+     which state answers its command.
 """
 import json
 import os

@@ -8,10 +8,8 @@ import numpy as np
 import rosgraph
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion
-from std_msgs.msg import String
-
-from teleop_test_utils import FakeArm, human, mode_publisher, stream, wait_for
+from teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, fist, hand_publisher, mode_publisher, set_mode,
+                               speed_steps, stream, wait_connected, wait_for)
 
 
 class ControlLaunchTest(unittest.TestCase):
@@ -27,38 +25,34 @@ class ControlLaunchTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: all(want[t] <= pubs().get(t, set()) for t in want), 30.0), pubs())
 
         arm = FakeArm()
-        hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        hand_pub = hand_publisher()
         mode_pub = mode_publisher()
-        self.assertTrue(wait_for(lambda: hand_pub.get_num_connections() >= 3, 20.0))
-        time.sleep(0.5)
-        mode_pub.publish(String(data='reaching'))
-        time.sleep(0.2)
+        wait_connected('the arm and gesture nodes', (hand_pub, 3))
+        set_mode(mode_pub, REACHING, 0.2)
         x0 = arm.tool()[0, 3]
         # Left fist moving forward (reaching follows), right hand absent (no gesture).
-        stream(hand_pub, 0.3, lambda el: human(left=dict(pos=(0.0, 0.2, 0.0), grab=1.0)))
-        stream(hand_pub, 0.6, lambda el: human(left=dict(pos=(0.0, 0.2, 0.1 * el), grab=1.0)))
-        stream(hand_pub, 0.4, lambda el: human(left=dict(pos=(0.0, 0.2, 0.06), grab=1.0)))
+        stream(hand_pub, 0.3, lambda el: fist(0.0))
+        stream(hand_pub, 0.6, lambda el: fist(0.1 * el))
+        stream(hand_pub, 0.4, lambda el: fist(0.06))
         self.assertAlmostEqual(arm.tool()[0, 3] - x0, 0.06, delta=0.015)
 
         # Hand-over while moving: reaching -> manipulating/grasping with the hand still moving. The
         # manipulating node starts from the measured joint speed: no jump in the commanded speed.
         t1 = time.monotonic()
-        stream(hand_pub, 0.4, lambda el: human(left=dict(pos=(0.0, 0.2, 0.06 + 0.1 * el), grab=1.0)))
-        mode_pub.publish(String(data='manipulating/grasping'))
-        stream(hand_pub, 0.5, lambda el: human(left=dict(pos=(0.0, 0.2, 0.10 + 0.1 * el), grab=1.0)))
+        stream(hand_pub, 0.4, lambda el: fist(0.06 + 0.1 * el))
+        set_mode(mode_pub, MANIP)
+        stream(hand_pub, 0.5, lambda el: fist(0.10 + 0.1 * el))
         cmds = arm.since(t1)
         speeds = np.array([c[1] for c in cmds])
         self.assertGreater(np.max(np.abs(speeds)), 0.1, 'the arm should be moving across the switch')
         # Judged per command, not per receive time: this test process's receive times bunch up when
         # the VM freezes, while each node limits its own step to a_max * dt (3 rad/s^2 * 8 ms) per
         # command (a loaded publisher may drop commands: header.seq counts them).
-        step_max = 3.0 * 0.008 + 0.01
         for node in ('/reaching_node', '/manipulating_node'):
             mine = [c for c in cmds if c[5] == node]
             self.assertGreater(len(mine), 5, '%s did not command across the switch' % node)
-            v = np.array([c[1] for c in mine])
-            per_cmd = np.max(np.abs(np.diff(v, axis=0)), axis=1) / np.maximum(np.diff([c[6] for c in mine]), 1)
-            self.assertLessEqual(per_cmd.max(), step_max, '%s speed step %.3f rad/s' % (node, per_cmd.max()))
+            per_cmd = speed_steps(mine)
+            self.assertLessEqual(per_cmd.max(), STEP_MAX, '%s speed step %.3f rad/s' % (node, per_cmd.max()))
         # Hand-over: the manipulating node starts from the measured speed, which is one of the
         # reaching node's last commands (joint_states lag one 8 ms period; a late mode message
         # can let the reaching node command a few more cycles).
@@ -66,7 +60,7 @@ class ControlLaunchTest(unittest.TestCase):
         before = [c[1] for c in cmds[:first] if c[5] == '/reaching_node'][-6:]
         self.assertTrue(before, 'no reaching command before the hand-over')
         gap = min(np.max(np.abs(cmds[first][1] - v)) for v in before)
-        self.assertLessEqual(gap, 2 * step_max, 'speed jump at the mode switch: %.3f rad/s' % gap)
+        self.assertLessEqual(gap, 2 * STEP_MAX, 'speed jump at the mode switch: %.3f rad/s' % gap)
 
 if __name__ == '__main__':
     rostest.rosrun('hand_teleop_control', 'control_launch', ControlLaunchTest)

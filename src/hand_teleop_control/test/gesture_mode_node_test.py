@@ -7,10 +7,9 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion
 from std_msgs.msg import String
 
-from teleop_test_utils import Recorder, human, stream, wait_for
+from teleop_test_utils import Recorder, hand_publisher, human, stream, wait_connected, wait_for
 
 
 def right(grab, roll_deg, pinch=0.0):
@@ -25,10 +24,8 @@ class GestureModeNodeTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('gesture_mode_node_test')
         cls.modes = Recorder('/system_mode', String)
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
-        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.modes.sub.get_num_connections() > 0,
-                        20.0), 'gesture_mode_node did not connect'
-        time.sleep(0.3)
+        cls.hand_pub = hand_publisher()
+        wait_connected('gesture_mode_node', cls.hand_pub, cls.modes.sub, settle=0.3)
 
     def data(self, t0):
         return [m.data for m in self.modes.since(t0)]

@@ -7,14 +7,10 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion, SModel_robot_output
-from std_msgs.msg import String
+from hand_teleop_msgs.msg import SModel_robot_output
 
-from teleop_test_utils import Recorder, human, mode_publisher, stream, wait_for
-
-
-def grab(g):
-    return human(left=dict(pos=(0.0, 0.2, 0.0), grab=g))
+from teleop_test_utils import (MANIP, REACHING, Recorder, hand_publisher, human, left_hand, mode_publisher, set_mode,
+                               stream, wait_connected)
 
 
 class GraspingNodeTest(unittest.TestCase):
@@ -22,26 +18,22 @@ class GraspingNodeTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('grasping_node_test')
         cls.out = Recorder('/SModelRobotOutput', SModel_robot_output)
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
-        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.mode_pub.get_num_connections() > 0
-                        and cls.out.sub.get_num_connections() > 0, 20.0), 'grasping_node did not connect'
-        time.sleep(0.3)
+        wait_connected('grasping_node', cls.hand_pub, cls.mode_pub, cls.out.sub, settle=0.3)
 
     def test_sequence(self):
-        self.mode_pub.publish(String(data='reaching'))
-        time.sleep(0.1)
+        set_mode(self.mode_pub, REACHING, 0.1)
         t0 = time.monotonic()
-        stream(self.hand_pub, 0.4, lambda el: grab(min(1.0, 2.5 * el)))
+        stream(self.hand_pub, 0.4, lambda el: left_hand(grab=min(1.0, 2.5 * el)))
         time.sleep(0.1)
         self.assertEqual(self.out.since(t0), [], 'gripper commanded in reaching mode')
 
-        self.mode_pub.publish(String(data='manipulating/grasping'))
-        time.sleep(0.1)
+        set_mode(self.mode_pub, MANIP, 0.1)
         t1 = time.monotonic()
-        stream(self.hand_pub, 0.3, lambda el: grab(0.05))
-        stream(self.hand_pub, 1.0, lambda el: grab(0.05 + 0.95 * el))     # close over 1 s
-        stream(self.hand_pub, 0.3, lambda el: grab(1.0))
+        stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.05))
+        stream(self.hand_pub, 1.0, lambda el: left_hand(grab=0.05 + 0.95 * el))     # close over 1 s
+        stream(self.hand_pub, 0.3, lambda el: left_hand(grab=1.0))
         msgs = self.out.since(t1)
         self.assertGreater(len(msgs), 100)
         self.assertEqual(msgs[0].rPRA, 0)
@@ -66,7 +58,7 @@ class GraspingNodeTest(unittest.TestCase):
         time.sleep(0.1)
         self.assertEqual(self.out.since(t2), [])
         # Open again: position 0.
-        stream(self.hand_pub, 0.3, lambda el: grab(0.0))
+        stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.0))
         self.assertEqual(self.out.since(t2)[-1].rPRA, 0)
 
 

@@ -9,17 +9,13 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion, SModel_robot_output
+from hand_teleop_msgs.msg import SModel_robot_output
 from std_msgs.msg import Bool, String
 
-from teleop_test_utils import Recorder, human, mode_publisher, status_of, stream, wait_for
+from teleop_test_utils import (MANIP, Recorder, hand_publisher, left_hand, mode_publisher, set_mode, status_of,
+                               stream, wait_connected, wait_for)
 
-MANIP = 'manipulating/grasping'
 POSITION_MAX, FORCE, COMMAND_SPEED = 255, 100, 128      # config/grasping.yaml
-
-
-def grab(g):
-    return human(left=dict(pos=(0.0, 0.2, 0.0), grab=g))
 
 
 class GripperCommandTest(unittest.TestCase):
@@ -28,14 +24,12 @@ class GripperCommandTest(unittest.TestCase):
         rospy.init_node('gripper_command_test')
         cls.out = Recorder('/SModelRobotOutput', SModel_robot_output)
         cls.status = Recorder('/grasping_node/status', String)
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.hand_pub = hand_publisher()
         cls.cmd_pub = rospy.Publisher('/teleop/gripper_command', String, queue_size=10)
         cls.stop_pub = rospy.Publisher('/teleop/software_stop', Bool, queue_size=5)
         cls.mode_pub = mode_publisher()
-        assert wait_for(lambda: all(p.get_num_connections() > 0 for p in
-                                    (cls.hand_pub, cls.cmd_pub, cls.stop_pub, cls.mode_pub))
-                        and cls.out.sub.get_num_connections() > 0, 20.0), 'grasping_node did not connect'
-        time.sleep(0.3)
+        wait_connected('grasping_node', cls.hand_pub, cls.cmd_pub, cls.stop_pub, cls.mode_pub, cls.out.sub,
+                       settle=0.3)
 
     def command(self, c, expect_message=True):
         t0 = time.monotonic()
@@ -55,8 +49,7 @@ class GripperCommandTest(unittest.TestCase):
         return ev
 
     def test_sequence(self):
-        self.mode_pub.publish(String(data='idle'))
-        time.sleep(0.2)
+        set_mode(self.mode_pub, 'idle', 0.2)
         # Not driven by the hand: every command is sent.
         out, _ = self.command('activate')
         self.assertEqual(len(out), 1)
@@ -81,13 +74,12 @@ class GripperCommandTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: self.events_since(t_bad).get('gripper_command_unknown'), 2.5))
 
         # The hand drives the gripper: open/close ignored, activate/reset sent.
-        self.mode_pub.publish(String(data=MANIP))
-        time.sleep(0.2)
-        stream(self.hand_pub, 0.3, lambda el: grab(0.5))
+        set_mode(self.mode_pub, MANIP, 0.2)
+        stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))
         t_drive = time.monotonic()
         for c in ('close', 'open'):
             self.cmd_pub.publish(String(data=c))
-            stream(self.hand_pub, 0.3, lambda el: grab(0.5))
+            stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))
         out = self.out.since(t_drive)
         self.assertTrue(out, 'the hand should keep commanding the gripper')
         self.assertTrue(all(m.rPRA == out[0].rPRA and m.rSPA != COMMAND_SPEED for m in out),
@@ -98,7 +90,7 @@ class GripperCommandTest(unittest.TestCase):
         self.assertTrue(any((s['last_gripper_command'] or {}).get('accepted') is False for s in st))
         t_act = time.monotonic()
         self.cmd_pub.publish(String(data='activate'))
-        stream(self.hand_pub, 0.3, lambda el: grab(0.5))
+        stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))
         self.assertTrue(wait_for(lambda: self.events_since(t_act).get('gripper_command_activate'), 2.5),
                         'activate must be sent while the hand drives')
 
@@ -107,7 +99,7 @@ class GripperCommandTest(unittest.TestCase):
         time.sleep(0.2)
         t_stop = time.monotonic()
         self.cmd_pub.publish(String(data='close'))
-        stream(self.hand_pub, 0.4, lambda el: grab(0.0))
+        stream(self.hand_pub, 0.4, lambda el: left_hand(grab=0.0))
         out = self.out.since(t_stop)
         self.assertEqual(len(out), 1, 'while stopped only the console command is sent')
         self.assertEqual(out[0].rPRA, POSITION_MAX)

@@ -9,19 +9,16 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion
 from std_msgs.msg import String
 
-from teleop_test_utils import FakeArm, Recorder, human, mode_publisher, rotvec_between, status_of, stream, wait_for
-
-REACHING, MANIP = 'reaching', 'manipulating/grasping'
+from teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, hand_publisher, human, left_hand,
+                               mode_publisher, rotvec_between, set_mode, status_of, stream, wait_connected)
 
 
 def hand(x=0.0, yaw=0.0, grab=0.0):
     """Left hand at Unity (x, 0.2, 0), palm down, fingers turned by `yaw` about Unity +y (up):
     direction (sin yaw, 0, cos yaw) -> base_link (cos yaw, -sin yaw, 0), a rotation about base -z."""
-    return human(left=dict(pos=(x, 0.2, 0.0), grab=grab, normal=(0.0, -1.0, 0.0),
-                           direction=(math.sin(yaw), 0.0, math.cos(yaw))))
+    return left_hand(grab=grab, x=x, normal=(0.0, -1.0, 0.0), direction=(math.sin(yaw), 0.0, math.cos(yaw)))
 
 
 class ManipulatingNodeTest(unittest.TestCase):
@@ -29,24 +26,20 @@ class ManipulatingNodeTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('manipulating_node_test')
         cls.arm = FakeArm()
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
         cls.status = Recorder('/manipulating_node/status', String)
-        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.arm.sub.get_num_connections() > 0
-                        and cls.mode_pub.get_num_connections() > 0, 20.0), 'manipulating_node did not connect'
-        time.sleep(0.5)
+        wait_connected('manipulating_node', cls.hand_pub, cls.arm.sub, cls.mode_pub)
 
     def test_sequence(self):
         arm = self.arm
-        self.mode_pub.publish(String(data=REACHING))
-        time.sleep(0.1)
+        set_mode(self.mode_pub, REACHING, 0.1)
         t0 = time.monotonic()
         stream(self.hand_pub, 0.5, lambda el: hand(x=0.1 * el, grab=1.0))
         time.sleep(0.2)
         self.assertEqual(arm.since(t0), [], 'manipulating_node commanded in reaching mode')
 
-        self.mode_pub.publish(String(data=MANIP))
-        time.sleep(0.1)
+        set_mode(self.mode_pub, MANIP, 0.1)
         stream(self.hand_pub, 0.3, lambda el: hand())
         B0 = arm.tool()
         # 0.3 rad yaw and 4 cm to the operator's right (Unity +x = base_link -y) over 0.8 s, open hand.
@@ -73,13 +66,13 @@ class ManipulatingNodeTest(unittest.TestCase):
         # node keeps running and follows again once the input is sane.
         stream(self.hand_pub, 0.3, lambda el: hand(x=0.04, yaw=0.3))
         t2 = time.monotonic()
-        bad = [human(left=dict(pos=(0.0, 0.2, 0.0), grab=0.0, normal=(float('nan'), -1.0, 0.0))),
-               human(left=dict(pos=(0.0, 0.2, 0.0), grab=0.0, direction=(0.0, 0.0, 0.0))),
-               human(left=dict(pos=(float('inf'), 0.2, 0.0), grab=0.0))]
+        bad = [left_hand(grab=0.0, normal=(float('nan'), -1.0, 0.0)),
+               left_hand(grab=0.0, direction=(0.0, 0.0, 0.0)),
+               left_hand(grab=0.0, x=float('inf'))]
         stream(self.hand_pub, 0.6, lambda el: bad[int(el * 100) % 3])
         cmds = arm.since(t2 + 0.1)
         self.assertTrue(cmds and all(np.all(np.isfinite(c[1])) for c in cmds))
-        self.assertTrue(all(np.all(c[1] == 0.0) for c in cmds))
+        self.assertTrue(all_zero(cmds))
         st = status_of(self.status, t2 + 0.2)
         self.assertTrue(st and 'invalid_hand' in st[-1]['events'] and st[-1]['last_reject'], st[-1:])
         p2 = arm.tool()[:3, 3]

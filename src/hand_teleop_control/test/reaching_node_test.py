@@ -8,17 +8,12 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion
 from std_msgs.msg import String
 
-from teleop_test_utils import FakeArm, Recorder, human, mode_publisher, status_of, stream, wait_for
+from teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, fist, hand_publisher,
+                               mode_publisher, set_mode, speed_steps, status_of, stream, wait_connected, wait_for)
 
-REACHING, MANIP = 'reaching', 'manipulating/grasping'
 QD_MAX = np.array([1.0, 1.0, 1.5, 2.0, 2.0, 2.0])
-
-
-def fist(z, grab=1.0, x=0.0, y=0.2):
-    return human(left=dict(pos=(x, y, z), grab=grab))
 
 
 class ReachingNodeTest(unittest.TestCase):
@@ -26,16 +21,10 @@ class ReachingNodeTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('reaching_node_test')
         cls.arm = FakeArm()
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
         cls.status = Recorder('/reaching_node/status', String)
-        assert wait_for(lambda: cls.hand_pub.get_num_connections() > 0 and cls.arm.sub.get_num_connections() > 0
-                        and cls.mode_pub.get_num_connections() > 0, 20.0), 'reaching_node did not connect'
-        time.sleep(0.5)
-
-    def set_mode(self, m):
-        self.mode_pub.publish(String(data=m))
-        time.sleep(0.1)
+        wait_connected('reaching_node', cls.hand_pub, cls.arm.sub, cls.mode_pub)
 
     def assert_at_rest(self, t0):
         # A starved node ramps down in more wall time (its step is capped at a_max * dt per cycle).
@@ -47,14 +36,14 @@ class ReachingNodeTest(unittest.TestCase):
     def test_sequence(self):
         arm = self.arm
         # 1. Other arm mode: reaching_node publishes nothing, even with a closed moving fist.
-        self.set_mode(MANIP)
+        set_mode(self.mode_pub, MANIP, 0.1)
         t0 = time.monotonic()
         stream(self.hand_pub, 0.5, lambda el: fist(0.1 * el))
         time.sleep(0.2)
         self.assertEqual(arm.since(t0), [], 'reaching_node commanded in manipulating mode')
 
         # 2. Reaching with a closed fist: 10 cm forward (Unity +z) -> tool0 +x by 10 cm.
-        self.set_mode(REACHING)
+        set_mode(self.mode_pub, REACHING, 0.1)
         stream(self.hand_pub, 0.3, lambda el: fist(0.0))
         p0 = arm.tool()[:3, 3]
         t1 = time.monotonic()
@@ -89,10 +78,7 @@ class ReachingNodeTest(unittest.TestCase):
         stream(self.hand_pub, 0.5, lambda el: fist(0.10))
         self.assertAlmostEqual(arm.tool()[0, 3] - p1[0], -0.05, delta=0.012)
         # Per command (a_max * dt), a dropped command (header.seq gap) allowing its share.
-        cmds = arm.since(t2)
-        steps = np.max(np.abs(np.diff([c[1] for c in cmds], axis=0)), axis=1) / \
-            np.maximum(np.diff([c[6] for c in cmds]), 1)
-        self.assertLessEqual(steps.max(), 3.0 * 0.008 + 0.01, 'acceleration jump')
+        self.assertLessEqual(speed_steps(arm.since(t2)).max(), STEP_MAX, 'acceleration jump')
 
         # 5. Hand frames stop while moving: stale -> decelerate to zero, commands keep coming.
         stream(self.hand_pub, 0.2, lambda el: fist(0.10 + 0.2 * el))
@@ -100,7 +86,7 @@ class ReachingNodeTest(unittest.TestCase):
         time.sleep(0.6)
         cmds = arm.since(t3)
         self.assertGreater(len(cmds), 40, 'ticks must continue while the hand is stale')
-        self.assertTrue(all(np.all(c[1] == 0.0) for c in arm.since(t3 + 0.4)), 'stale hand must stop the arm')
+        self.assertTrue(all_zero(arm.since(t3 + 0.4)), 'stale hand must stop the arm')
         st = status_of(self.status, t3 + 0.2)
         self.assertTrue(st and st[-1]['input_age'] > 0.1)
         self.assertIn('stale_hand', st[-1]['events'])
@@ -115,14 +101,14 @@ class ReachingNodeTest(unittest.TestCase):
         # this process may receive commands late when the VM freezes.
         late = [c for c in arm.since(t4) if c[7] > t4_ros + 0.3]
         self.assertTrue(late, 'commands must continue while joint_states are stale')
-        self.assertTrue(all(np.all(c[1] == 0.0) for c in late), 'stale joint_states must stop the arm')
+        self.assertTrue(all_zero(late), 'stale joint_states must stop the arm')
         self.assertTrue(any('stale_joint_states' in s['events'] for s in status_of(self.status, t4 + 0.2)))
         arm.publishing = True
         time.sleep(0.2)
 
         # 7. Mode that is no arm mode: ramp down, then silence.
         stream(self.hand_pub, 0.3, lambda el: fist(0.2 + 0.1 * el))
-        self.set_mode('idle')
+        set_mode(self.mode_pub, 'idle', 0.1)
         stream(self.hand_pub, 0.6, lambda el: fist(0.23 + 0.1 * el))
         t5 = time.monotonic()
         stream(self.hand_pub, 0.3, lambda el: fist(0.29 + 0.1 * el))

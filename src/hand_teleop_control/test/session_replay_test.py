@@ -16,7 +16,7 @@ from rosbags.rosbag1 import Writer
 from std_msgs.msg import String
 
 from hand_teleop_control import session_bag
-from teleop_test_utils import FakeArm, Recorder, wait_for
+from teleop_test_utils import FakeArm, Recorder, all_zero, wait_connected, wait_for
 
 BAG = 'reference_session.bag'
 REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'sessions', BAG)
@@ -53,10 +53,8 @@ class SessionReplayTest(unittest.TestCase):
         cls.modes = Recorder('/system_mode', String)
         cls.states = Recorder('/teleop/replay/state', String)
         cls.cmd_pub = rospy.Publisher('/teleop/replay/command', String, queue_size=10)
-        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0 and cls.states.since(0.0)
-                        and cls.frames.sub.get_num_connections() > 0 and cls.arm.sub.get_num_connections() >= 2,
-                        30.0), 'session_replay_node did not connect'
-        time.sleep(0.5)
+        wait_connected('session_replay_node', cls.cmd_pub, cls.frames.sub, (cls.arm.sub, 2),
+                       ready=lambda: cls.states.since(0.0), timeout=30.0)
 
     def state(self):
         return json.loads(self.states.since(0.0)[-1].data)
@@ -166,7 +164,7 @@ class SessionReplayTest(unittest.TestCase):
         self.assertEqual(self.frames.since(t_pause + 0.2), [], 'frames after the pause')
         self.assertAlmostEqual(self.state()['position'], st['position'], delta=1e-3)
         cmds = [c for c in self.arm.since(t_pause + 0.6)]
-        self.assertTrue(cmds and all(np.all(c[1] == 0.0) for c in cmds), 'the arm must come to rest when paused')
+        self.assertTrue(cmds and all_zero(cmds), 'the arm must come to rest when paused')
         t_resume = time.monotonic()
         self.assertTrue(self.command(op='play')['playing'])
         self.assertTrue(wait_for(lambda: self.frames.since(t_resume), 2.0))

@@ -10,18 +10,11 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion, SModel_robot_output, TeleopStatus
+from hand_teleop_msgs.msg import SModel_robot_output, TeleopStatus
 from std_msgs.msg import Bool, String
 
-from teleop_test_utils import FakeArm, Recorder, human, mode_publisher, status_of, stream, wait_for
-
-REACHING, MANIP = 'reaching', 'manipulating/grasping'
-A_MAX, DT = 3.0, 0.008
-STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
-
-
-def fist(z, grab=1.0):
-    return human(left=dict(pos=(0.0, 0.2, z), grab=grab))
+from teleop_test_utils import (A_MAX, MANIP, REACHING, STEP_MAX, FakeArm, Recorder, fist, hand_publisher,
+                               mode_publisher, set_mode, status_of, stream, wait_connected, wait_for)
 
 
 class SoftwareStopTest(unittest.TestCase):
@@ -29,17 +22,15 @@ class SoftwareStopTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('software_stop_test')
         cls.arm = FakeArm()
-        cls.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+        cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
         cls.stop_pub = rospy.Publisher('/teleop/software_stop', Bool, queue_size=5, tcp_nodelay=True)
         cls.status = Recorder('/reaching_node/status', String)
         cls.grasp_status = Recorder('/grasping_node/status', String)
         cls.teleop = Recorder('/teleop/status', TeleopStatus)
         cls.gripper = Recorder('/SModelRobotOutput', SModel_robot_output)
-        assert wait_for(lambda: cls.hand_pub.get_num_connections() >= 3 and cls.stop_pub.get_num_connections() >= 3
-                        and cls.arm.sub.get_num_connections() >= 2 and cls.mode_pub.get_num_connections() >= 4,
-                        30.0), 'nodes did not connect'
-        time.sleep(0.5)
+        wait_connected('the nodes', (cls.hand_pub, 3), (cls.stop_pub, 3), (cls.arm.sub, 2), (cls.mode_pub, 4),
+                       timeout=30.0)
 
     def set_stop(self, on):
         self.stop_pub.publish(Bool(data=on))
@@ -49,8 +40,7 @@ class SoftwareStopTest(unittest.TestCase):
 
     def test_stop_on_a_moving_arm(self):
         arm = self.arm
-        self.mode_pub.publish(String(data=REACHING))
-        time.sleep(0.2)
+        set_mode(self.mode_pub, REACHING, 0.2)
         stream(self.hand_pub, 0.4, lambda el: fist(0.0))
         # Fist forward at 0.2 m/s; the stop is engaged 0.6 s in, the hand keeps moving for 1.4 s more.
         t_move = time.monotonic()
@@ -94,7 +84,7 @@ class SoftwareStopTest(unittest.TestCase):
                         '/teleop/status must report software_stop with the arm at rest')
 
         # Latched: a mode message and more hand motion do not release it.
-        self.mode_pub.publish(String(data=REACHING))
+        set_mode(self.mode_pub, REACHING)
         t_latch = time.monotonic()
         stream(self.hand_pub, 0.6, lambda el: fist(z_hand + 0.1 * el))
         z_hand += 0.06
@@ -120,8 +110,7 @@ class SoftwareStopTest(unittest.TestCase):
         self.assertAlmostEqual(arm.tool()[0, 3] - p_rest[0], 0.06, delta=0.015)
 
     def test_gripper_holds_while_stopped(self):
-        self.mode_pub.publish(String(data=MANIP))
-        time.sleep(0.2)
+        set_mode(self.mode_pub, MANIP, 0.2)
         t0 = time.monotonic()
         stream(self.hand_pub, 0.5, lambda el: fist(0.0, grab=1.0))
         out = self.gripper.since(t0)
@@ -138,8 +127,7 @@ class SoftwareStopTest(unittest.TestCase):
         stream(self.hand_pub, 0.4, lambda el: fist(0.0, grab=0.0))
         out = self.gripper.since(t2)
         self.assertTrue(out and out[-1].rPRA == 0, 'after the release the hand drives the gripper again')
-        self.mode_pub.publish(String(data='idle'))
-        time.sleep(0.3)
+        set_mode(self.mode_pub, 'idle', 0.3)
 
 
 if __name__ == '__main__':

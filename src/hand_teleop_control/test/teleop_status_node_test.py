@@ -15,7 +15,7 @@ from hand_teleop_msgs.msg import SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from teleop_test_utils import Recorder, wait_for
+from teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
 
 GRIP = dict(gACT=1, gIMC=3, gGTO=1, gSTA=0, gPOA=10, gPOB=11, gPOC=12)
 
@@ -63,13 +63,11 @@ class TeleopStatusNodeTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('teleop_status_node_test')
         cls.status = Recorder('/teleop/status', TeleopStatus)
-        cls.mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+        cls.mode_pub = mode_publisher()
         cls.grip_pub = rospy.Publisher('/SModelRobotInput', SModel_robot_input, queue_size=5, tcp_nodelay=True)
         cls.grasp_pub = rospy.Publisher('/grasping_node/status', String, queue_size=5)
         cls.s = Streamer()
-        assert wait_for(lambda: cls.status.since(0.0) and cls.grip_pub.get_num_connections() > 0
-                        and cls.mode_pub.get_num_connections() > 0 and cls.s.js.get_num_connections() > 0, 20.0)
-        time.sleep(0.5)
+        wait_connected('teleop_status_node', cls.grip_pub, cls.mode_pub, cls.s.js, ready=lambda: cls.status.since(0.0))
 
     def last(self):
         return self.status.since(0.0)[-1]
@@ -83,8 +81,8 @@ class TeleopStatusNodeTest(unittest.TestCase):
         time.sleep(3.0)
         self.assertGreaterEqual(len(self.status.since(t0)), 27)
 
-        self.mode_pub.publish(String(data='reaching'))
-        self.assertTrue(wait_for(lambda: self.last().mode == 'reaching', 2.0))
+        set_mode(self.mode_pub, REACHING)
+        self.assertTrue(wait_for(lambda: self.last().mode == REACHING, 2.0))
         m = self.last()
         self.assertTrue(m.hand_present and m.clutch_engaged and not m.software_stop)
         self.assertTrue(0.0 <= m.input_age < 0.5, m.input_age)

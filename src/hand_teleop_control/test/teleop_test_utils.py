@@ -13,6 +13,9 @@ from trajectory_msgs.msg import JointTrajectory
 from hand_teleop_control import ur5_kinematics as kin
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
+REACHING, MANIP = 'reaching', 'manipulating/grasping'
+A_MAX, DT = 3.0, 0.008              # config/reaching.yaml, manipulating.yaml: a_max, 1 / rate
+STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
 
 
 def fill_hand(h, pos, grab, normal=(0.0, -1.0, 0.0), direction=(0.0, 0.0, 1.0), pinch=0.0, present=True):
@@ -40,6 +43,16 @@ def human(left=None, right=None):
             fill_hand(h, **spec)
     m.nr_of_hands = int(left is not None) + int(right is not None)
     return m
+
+
+def left_hand(grab, x=0.0, y=0.2, z=0.0, **kw):
+    """Human_Orion with only a left hand at Unity (x, y, z); kw as fill_hand."""
+    return human(left=dict(pos=(x, y, z), grab=grab, **kw))
+
+
+def fist(z, grab=1.0, x=0.0, y=0.2):
+    """Left hand at Unity depth z, by default a closed fist (the reaching clutch engaged)."""
+    return left_hand(grab, x=x, y=y, z=z)
 
 
 class FakeArm:
@@ -130,6 +143,18 @@ def wait_for(cond, timeout, period=0.02):
     return cond()
 
 
+def wait_connected(what, *ends, ready=None, timeout=20.0, settle=0.5):
+    """Wait until every publisher/subscriber in ends (or (end, n): at least n connections) is
+    connected and ready() holds, then settle s; AssertionError naming `what` on timeout."""
+    ends = [e if isinstance(e, tuple) else (e, 1) for e in ends]
+
+    def up():
+        return all(e.get_num_connections() >= n for e, n in ends) and (ready is None or ready())
+    if not wait_for(up, timeout):
+        raise AssertionError('%s did not connect' % what)
+    time.sleep(settle)
+
+
 def stream(pub, duration, frame_fn, rate=100.0):
     """Publish frame_fn(elapsed) -> Human_Orion at `rate` for `duration` s."""
     t0 = time.monotonic()
@@ -144,6 +169,18 @@ def stream(pub, duration, frame_fn, rate=100.0):
         time.sleep(max(0.0, nxt - time.monotonic()))
 
 
+def speed_steps(cmds):
+    """Largest joint speed change between consecutive FakeArm commands, per command: a dropped
+    command (header.seq gap) takes its share."""
+    v = np.array([c[1] for c in cmds])
+    return np.max(np.abs(np.diff(v, axis=0)), axis=1) / np.maximum(np.diff([c[6] for c in cmds]), 1)
+
+
+def all_zero(cmds):
+    """Every FakeArm command in cmds is a zero speed (true for none)."""
+    return all(np.all(c[1] == 0.0) for c in cmds)
+
+
 def rotvec_between(Ra, Rb):
     """Rotation vector (base_link) of Rb Ra^T."""
     from hand_teleop_control import so3
@@ -155,5 +192,16 @@ def status_of(recorder, t0):
     return [json.loads(m.data) for m in recorder.since(t0)]
 
 
+def hand_publisher():
+    """/leap_motion_input, as Unity publishes it."""
+    return rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+
+
 def mode_publisher():
     return rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+
+
+def set_mode(pub, mode, settle=0.0):
+    """Publish /system_mode, then give the nodes settle s to take it."""
+    pub.publish(String(data=mode))
+    time.sleep(settle)
