@@ -64,14 +64,23 @@ def _check(msg, name, types, required=True, default=None):
     return v
 
 
+_stream_ids = itertools.count(1)
+
+
 class _Subscription:
-    """One client's subscription to one topic string, possibly under several ids."""
+    """One client's subscription to one topic string, possibly under several ids.
+
+    Its frames go to a connection stream of its own, keyed (topic, serial): a frame a ROS thread
+    encoded for an earlier subscription (or an earlier compression) of the same topic string must
+    not land in the stream that replaced it (a JSON frame on a cbor subscription). `out` is the
+    (stream key, compression) pair, replaced as a whole so the sink reads both at once.
+    """
 
     def __init__(self, topic, resolved):
         self.topic = topic
         self.resolved = resolved
         self.entries = {}  # id -> (throttle_ms, queue_length, fragment_size, compression)
-        self.compression = 'none'
+        self.out = None
 
     def effective(self):
         vals = list(self.entries.values())
@@ -242,24 +251,34 @@ class ClientSession:
             raise ProtocolError(f'subscribe: topic {resolved} is not in the subscribe allow-list')
         cls = self.registry.message_class(type_str) if type_str else None
         sub = self.subs.get(topic)
-        new = sub is None
-        if new:
+        if sub is None:
             sub = _Subscription(topic, resolved)
-        sub.entries[_key(msg.get('id'))] = (throttle, qlen, fsize, comp)
-        throttle_e, qlen_e, _, comp_e = sub.effective()
-        sub.compression = comp_e
-        if new:
-            self.conn.open_stream(topic, qlen_e, throttle_e)
+            sub.entries[_key(msg.get('id'))] = (throttle, qlen, fsize, comp)
+            throttle_e, qlen_e, _, comp_e = sub.effective()
+            key = (topic, next(_stream_ids))
+            self.conn.open_stream(key, qlen_e, throttle_e)
+            sub.out = (key, comp_e)
             try:
                 self.backend.subscribe(self.owner + (topic,), resolved, cls, self._make_sink(sub))
             except ProtocolError:
-                self.conn.close_stream(topic)
+                self.conn.close_stream(key)
                 raise
             self.subs[topic] = sub
         else:
             if cls is not None:
                 self.backend.check_subscriber_type(resolved, cls)
-            self.conn.open_stream(topic, qlen_e, throttle_e)
+            sub.entries[_key(msg.get('id'))] = (throttle, qlen, fsize, comp)
+            self._reconfigure(sub)
+
+    def _reconfigure(self, sub):
+        """Apply the effective parameters; a new compression gets a new stream (old frames dropped)."""
+        throttle_e, qlen_e, _, comp_e = sub.effective()
+        key, comp = sub.out
+        if comp_e != comp:
+            self.conn.close_stream(key)
+            key = (sub.topic, next(_stream_ids))
+        self.conn.open_stream(key, qlen_e, throttle_e)
+        sub.out = (key, comp_e)
 
     def _make_sink(self, sub):
         push = self.conn.push_stream
@@ -267,11 +286,12 @@ class ClientSession:
         topic = sub.topic
 
         def sink(out):
+            key, comp = sub.out
             if cfg.bson_only:
                 frame = wire.encode_bson({'op': 'publish', 'topic': topic, 'msg': out.raw_dict()})
-            elif sub.compression == 'cbor':
+            elif comp == 'cbor':
                 frame = _cbor({'op': 'publish', 'topic': topic, 'msg': out.raw_dict()})
-            elif sub.compression == 'cbor-raw':
+            elif comp == 'cbor-raw':
                 secs, nsecs = out.receipt_time or (0, 0)
                 frame = _cbor({'op': 'publish', 'topic': topic,
                                'msg': {'secs': secs, 'nsecs': nsecs, 'bytes': out.serialized()}})
@@ -280,7 +300,7 @@ class ClientSession:
                     frame = wire.publish_frame(topic, out.json(cfg.nonfinite))
                 except wire.NonFiniteInMessage:
                     return
-            push(topic, frame)
+            push(key, frame)
         return sink
 
     def _op_unsubscribe(self, msg):
@@ -291,13 +311,11 @@ class ClientSession:
         rid = msg.get('id')
         if rid is not None and _key(rid) in sub.entries and len(sub.entries) > 1:
             del sub.entries[_key(rid)]
-            throttle_e, qlen_e, _, comp_e = sub.effective()
-            sub.compression = comp_e
-            self.conn.open_stream(topic, qlen_e, throttle_e)
+            self._reconfigure(sub)
             return
         del self.subs[topic]
         self.backend.unsubscribe(self.owner + (topic,), sub.resolved)
-        self.conn.close_stream(topic)
+        self.conn.close_stream(sub.out[0])
 
     # ------------------------------------------------------------ services (client calls ROS)
     def _op_call_service(self, msg):

@@ -75,11 +75,18 @@ test('ROS -> client: JointState and CompressedImage (base64 and cbor)', async ()
     const bytes = Buffer.from(img.data, 'base64');
     assert.equal(bytes.length, 1024);
     assert.equal(bytes[0], 0xff); assert.equal(bytes[1], 0xd8); assert.equal(bytes[300], 300 % 256);
-    const cbor = await firstMessage(ros, '/camera1/image/compressed', 'sensor_msgs/CompressedImage',
-      { compression: 'cbor' });
-    assert.equal(cbor.data.length, 1024);
-    assert.equal(cbor.data[300], 300 % 256);
   } finally { ros.close(); }
+  // cbor on its own connection: publish ops carry no subscription id and roslibjs hands them to
+  // every Topic of that name, so on the same connection a JSON frame the bridge sent before it
+  // saw the unsubscribe would reach the cbor Topic (data: a 1368-char base64 string).
+  const ros2 = await connect();
+  try {
+    const cbor = await firstMessage(ros2, '/camera1/image/compressed', 'sensor_msgs/CompressedImage',
+      { compression: 'cbor' });
+    assert.ok(cbor.data instanceof Uint8Array, `cbor data must be bytes, got ${typeof cbor.data}`);
+    assert.equal(cbor.data.length, 1024);
+    assert.equal(cbor.data[0], 0xff); assert.equal(cbor.data[300], 300 % 256);
+  } finally { ros2.close(); }
 });
 
 test('client -> ROS -> client: Human_Orion through the echo node', async () => {

@@ -25,7 +25,8 @@ class FakeConn:
         self.streams.pop(key, None)
 
     def push_stream(self, key, frame):
-        self.frames.append((key, frame))
+        if key in self.streams:  # as ws_server: a frame for a closed stream is dropped
+            self.frames.append((key, frame))
 
     def set_fragment_size(self, n):
         self.fragment_size = n
@@ -34,6 +35,12 @@ class FakeConn:
         self.closed = (code, reason)
 
     # helpers
+    def stream(self, topic):
+        """(queue_length, throttle_ms) of the one open stream of a topic string."""
+        found = [v for k, v in self.streams.items() if k[0] == topic]
+        assert len(found) <= 1, self.streams
+        return found[0] if found else None
+
     def statuses(self, level='error'):
         return [c for c in self.control if c['op'] == 'status' and c['level'] == level]
 

@@ -1,4 +1,5 @@
 """ClientSession against fake connection/backend: ops, ids, errors, allow-list, aliases, cleanup."""
+import base64
 import json
 import threading
 
@@ -68,13 +69,13 @@ def test_subscribe_echoes_topic_string_and_honours_queue_params():
     send(s, {'topic': 'joint_states', 'type': 'sensor_msgs/JointState', 'throttle_rate': 0, 'queue_length': 1,
              'fragment_size': 2147483647, 'compression': 'none', 'op': 'subscribe', 'id': 'joint_states:1'},
          binary=True)
-    assert conn.streams['joint_states'] == (1, 0)
+    assert conn.stream('joint_states') == (1, 0)
     assert conn.fragment_size == 2147483647
     cls = REG.message_class('sensor_msgs/JointState')
     be.emit('/joint_states', cls(name=['a'], position=[float('nan')], velocity=[1.0]))
     (key, frame), = conn.frames
     d = json.loads(frame)
-    assert key == 'joint_states' and d['topic'] == 'joint_states' and d['op'] == 'publish'
+    assert key[0] == 'joint_states' and d['topic'] == 'joint_states' and d['op'] == 'publish'
     assert d['msg']['position'] == [None] and 'id' not in d  # rosbridge's NaN -> null
     assert frame.isascii()
 
@@ -84,11 +85,11 @@ def test_several_subscribe_ids_give_effective_min_params_and_one_stream():
     be.graph_topics['/t'] = 'std_msgs/String'
     send(s, {'op': 'subscribe', 'topic': '/t', 'id': 'a', 'queue_length': 5, 'throttle_rate': 100})
     send(s, {'op': 'subscribe', 'topic': '/t', 'id': 'b', 'queue_length': 2, 'throttle_rate': 300})
-    assert conn.streams['/t'] == (2, 100)
+    assert conn.stream('/t') == (2, 100)
     send(s, {'op': 'unsubscribe', 'topic': '/t', 'id': 'b'})
-    assert conn.streams['/t'] == (5, 100)
+    assert conn.stream('/t') == (5, 100)
     send(s, {'op': 'unsubscribe', 'topic': '/t'})
-    assert '/t' not in conn.streams and '/t' not in be.subs
+    assert not conn.streams and '/t' not in be.subs
 
 
 def test_call_service_success_failure_legacy_id():
@@ -393,3 +394,57 @@ def test_cbor_raw_sends_ros1_serialized_bytes():
     m.serialize(buf)
     assert d['msg']['bytes'] == buf.getvalue() and (d['msg']['secs'], d['msg']['nsecs']) == (1, 2)
     assert cls().deserialize(d['msg']['bytes']).name == ['a']
+
+
+def _image(data=b'\xff\xd8' + bytes(1022)):
+    return REG.message_class('sensor_msgs/CompressedImage')(format='jpeg', data=data)
+
+
+def test_frame_from_replaced_subscription_never_reaches_the_new_stream():
+    # CI flake: a ROS thread took its sink list before a JSON unsubscribe, pushed after the
+    # client's cbor subscribe; the frame landed in the cbor stream (data as 1368 base64 chars)
+    import cbor2
+    from hand_teleop_bridge.outgoing import OutgoingMessage
+    s, conn, be = make()
+    be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'a'})
+    stale_sinks = list(be.subs['/c'][1].values())
+    send(s, {'op': 'unsubscribe', 'topic': '/c', 'id': 'a'})
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'b', 'compression': 'cbor'})
+    for sink in stale_sinks:
+        sink(OutgoingMessage(_image()))
+    be.emit('/c', _image())
+    (key, frame), = conn.frames
+    assert key in conn.streams and isinstance(frame, bytes)
+    assert len(cbor2.loads(frame)['msg']['data']) == 1024
+
+
+def test_compression_switch_drops_frames_encoded_before_it():
+    import cbor2
+    from hand_teleop_bridge.outgoing import OutgoingMessage
+    s, conn, be = make()
+    be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'a'})
+    sink, = be.subs['/c'][1].values()
+    sink(OutgoingMessage(_image()))          # queued as JSON
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'b', 'compression': 'cbor'})
+    json_key = conn.frames[0][0]
+    assert json_key not in conn.streams      # the JSON-encoded stream is gone
+    be.emit('/c', _image())
+    key, frame = conn.frames[-1]
+    assert key in conn.streams and len(cbor2.loads(frame)['msg']['data']) == 1024
+    send(s, {'op': 'unsubscribe', 'topic': '/c', 'id': 'b'})  # back to JSON
+    be.emit('/c', _image())
+    key, frame = conn.frames[-1]
+    assert key in conn.streams and len(base64.b64decode(json.loads(frame)['msg']['data'])) == 1024
+    assert conn.stream('/c') == (0, 0)
+
+
+def test_refused_resubscribe_leaves_the_subscription_unchanged():
+    s, conn, be = make()
+    be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'a'})
+    send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'b', 'type': 'std_msgs/String', 'compression': 'cbor'})
+    assert 'type conflict' in conn.statuses()[0]['msg']
+    be.emit('/c', _image())
+    assert isinstance(conn.frames[-1][1], str)  # still JSON: the refused cbor entry was not kept

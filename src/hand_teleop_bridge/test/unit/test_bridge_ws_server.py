@@ -141,7 +141,7 @@ def test_slow_client_drops_old_frames_fast_client_unaffected(bridge):
                 break
         await asyncio.sleep(0.3)
         slow_conn = [c for c, s, _ in server.clients.values() if s is sessions[0]][0]
-        dropped = slow_conn.streams['/joint_states'].dropped
+        dropped, = [q.dropped for k, q in slow_conn.streams.items() if k[0] == '/joint_states']
         await slow.close()
         await fast.close()
         return emit_s, got, dropped
@@ -175,3 +175,33 @@ def test_several_clients_and_cleanup_on_disconnect(bridge):
     assert left == (1, ['/t3'])
     assert '/joint_states' not in backend.subs and not backend.pubs
     assert counts[-1] == 0 and max(counts) == 4
+
+
+def test_frame_pushed_across_unsubscribe_and_cbor_resubscribe_is_dropped(bridge):
+    # A ROS thread's push that was queued for the loop before the client's unsubscribe and cbor
+    # resubscribe of the same topic, and carried out after them (the CI flake: a JSON image with
+    # 1368 base64 chars on the roslibjs cbor subscription). The loop runs its inbox in order, so
+    # posting the two ops first and the stale push second fixes that order.
+    import cbor2
+    from hand_teleop_bridge.outgoing import OutgoingMessage
+    server, backend, port, sessions, _ = bridge
+    backend.graph_topics['/cam'] = 'sensor_msgs/CompressedImage'
+    img = REG.message_class('sensor_msgs/CompressedImage')(format='jpeg', data=bytes(range(256)) * 4)
+
+    async def go():
+        async with websockets.connect(f'ws://127.0.0.1:{port}', max_size=None) as ws:
+            await ws.send('{"op":"subscribe","topic":"/cam","id":"a"}')
+            await ws.send('{"op":"call_service","service":"/rosapi/get_time","id":"m"}')
+            assert json.loads(await ws.recv())['id'] == 'm'
+            stale, = backend.subs['/cam'][1].values()
+            session = sessions[0]
+            server.call(lambda: (session.handle_frame('{"op":"unsubscribe","topic":"/cam","id":"a"}'),
+                                 session.handle_frame('{"op":"subscribe","topic":"/cam","id":"b",'
+                                                      '"compression":"cbor"}')))
+            stale(OutgoingMessage(img))
+            await asyncio.sleep(0.2)
+            backend.emit('/cam', img)
+            return await ws.recv()
+    frame = run(go())
+    assert isinstance(frame, bytes), frame[:80]
+    assert cbor2.loads(frame)['msg']['data'] == img.data
