@@ -10,7 +10,8 @@ catkin_package()
 catkin_install_python(PROGRAMS nodes/console_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch web DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The browser files the console serves from npm (console_params.VENDOR_FILES); node_modules is made
-# by `npm ci` (scripts/bootstrap.sh) before the build.
+# by `npm ci` (scripts/bootstrap.sh) before the build; test/unit/test_install_space.py checks that
+# every VENDOR_FILES entry is installed and served from the install space.
 install(FILES node_modules/roslib/build/roslib.min.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/roslib/build OPTIONAL)
 install(FILES node_modules/three/build/three.module.js node_modules/three/build/three.core.js

@@ -19,4 +19,6 @@
   <test_depend>rostest</test_depend>
   <test_depend>hand_teleop_system_tests</test_depend>
   <test_depend>chromium</test_depend>
+  <test_depend>ur5_sim</test_depend>          <!-- finger joint map the 3-D view must match -->
+  <test_depend>python3-pytest</test_depend>
 </package>

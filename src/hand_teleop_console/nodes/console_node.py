@@ -7,6 +7,7 @@ Parameters: config/console.yaml (hand_teleop_console.console_params). Writes the
 ~actual_port (useful with ~port 0).
 """
 import os
+import sys
 
 import rospy
 
@@ -15,19 +16,23 @@ from hand_teleop_console.http_server import ConsoleServer, missing_vendor_files
 from hand_teleop_control import node_runner
 from hand_teleop_control.ros_params import load_private_params
 
-PKG_DIR = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
+# nodes/ in the source package, <prefix>/lib/hand_teleop_console when installed.
+NODE_DIR = os.path.dirname(os.path.realpath(__file__))
 
 
 def _log(level, text):
     {'debug': rospy.logdebug, 'info': rospy.loginfo, 'warn': rospy.logwarn}.get(level, rospy.logerr)(text)
 
 
-def _package_dir():
-    """Directory holding web/ and node_modules/: the package source dir (nodes/ is beside them), or
-    when installed (the node in <prefix>/lib/hand_teleop_console/) <prefix>/share/hand_teleop_console."""
-    if os.path.isdir(os.path.join(PKG_DIR, 'web')):
-        return PKG_DIR
-    return os.path.join(os.path.dirname(os.path.dirname(PKG_DIR)), 'share', 'hand_teleop_console')
+def package_dir(node_dir=NODE_DIR):
+    """Directory holding web/ and node_modules/: the package source dir (nodes/ is beside them; the
+    devel-space relay runs the source file), or when installed (the node in
+    <prefix>/lib/hand_teleop_console/) <prefix>/share/hand_teleop_console."""
+    source = os.path.dirname(node_dir)
+    if os.path.isdir(os.path.join(source, 'web')):
+        return source
+    prefix = os.path.dirname(os.path.dirname(node_dir))
+    return os.path.join(prefix, 'share', 'hand_teleop_console')
 
 
 def main():
@@ -35,13 +40,18 @@ def main():
     if rospy.has_param('~actual_port'):  # left by a previous run; not a setting
         rospy.delete_param('~actual_port')
     p = load_private_params(console_params.SPECS)
-    pkg = _package_dir()
+    pkg = package_dir()
+    web = os.path.join(pkg, 'web')
+    if not os.path.isfile(os.path.join(web, 'index.html')):
+        rospy.logfatal('%s: no web/index.html under %s (package not built or installed completely)',
+                       rospy.get_name(), pkg)
+        sys.exit(1)
     node_modules = os.path.join(pkg, 'node_modules')
     missing = missing_vendor_files(node_modules)
     if missing:
         rospy.logerr('%s: npm files missing under %s (run `npm ci` there or scripts/bootstrap.sh): %s; '
                      'the page will not work', rospy.get_name(), node_modules, ', '.join(missing))
-    server = ConsoleServer(os.path.join(pkg, 'web'), node_modules, console_params.page_config(p),
+    server = ConsoleServer(web, node_modules, console_params.page_config(p),
                            address=p.address, port=p.port, log=_log)
     port = node_runner.listen_with_retry(server.start, p.address, p.port, p.retry_startup_delay)
     if port is None:

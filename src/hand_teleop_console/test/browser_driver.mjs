@@ -105,9 +105,11 @@ const ops = {
     await page.keyboard[action](key);
     return null;
   },
-  async screenshot({ file, fullPage = true }) {
+  // The page, or with selector only that element.
+  async screenshot({ file, fullPage = true, selector = null }) {
     fs.mkdirSync(path.dirname(file), { recursive: true });
-    await page.screenshot({ path: file, fullPage });
+    if (selector) await page.locator(selector).screenshot({ path: file, timeout: 10000 });
+    else await page.screenshot({ path: file, fullPage });
     return file;
   },
   async errors() {

@@ -13,7 +13,8 @@ truth where the robot is concerned (/sim/joint_states, /sim/tcp_pose). The check
   4 the 3-D robot's joints change when the arm moves (reference session replayed from the
     console's replay panel) and match /joint_states
   5 grasp feedback appears when the simulated gripper closes on the canister (/SModelRobotInput
-    reports contact; #grasp-alert shown, cue played)
+    reports contact; #grasp-alert shown, cue played), and the 3-D view's fingers close: their
+    joints are where the simulator's map (ur5_sim.world) puts them for the reported positions
   6 the software stop brings the moving arm to rest and keeps it there while hand input goes on
   7 the virtual hand moves the arm in reaching mode
   8 no console errors over the whole run
@@ -43,12 +44,20 @@ from std_msgs.msg import Bool, String
 sys.path.insert(0, os.path.join(rospkg.RosPack().get_path('hand_teleop_system_tests'), 'system'))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
+from ur5_sim import world  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CAMERAS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
 MODE_BUTTONS = (('#btn-mode-manipulating', 'manipulating/grasping'), ('#btn-mode-reaching', 'reaching'),
                 ('#btn-mode-idle', 'idle'))
 ARM_JOINTS = sr.ARM_JOINTS
+FINGERS = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}   # register finger -> URDF prefix
+FINGER_JOINTS = [FINGERS[f] + 'joint_%d' % k for f in 'ABC' for k in (1, 2, 3)]
+# Rendered joint_1 of every finger must close at least this far from the open pose while holding
+# the canister (open: 6-7 counts; held, 4 runs: B/C 90..105 counts, thumb A 46..70 -- it meets the
+# can at ~77 and is pushed back as B/C close -- i.e. >= 0.33 rad further; the view follows gPO to
+# 1-2 counts, 0.02 rad).
+FINGER_CLOSE_MIN = 0.2   # rad (24 counts)
 REST_SPEED = 0.01        # rad/s, every arm joint below this = at rest (as the system stop tests)
 MOVING_SPEED = 0.05      # rad/s, some arm joint above this for 3 ground-truth samples = moving
 STOP_TRIGGER = 0.1       # rad/s, the speed the arm must have reached when the software stop is pressed
@@ -313,7 +322,12 @@ class ConsoleBrowser(unittest.TestCase):
         # The robot model from robot_description is in the 3-D view: all six arm joints rendered.
         b.wait('(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
                % js_str(list(ARM_JOINTS)), 40, 'the 3-D robot renders the six arm joints')
+        # ... and the fingers from the gripper's reported state (/SModelRobotInput).
+        b.wait('(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
+               % js_str(FINGER_JOINTS), 20, 'the 3-D robot renders the finger joints from /SModelRobotInput')
+        type(self).fingers_open = self.rendered_fingers()[1]     # the gripper is open at bringup
         b.wait('document.querySelector("#robot-view canvas") !== null', 5, '#robot-view canvas')
+        self.gripper_closeup('01b_gripper_open.png')
         time.sleep(1.0)  # let late asynchronous errors of the start-up show
         errors = b.call('errors')
         page_errors = self.state('errors')
@@ -407,8 +421,29 @@ class ConsoleBrowser(unittest.TestCase):
         self.assertLess(best[1], 0.05, 'rendered joints %s differ from /joint_states %s' % (now, js))
 
     # ---- 5 -------------------------------------------------------------------------------------
+    def gripper_closeup(self, name):
+        """Screenshot of the 3-D view with its camera close to the palm (from the front right, above),
+        then the view back to its initial camera."""
+        n0 = self.state('viewRenders')
+        self.assertTrue(self.browser.eval('window.consoleRobotView.focusLink("palm", 0.4, [1, 0.6, 0.3])'),
+                        'consoleRobotView.focusLink("palm")')
+        self.browser.wait('window.consoleState.viewRenders > %d' % n0, 5, '3-D view re-rendered')
+        path = self.browser.call('screenshot', file=os.path.join(self.out, name), selector='#robot-view')
+        self.shots.append(path)
+        self.browser.eval('window.consoleRobotView.resetView()')
+        return path
+
+    def rendered_fingers(self):
+        """(the page's last gripper gPO {A, B, C} or None, rendered finger joints {name: rad})."""
+        v = self.browser.eval('(() => { const s = window.consoleState, g = s.gripper; return {g: g ? {A: g.gPOA, '
+                              'B: g.gPOB, C: g.gPOC} : null, j: Object.fromEntries(%s.map(n => [n, '
+                              's.renderedJoints[n]]))}; })()' % js_str(FINGER_JOINTS))
+        return v['g'], v['j']
+
     def test_5_grasp_feedback(self):
         b = self.browser
+        fingers_open = getattr(self, 'fingers_open', None)
+        self.assertIsNotNone(fingers_open, 'no open finger pose from test 1')
         self.start_replay()
         cue0 = self.state('cuePlayed') or 0
         alert0 = b.eval('document.querySelector("#grasp-alert").dataset.active === "true"')
@@ -428,6 +463,45 @@ class ConsoleBrowser(unittest.TestCase):
         self.shot('03_grasp_alert.png')
         self.assertTrue(st.get('object_detected'), 'consoleState.status.object_detected: %s' % st)
         self.assertGreaterEqual(st.get('grasp_contacts', 0), 1, 'status.grasp_contacts: %s' % st)
+        self.check_fingers_closed(fingers_open)
+
+    def check_fingers_closed(self, fingers_open):
+        """The 3-D view's fingers, holding the canister, are where the simulator's finger map puts
+        them for the gPO the gripper reports on ROS, and far from their open pose."""
+        def expected(g):
+            return {FINGERS[f] + 'joint_%d' % (k + 1): a
+                    for f in 'ABC' for k, a in enumerate(world.finger_angles(g[f]))}
+
+        deadline = time.monotonic() + 10.0
+        while True:
+            g_page, rendered = self.rendered_fingers()
+            with self.ros.lock:
+                m = self.ros.gripper[-1][2]
+            g_ros = {'A': m.gPOA, 'B': m.gPOB, 'C': m.gPOC}
+            want = expected(g_ros)
+            # Held fingers creep by a count or two as the solver settles: 2 counts of slack on the
+            # ROS side (the page sees /SModelRobotInput throttled to 10 Hz).
+            off = max(abs(rendered[n] - want[n]) for n in FINGER_JOINTS) if all(
+                isinstance(rendered[n], (int, float)) for n in FINGER_JOINTS) else float('inf')
+            if (g_page and all(abs(g_page[f] - g_ros[f]) <= 2 for f in 'ABC') and off < 0.04) \
+                    or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        closed = {f: rendered[FINGERS[f] + 'joint_1'] - fingers_open[FINGERS[f] + 'joint_1'] for f in 'ABC'}
+        own = expected(g_page) if g_page else {}
+        own_off = max(abs(rendered[n] - own[n]) for n in FINGER_JOINTS) if own else float('inf')
+        report('3-D view fingers: gPO A/B/C on ROS %s, on the page %s; rendered joint_1 closed by %s rad; '
+               'off the simulator map of the ROS gPO by %.4f rad, of the page gPO by %.2e rad'
+               % (g_ros, g_page, {f: round(v, 3) for f, v in closed.items()}, off, own_off))
+        self.gripper_closeup('03b_gripper_closed.png')
+        self.assertIsNotNone(g_page, 'the page never received /SModelRobotInput')
+        self.assertLess(own_off, 1e-6, 'rendered finger joints %s are not the simulator map of the page\'s gPO %s'
+                        % (rendered, g_page))
+        self.assertLess(off, 0.04, 'rendered finger joints %s differ from the simulator map of /SModelRobotInput '
+                        'gPO %s: %s' % (rendered, g_ros, want))
+        for f in 'ABC':
+            self.assertGreater(closed[f], FINGER_CLOSE_MIN, 'finger %s (%sjoint_1) did not close in the 3-D view: '
+                               'open %s, now %s' % (f, FINGERS[f], fingers_open, rendered))
 
     # ---- 6 -------------------------------------------------------------------------------------
     def test_6_software_stop_brings_arm_to_rest(self):

@@ -41,6 +41,7 @@ async function main() {
   } catch (e) {
     reportError('robot view', e);
   }
+  window.consoleRobotView = view;   // debugging and tests (e.g. focusLink for a close look)
   let canisterHeight = 0.115;
   bridge.subscribe('/joint_states', 'sensor_msgs/JointState',
     { throttle_rate: config.joint_states_throttle_ms, queue_length: 1 }, (m) => view && view.setJoints(m));
@@ -49,7 +50,7 @@ async function main() {
   bridge.subscribe('/sim/place_target', 'geometry_msgs/PointStamped', { queue_length: 1, optional: true },
     (m) => view && view.setPlaceTarget(m, canisterHeight));
 
-  new Panels(bridge);
+  new Panels(bridge, (g) => view && view.setGripper(g));
   const vhand = new VirtualHand(url, config);
   new ReplayPanel(bridge, () => vhand.disable('a session replay is playing'));
 

@@ -61,7 +61,10 @@ class Cue {
 }
 
 export class Panels {
-  constructor(bridge) {
+  /** onGripper(msg): also told of each /SModelRobotInput (the 3-D view's fingers), so the page
+   * holds a single subscription to it. */
+  constructor(bridge, onGripper = null) {
+    this.onGripperHook = onGripper ? guard('gripper state', onGripper) : null;
     this.bridge = bridge;
     this.cue = new Cue();
     this.lastContacts = null;
@@ -175,5 +178,6 @@ export class Panels {
     const hex = (v) => `0x${Number(v).toString(16).padStart(2, '0')}`;
     setText('gripper-regs', `gACT ${g.gACT} gIMC ${g.gIMC} gSTA ${g.gSTA} gDT ${g.gDTA}${g.gDTB}${g.gDTC} `
       + `gPO ${g.gPOA}/${g.gPOB}/${g.gPOC} gFLT ${hex(g.gFLT)}`, 'dim mono');
+    if (this.onGripperHook) this.onGripperHook(g);
   }
 }

@@ -1,6 +1,7 @@
 /**
  * The 3-D robot view: the URDF from robot_description (arm, gripper, table; primitive geometry only)
- * parsed with urdf-loader, live /joint_states applied to its joints, the canister from
+ * parsed with urdf-loader, live /joint_states applied to its joints, the Robotiq finger joints from
+ * the gripper's reported positions (/SModelRobotInput, gripper_joints.js), the canister from
  * /sim/canister_pose and the place target from /sim/place_target (both in base_link). ROS is z-up
  * and three.js y-up: the URDF root ("world") is turned -90 deg about x. Renders on demand only.
  */
@@ -8,6 +9,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import URDFLoader from 'urdf-loader';
 import { state, reportError, reportWarning, guard } from './state.js';
+import { gripperJointValues } from './gripper_joints.js';
 
 const MIN_RENDER_INTERVAL_MS = 66;                 // <= 15 renders/s
 const CANISTER = { radius: 0.033, height: 0.115 };   // ur5_sim/config/scene.yaml defaults
@@ -50,6 +52,7 @@ export class RobotView {
 
     this.camera = new THREE.PerspectiveCamera(45, 1.6, 0.05, 20);
     this.camera.position.set(-0.75, 1.55, 0.8);       // behind the robot's right, above the table
+    this.home = { position: this.camera.position.clone(), target: new THREE.Vector3(0.35, 0.85, -0.05) };
     this.renderer = null;
     this.lastRender = 0;
     if (!webglAvailable()) {
@@ -61,7 +64,7 @@ export class RobotView {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1.5));
     container.appendChild(this.renderer.domElement);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.set(0.35, 0.85, -0.05);
+    this.controls.target.copy(this.home.target);
     this.controls.update();
     this.controls.addEventListener('change', () => this.invalidate());
     new ResizeObserver(guard('robot view resize', () => this._resize())).observe(container);
@@ -97,6 +100,7 @@ export class RobotView {
       reportWarning('robot view', 'robot_description has no base_link: canister and target not shown');
     }
     state.robotLoaded = true;
+    if (state.gripper) this.setGripper(state.gripper);   // arrived before the model
     this._message('');
     this.invalidate();
     return true;
@@ -121,6 +125,51 @@ export class RobotView {
       joint.setJointValue(pos[i]);
       state.renderedJoints[names[i]] = joint.angle;
     }
+    this.invalidate();
+  }
+
+  /** Finger joints from a hand_teleop_msgs/SModel_robot_input (gPOA/B/C, gPOS); a model without
+   * them (another gripper in robot_description) is warned about once. */
+  setGripper(msg) {
+    state.gripperUpdates += 1;
+    if (!this.robot) return;
+    let applied = 0;
+    for (const [name, rad] of Object.entries(gripperJointValues(msg))) {
+      const joint = this.robot.joints[name];
+      if (!joint) continue;
+      joint.setJointValue(rad);              // clamped to the URDF limits, as the simulator's joints are
+      state.renderedJoints[name] = joint.angle;
+      applied += 1;
+    }
+    if (!applied && !this.noFingerJoints) {
+      this.noFingerJoints = true;
+      reportWarning('robot view', 'robot_description has no Robotiq finger joints: gripper state not shown');
+    }
+    this.invalidate();
+  }
+
+  /** Point the orbit camera at a link from `distance` m away (for a close look, e.g. at the
+   * gripper): along `from` (a direction in the URDF root frame, z up) or the current view direction;
+   * false when the link is unknown. */
+  focusLink(name, distance, from = null) {
+    const link = this.robot && this.robot.links[name];
+    if (!link || !this.controls) return false;
+    const p = link.getWorldPosition(new THREE.Vector3());
+    const dir = from ? new THREE.Vector3(...from).applyQuaternion(this.root.quaternion).normalize()
+      : this.camera.position.clone().sub(this.controls.target).normalize();
+    this.controls.target.copy(p);
+    this.camera.position.copy(p).addScaledVector(dir, distance);
+    this.controls.update();
+    this.invalidate();
+    return true;
+  }
+
+  /** Back to the initial camera pose. */
+  resetView() {
+    if (!this.controls) return;
+    this.controls.target.copy(this.home.target);
+    this.camera.position.copy(this.home.position);
+    this.controls.update();
     this.invalidate();
   }
 
@@ -159,6 +208,7 @@ export class RobotView {
       this.pending = false;
       this.lastRender = performance.now();
       this.renderer.render(this.scene, this.camera);
+      state.viewRenders += 1;
     })), wait);
   }
 

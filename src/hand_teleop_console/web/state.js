@@ -7,7 +7,9 @@ export const state = {
   connected: false,
   frames: {},            // camera topic -> frames shown
   jointUpdates: 0,       // /joint_states messages applied to the 3-D model
-  renderedJoints: {},    // joint name -> rad as applied to the model
+  renderedJoints: {},    // joint name -> rad as applied to the model (arm and finger joints)
+  gripperUpdates: 0,     // /SModelRobotInput messages given to the 3-D view (finger joints)
+  viewRenders: 0,        // frames the 3-D view rendered
   mode: '',              // last /system_mode echo
   status: null,          // last hand_teleop_msgs/TeleopStatus as received
   gripper: null,         // last SModelRobotInput
