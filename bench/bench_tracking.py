@@ -25,6 +25,7 @@ cameras) on a private roscore, ground truth at --truth-rate Hz.
 Goals (issue 6): RMS <= 1 mm and <= 1 deg at 0.25 m/s; delay p99 <= 16 ms.
 
     source scripts/env.sh && bench/bench_tracking.py [--speeds 0.1 0.25 0.5] [--laps 2] [--trials 60]
+    bench/bench_tracking.py --offline-only [--prediction-time 0]    # ideal arm only (0: law without prediction)
 """
 import argparse
 import math
@@ -131,14 +132,15 @@ def hand_message(Human_Orion, M, scale, home, off, yaw, grab, stamp, frame_id, f
 
 
 def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, frame_steps=True,
-                filter_params=None, noise=0.0, seed=1):
+                filter_params=None, noise=0.0, seed=1, overrides=None):
     """The same circle through the real control law + hand pipeline of the node (shipped YAML)
     with an ideal arm (q integrates the commanded speed exactly) on a simulated clock: what the
     law itself costs, without the simulator, the transport or this VM's stalls. The loop is
     scheduled as arm_node's: a step at every hand frame and dt after the last step
     (frame_steps=False: on a fixed dt grid only, as before). filter_params: (position, rotation)
     OneEuroParams instead of the YAML's; noise: std [m] of Leap-like white noise on the palm
-    position (the commanded path stays the clean one). Returns the (hand log, EE samples, t_anchor, t_a, t_b)
+    position (the commanded path stays the clean one); overrides: {parameter: value} over the
+    YAML (e.g. prediction_time 0: the law without prediction). Returns the (hand log, EE samples, t_anchor, t_a, t_b)
     that evaluate() takes."""
     import types
     import rospy
@@ -152,6 +154,7 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
                             'reaching.yaml' if law == REACHING else 'manipulating.yaml')
     with open(cfg_file) as f:
         y = yaml.safe_load(f)
+    y.update(overrides or {})
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
     cfg = cp.arm_config_from(ns, law)
     mapping = cp.mapping_from(ns, ns.motion_scale)
@@ -455,12 +458,15 @@ def main():
     ap.add_argument('--truth-rate', type=float, default=250.0, help='Hz, /sim ground truth rate')
     ap.add_argument('--lift', type=float, default=0.15, help='m, tool0 raised above its q0 position first')
     ap.add_argument('--offline-only', action='store_true', help='only the ideal-arm table (no ROS graph)')
+    ap.add_argument('--prediction-time', type=float,
+                    help='s, prediction lead of the ideal-arm table instead of the YAML\'s (0 = off)')
     a = ap.parse_args()
 
     rows = []
+    over = None if a.prediction_time is None else {'prediction_time': a.prediction_time}
     for law in (REACHING, MANIPULATING):
         for v in a.speeds:
-            log, samples, t0, t_a, t_b = offline_run(law, v, a.radius, a.laps, a.yaw, a.lift)
+            log, samples, t0, t_a, t_b = offline_run(law, v, a.radius, a.laps, a.yaw, a.lift, overrides=over)
             r = evaluate(log, samples, t0, t_a, t_b)
             rows.append((law.split('/')[0], '%.2f' % v, '%.2f' % (1e3 * r['rms']), '%.2f' % (1e3 * r['max']),
                          '%.0f' % (1e3 * r['lag']), '%.2f' % (1e3 * r['rms_lag']), '%.2f' % (1e3 * r['local']),

@@ -36,6 +36,8 @@ workspace_decel: 0.5   # [m/s^2] braking deceleration towards a box wall (the st
 tracking_gain: 5.0   # [1/s] correction of the execution error (what the arm did not execute of the commands) per second; 0 = open loop
 max_tracking_error: 0.03   # [m] the execution reference stays this close to the measured tool0 (larger errors are dropped, not stored)
 max_tracking_rotation_error: 0.3   # [rad] same for the tool0 orientation
+prediction_time: 0.024   # [s] lead of the predicted hand pose p + t v (hand velocity v): makes up the One-Euro lag, the frame interval and the limiter lag; 0 = no prediction (the paper's law)
+prediction_cutoff: 5.0   # [Hz] low-pass cutoff of the hand velocity used for the prediction
 status_rate: 10.0   # [Hz] rate of the ~status JSON messages
 sched_fifo_priority: 0   # [unitless] 0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)
 c1: 0.9   # [unitless] grab strength that engages the clutch (Algorithm 1 c1)

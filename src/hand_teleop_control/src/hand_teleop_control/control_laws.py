@@ -14,6 +14,21 @@ pending. The integral of the commanded motion equals the hand motion (as in the 
 the arm moves smoothly between frames instead of in 8 ms bursts. Because each step starts
 from the measured theta_k, a lagging joint_states reading does not make the arm overshoot.
 
+Prediction (prediction_time tau > 0, the nodes' default). Spreading a frame's displacement over
+the next frame interval, the One-Euro filters and the acceleration limiter each delay the arm
+(together ~24 ms: 6 mm at 0.25 m/s). So what goes into the budget is the displacement of the
+predicted hand pose p + L, not of p: dp + L_k - L_{k-1}, with the lead L = tau v s^2 / (s^2 +
+floor^2), v the filtered hand velocity low-passed again (two stages, lag 1 / (2 pi
+prediction_cutoff)), s = |v|; the speed floor (PREDICTION_SPEED_FLOOR) keeps the velocity noise
+of a hand at rest out of it. Rotations likewise (angular velocity, PREDICTION_RATE_FLOOR). The
+lead terms telescope: a motion from rest to rest adds up to exactly the hand motion, so the
+reference and the budget stay what the hand did, and a hand that stops leaves the arm at its
+final pose (a filtered hand decelerates: the lead shrinks with it). A hand stopping dead is
+braked past by about the lead (the arm cannot stop at once; without the lead its lag absorbs part
+of the braking), then taken back. Motion that a limit drops (leash, workspace wall) is counted
+against the lead first (its share shrinks until the hand rests), so the lead's retraction never
+takes the dropped part off the hand motion a second time.
+
 Clutch (Algorithm 1): the arm moves only while grab_strength >= c1 (0.9); it is released below
 c1_release (hysteresis; the paper has a single threshold). The first frame after (re-)engaging
 only re-anchors (no dp from the released period), so there is never a jump.
@@ -65,6 +80,8 @@ MANIPULATING = 'manipulating/grasping'
 ARM_MODES = (REACHING, MANIPULATING)
 REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
 REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
+PREDICTION_SPEED_FLOOR = 0.02  # m/s, hand speeds well below this get (almost) no prediction lead
+PREDICTION_RATE_FLOOR = 0.1    # rad/s, same for the hand's angular speed
 
 
 # ----------------------------------------------------------------------------------------------
@@ -153,6 +170,8 @@ class ArmConfig:
         -0.9, 0.9, -0.9, 0.9, 0.05, 1.0))
     tcp_offset: Tuple[float, float, float] = (0.0, 0.0, 0.0)   # m, tool0 frame, point kept in the box
     workspace_decel: float = 0.5            # m/s^2, braking deceleration assumed towards a box wall
+    prediction_time: float = 0.024          # s, lead of the predicted hand pose (0 = no prediction)
+    prediction_cutoff: float = 5.0          # Hz, low-pass of the hand velocity used for the prediction
 
     def __post_init__(self):
         if self.law not in ARM_MODES:
@@ -165,6 +184,8 @@ class ArmConfig:
             raise ValueError('need 0 <= tracking_gain * dt <= 1')
         if not (self.max_tracking_error > 0.0 and self.max_tracking_rotation_error > 0.0):
             raise ValueError('max_tracking_error and max_tracking_rotation_error must be > 0')
+        if not (0.0 <= self.prediction_time <= 0.1 and self.prediction_cutoff > 0.0):
+            raise ValueError('need 0 <= prediction_time <= 0.1 and prediction_cutoff > 0')
 
 
 @dataclass
@@ -200,6 +221,10 @@ class ArmController:
         self._pending_r = np.zeros(3)
         self._v = np.zeros(3)
         self._w = np.zeros(3)
+        # prediction state of the position [0] (m/s, m) and the rotation [1] (rad/s, rad), base_link:
+        # the two low-pass stages of the hand velocity, the lead; share of the lead not dropped
+        self._pred = [[0.0] * 9, [0.0] * 9]
+        self._lead_share = [1.0, 1.0]
         self._cmd_v = np.zeros(3)     # m/s, base_link, translation velocity of the last command
         self._cmd_w = np.zeros(3)     # rad/s, base_link, angular velocity of the last command
         self._interval = 0.0          # s, interval between the last two hand frames
@@ -226,6 +251,8 @@ class ArmController:
         self._pending_r[:] = 0.0
         self._v[:] = 0.0
         self._w[:] = 0.0
+        self._pred = [[0.0] * 9, [0.0] * 9]
+        self._lead_share = [1.0, 1.0]
         self._cmd_v = np.zeros(3)
         self._cmd_w = np.zeros(3)
         self._ref_p = self._ref_R = None
@@ -261,11 +288,14 @@ class ArmController:
             self._ref_p = self._ref_p + shift
             self._ref_hist = deque(((t_h, p_h + shift, R_h) for t_h, p_h, R_h in self._ref_hist),
                                    maxlen=self._ref_hist.maxlen)
+            self._drop_lead(shift, 0)
             self._ref_events.append('tracking_limit')
         er = so3.log(rR @ R.T)
         nr = float(np.linalg.norm(er))
         if nr > self.cfg.max_tracking_rotation_error:
-            turn = so3.exp(er * (self.cfg.max_tracking_rotation_error / nr - 1.0))
+            turn_v = er * (self.cfg.max_tracking_rotation_error / nr - 1.0)
+            self._drop_lead(turn_v, 1)
+            turn = so3.exp(turn_v)
             er = so3.log(turn @ rR @ R.T)
             self._ref_R = turn @ self._ref_R
             self._ref_hist = deque(((t_h, p_h, turn @ R_h) for t_h, p_h, R_h in self._ref_hist),
@@ -323,6 +353,8 @@ class ArmController:
             self._prev = hand
             self._count('hand_jump')
             return
+        if self.cfg.prediction_time > 0.0:
+            dp, rv = self._predict(dp, rv, interval)
         if stamped and self._ref_p is not None and arrival - prev_arrival < 0.5 * ds:
             # Part of a burst (frames held up, then delivered at once): the arm is already late
             # by this motion; it goes into the reference, which the arm makes up smoothly, instead
@@ -337,12 +369,71 @@ class ArmController:
                 self._w[:] = 0.0
             return
         self._pending_p += dp
-        self._pending_p = self._leash(self._pending_p, self.cfg.max_tracking_error)
+        held = self._leash(self._pending_p, self.cfg.max_tracking_error)
+        if held is not self._pending_p:
+            self._drop_lead(held - self._pending_p, 0)
+            self._pending_p = held
         self._v = self._pending_p / interval
         if self.cfg.law == MANIPULATING:
             self._pending_r += rv
-            self._pending_r = self._leash(self._pending_r, self.cfg.max_tracking_rotation_error)
+            held = self._leash(self._pending_r, self.cfg.max_tracking_rotation_error)
+            if held is not self._pending_r:
+                self._drop_lead(held - self._pending_r, 1)
+                self._pending_r = held
             self._w = self._pending_r / interval
+
+    def _predict(self, dp, rv, interval):
+        """The displacement (and rotation) between the last two frames of the predicted hand pose
+        p + L: dp + L_k - L_{k-1}, L = c prediction_time v s^2 / (s^2 + floor^2), v the hand
+        velocity low-passed (lag 1 / (2 pi prediction_cutoff)), s = |v| (the floor keeps the
+        velocity noise of a hand at rest out of the lead). The lead terms telescope: over a motion
+        from rest to rest they sum to zero, so the integral of the commanded motion is still the
+        hand motion. c (1 at rest) is the share of the lead not dropped by a limit (_drop_lead)."""
+        cfg = self.cfg
+        # two first-order stages at twice the cutoff: the lag of one stage at the cutoff, with
+        # less of the frame-to-frame velocity noise passed into the lead
+        a = 1.0 / (1.0 + 1.0 / (4.0 * math.pi * cfg.prediction_cutoff * interval))
+        dp = np.array(self._predict_one(0, dp.tolist(), interval, a, PREDICTION_SPEED_FLOOR))
+        if cfg.law == MANIPULATING:
+            rv = np.array(self._predict_one(1, rv.tolist(), interval, a, PREDICTION_RATE_FLOOR))
+        return dp, rv
+
+    def _predict_one(self, i, d, interval, a, floor):
+        """_predict for the position (i = 0) or the rotation (i = 1) on Python floats (runs per
+        frame in the control loop; numpy on 3-vectors costs more in call overhead)."""
+        st = self._pred[i]                  # [stage 1 (3), stage 2 = v (3), lead L (3)]
+        v2 = 0.0
+        for k in range(3):
+            st[k] += a * (d[k] / interval - st[k])
+            st[3 + k] += a * (st[k] - st[3 + k])
+            v2 += st[3 + k] * st[3 + k]
+        if v2 < floor * floor:
+            self._lead_share[i] = 1.0
+        tau = self.cfg.prediction_time * self._lead_share[i]
+        g = tau * v2 / (v2 + floor * floor) if v2 > 0.0 else 0.0
+        out = []
+        for k in range(3):
+            lead = g * st[3 + k]
+            out.append(d[k] + lead - st[6 + k])
+            st[6 + k] = lead
+        return out
+
+    def _drop_lead(self, dropped, i):
+        """A limit dropped `dropped` (m or rad, base_link) of the reference (i = 0: position, 1:
+        rotation): count it against the prediction lead first (its share c shrinks, without a
+        displacement), or the lead's later retraction would take it off the hand motion again."""
+        st = self._pred[i]
+        n2 = st[6] * st[6] + st[7] * st[7] + st[8] * st[8]
+        if n2 == 0.0:
+            return
+        along = -(float(dropped[0]) * st[6] + float(dropped[1]) * st[7] + float(dropped[2]) * st[8]) / n2
+        if along <= 0.0:
+            return
+        keep = max(0.0, 1.0 - along)
+        self._lead_share[i] *= keep
+        st[6] *= keep
+        st[7] *= keep
+        st[8] *= keep
 
     @staticmethod
     def _leash(v, limit):
@@ -494,6 +585,7 @@ class ArmController:
         if held_back is not None:
             events.append('workspace')      # what the wall holds back is dropped, not stored
             self._ref_p = self._ref_p + held_back
+            self._drop_lead(held_back, 0)
             self._ref_hist = deque(((t_h, p_h + held_back, R_h) for t_h, p_h, R_h in self._ref_hist),
                                    maxlen=self._ref_hist.maxlen)
         ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))

@@ -90,6 +90,11 @@ def arm_param_specs(law):
               'tool0 (larger errors are dropped, not stored)', min=1e-4, max=0.5),
         Param('max_tracking_rotation_error', float, 0.3, 'rad', 'same for the tool0 orientation',
               min=1e-3, max=math.pi),
+        Param('prediction_time', float, 0.024, 's', 'lead of the predicted hand pose p + t v (hand velocity v): '
+              'makes up the One-Euro lag, the frame interval and the limiter lag; 0 = no prediction',
+              min=0.0, max=0.1),
+        Param('prediction_cutoff', float, 5.0, 'Hz', 'low-pass cutoff of the hand velocity used for the '
+              'prediction', min=0.1, max=100.0),
         Param('status_rate', float, 10.0, 'Hz', 'rate of the ~status JSON messages', min=0.1, max=125.0),
         Param('sched_fifo_priority', int, 0, '', '0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node '
               'threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)', min=0, max=99),
@@ -187,7 +192,8 @@ def arm_config_from(ns, law) -> ArmConfig:
                      limits=limits, workspace=box, tcp_offset=tuple(ns.tcp_offset),
                      workspace_decel=ns.workspace_decel, tracking_gain=ns.tracking_gain,
                      max_tracking_error=ns.max_tracking_error,
-                     max_tracking_rotation_error=ns.max_tracking_rotation_error, **extra)
+                     max_tracking_rotation_error=ns.max_tracking_rotation_error,
+                     prediction_time=ns.prediction_time, prediction_cutoff=ns.prediction_cutoff, **extra)
 
 
 def grasp_config_from(ns) -> GraspConfig:

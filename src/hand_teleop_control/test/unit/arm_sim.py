@@ -28,12 +28,16 @@ class ArmSim:
         self.commands = []        # (t, ArmCommand)
         self.silent_steps = 0
         self.joint_states_fresh = True
+        self.post = None          # optional (MappedHand, t) -> MappedHand, e.g. the One-Euro filters
+        self.trace = None         # a list: (t, q) is appended at every step
 
     def _advance(self, t):
         self.q = self.q + self.qd * (t - self.t)
         self.t = t
 
     def _step(self):
+        if self.trace is not None:
+            self.trace.append((self.t, self.q.copy()))
         q_time = self.t if self.joint_states_fresh else -10.0
         cmd = self.ctrl.step(self.t, self.mode, self.q, q_time, self.qd)
         if cmd is None:
@@ -64,7 +68,8 @@ class ArmSim:
                     self.ctrl.hand_frame(None, self.t, 'hand not present')
                 else:
                     try:
-                        self.ctrl.hand_frame(map_hand(s, self.mapping), self.t)
+                        mh = map_hand(s, self.mapping)
+                        self.ctrl.hand_frame(mh if self.post is None else self.post(mh, self.t), self.t)
                     except ValueError as e:
                         self.ctrl.hand_frame(None, self.t, str(e))
             self._step()

@@ -1,4 +1,5 @@
 """Algorithms 1-3: pure step functions and the arm/grasp state machines with an ideal robot."""
+import dataclasses
 import math
 
 import numpy as np
@@ -98,11 +99,15 @@ def moving_hand(v_unity, grab=1.0, t_stop=None, **kw):
     return fn
 
 
+@pytest.mark.parametrize('prediction_time', [0.0, R_CFG.prediction_time])
 @pytest.mark.parametrize('frame_dt', [0.02, 0.0083, 0.005])
-def test_reaching_follows_palm_displacement(frame_dt):
-    sim = ArmSim(R_CFG)
+def test_reaching_follows_palm_displacement(frame_dt, prediction_time):
+    sim = ArmSim(dataclasses.replace(R_CFG, prediction_time=prediction_time))
     B0 = sim.tool()
-    sim.run(1.0, moving_hand([0.0, 0.0, 0.1], t_stop=0.8), frame_dt)    # 8 cm forward
+    # 8 cm forward, stopping dead: the paper's law lags into the braking; with prediction the
+    # arm brakes past the hand (ArmSim's hand is not filtered) and takes ~0.2 s longer to settle
+    settle = 0.2 if prediction_time == 0.0 else 0.5
+    sim.run(0.8 + settle, moving_hand([0.0, 0.0, 0.1], t_stop=0.8), frame_dt)
     B1 = sim.tool()
     dp = B1[:3, 3] - B0[:3, 3]
     assert dp[0] == pytest.approx(0.08, abs=0.006)                       # base_link +x

@@ -112,7 +112,10 @@ def test_reference_stays_on_its_leash():
 
 def test_ideal_arm_correction_is_idle():
     # On an ideal arm the reference equals the arm: the law is exactly the open-loop Algorithm 1.
-    a, b = ArmSim(R_CFG), ArmSim(dataclasses.replace(R_CFG, tracking_gain=0.0))
+    # (Without prediction: its lead makes an arm that follows a hand stopping dead brake past it,
+    # which the correction then takes back; see test_prediction.py.)
+    cfg = dataclasses.replace(R_CFG, prediction_time=0.0)
+    a, b = ArmSim(cfg), ArmSim(dataclasses.replace(cfg, tracking_gain=0.0))
     for s in (a, b):
         s.run(1.0, stroke([0.03, 0.05, 0.1], 0.6), 0.0083)
     np.testing.assert_allclose(a.tool()[:3, 3], b.tool()[:3, 3], atol=5e-4)
@@ -132,9 +135,12 @@ def test_manipulating_rotation_shortfall_is_made_up():
         sim.run(1.8, fn, 0.009)
         return so3.log(sim.tool()[:3, :3] @ R0.T)
     cfg = ArmConfig(law=MANIPULATING)
-    ideal = turn(ArmSim(cfg))
+    # the ideal arm without prediction: with it, the turn stopping dead is braked past by up to
+    # REST_ROTATION_ERROR, which is then left alone (the other side of the dead band)
+    ideal = turn(ArmSim(dataclasses.replace(cfg, prediction_time=0.0)))
     np.testing.assert_allclose(ideal, [0.0, 0.0, -0.3], atol=0.02)
-    np.testing.assert_allclose(turn(SlowArm(cfg, 0.8)), ideal, atol=0.007)   # REST_ROTATION_ERROR 0.005
+    for c in (cfg, dataclasses.replace(cfg, prediction_time=0.0)):
+        np.testing.assert_allclose(turn(SlowArm(c, 0.8)), ideal, atol=0.007)   # REST_ROTATION_ERROR 0.005
     open_loop = turn(SlowArm(dataclasses.replace(cfg, tracking_gain=0.0), 0.8))
     assert abs(open_loop[2] - ideal[2]) > 0.03
 
