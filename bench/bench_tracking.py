@@ -4,7 +4,8 @@ simulator, driven by a synthetic hand, judged on the simulator's ground truth (/
 /sim/joint_states).
 
 Graph: tests/system/launch/bringup_under_test.launch (the bringup with sim:=true, no bridge, no
-cameras) on a private roscore, ground truth at --truth-rate Hz.
+cameras) on a private roscore, ground truth at --truth-rate Hz; the graph nodes and this bench run
+under SCHED_FIFO --fifo, as in the main job and the system tests.
 
 1. Tracking: a clutched fist (grab 1.0) moves the palm on a horizontal circle of radius --radius m
    (base_link x-y, after the control nodes' hand mapping; starting at the q0 pose and lying ahead
@@ -458,6 +459,9 @@ def main():
     ap.add_argument('--truth-rate', type=float, default=250.0, help='Hz, /sim ground truth rate')
     ap.add_argument('--lift', type=float, default=0.15, help='m, tool0 raised above its q0 position first')
     ap.add_argument('--offline-only', action='store_true', help='only the ideal-arm table (no ROS graph)')
+    ap.add_argument('--fifo', type=int, default=10,
+                    help='SCHED_FIFO priority of the control graph and this bench (as the main job and the '
+                         'system tests run them; needs CAP_SYS_NICE); 0 = normal scheduling')
     ap.add_argument('--prediction-time', type=float,
                     help='s, prediction lead of the ideal-arm table instead of the YAML\'s (0 = off)')
     a = ap.parse_args()
@@ -496,6 +500,11 @@ def main():
                 time.sleep(0.2)
             if not truth.latest_tcp():
                 raise SystemExit('the simulated cell did not come up')
+            if a.fifo > 0:
+                from hand_teleop_control import realtime
+                fifo = realtime.prioritise_graph(rospy.get_name(), a.fifo)
+                fifo['bench_tracking'] = realtime.set_fifo(os.getpid(), a.fifo)
+                print('SCHED_FIFO %d: %d of %d processes' % (a.fifo, sum(1 for n in fifo.values() if n), len(fifo)))
             mapping = HandMapping.from_params(rospy.get_param('/reaching_node/unity_to_base'),
                                               rospy.get_param('/reaching_node/motion_scale'))
             mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)

@@ -21,6 +21,8 @@ topic (std_msgs/String JSON of the control nodes), then judges:
   (stamp-copy contract), latency = record time of the first command carrying a stamp - record time
   of that hand frame; otherwise (arm_node's contract: command stamp = ROS time the hand frame
   arrived at the node) latency = record time of the command - its stamp, for each new stamp.
+  Record times include the recorder's own delay; the arm nodes' measurement on their own clock
+  (hand arrival -> command published, */status latency_ms windows) is reported beside it.
 
 Times are bag record times (s). All positions base_link [m] unless stated.
 """
@@ -362,6 +364,26 @@ def latencies(d: RunData) -> Tuple[np.ndarray, str]:
     return lat, 'command stamp = hand arrival time at the node'
 
 
+def in_node_latency(d: RunData) -> Optional[dict]:
+    """Hand arrival -> command published, on the arm nodes' own clock, from the latency_ms windows
+    (one per ~status message, 0.1 s) of */status: the frame-weighted median of the window p50s and
+    99th percentile of the window p99s, and the worst window max [ms]. Unlike the record-time
+    latency this leaves out the recorder's own delay."""
+    w = [st['latency_ms'] for items in d.status.values() for _, st in items
+         if isinstance(st.get('latency_ms'), dict) and st['latency_ms'].get('n')]
+    if not w:
+        return None
+    n = np.array([x['n'] for x in w], dtype=float)
+
+    def weighted(key, q):
+        v = np.array([x[key] for x in w], dtype=float)
+        order = np.argsort(v)
+        c = np.cumsum(n[order])
+        return float(v[order][np.searchsorted(c, q * c[-1])])
+    return dict(n=int(n.sum()), p50_ms=weighted('p50', 0.5), p99_ms=weighted('p99', 0.99),
+                max_ms=float(max(x['max'] for x in w)))
+
+
 def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
     o: dict = {'topics': {k: v[1] for k, v in d.topics.items()}}
     # ---- canister
@@ -459,6 +481,7 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
                         p99_ms=percentile(lat, 99) * 1e3 if len(lat) else None,
                         max_ms=float(lat.max() * 1e3) if len(lat) else None)
     o['latency_samples'] = lat
+    o['latency']['in_node'] = in_node_latency(d)
 
     # ---- modes / hand
     o['modes'] = d.modes
@@ -501,7 +524,14 @@ def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
          f"{_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit; "
          f"gripper min {_fmt(M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100, ' cm')} above table"),
         ('hand->command latency', '', f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
-         f"(n={Y['n']}; {Y['method']})"),
+         f"(n={Y['n']}; record times, {Y['method']})"),
+    ]
+    N = Y.get('in_node')
+    if N:
+        rows.append(('  in the arm nodes', '', f"p50 {_fmt(N['p50_ms'], ' ms', 2)}, p99 {_fmt(N['p99_ms'], ' ms', 2)}, "
+                     f"max {_fmt(N['max_ms'], ' ms', 2)} (n={N['n']}; node clock, hand arrival -> command "
+                     f"published, from the ~status windows)"))
+    rows += [
         ('session', '', f"{o['hand']['frames']} hand frames, {_fmt(o['hand']['duration'], ' s')}, "
          f"{_fmt(o['hand']['rate_hz'], ' Hz')}, {o['hand']['dropouts']} drop-outs, modes "
          f"{[m for _, m in o['modes']]}"),

@@ -74,6 +74,20 @@ def test_latency_from_arrival_stamps(good):
     assert np.median(lat) == pytest.approx(0.003, abs=1e-4)
 
 
+def test_in_node_latency_from_status_windows():
+    """Frame-weighted over the arm nodes' ~status windows; a window without frames does not count."""
+    def st(n, p50, p99, mx):
+        return {'latency_ms': {'n': n, 'p50': p50, 'p99': p99, 'max': mx} if n else None}
+    status = {'/reaching_node/status': [(0.1 * i, st(9, 1.0, 2.0, 2.5)) for i in range(99)] + [(10.0, st(0, 0, 0, 0))],
+              '/manipulating_node/status': [(11.0, st(1, 30.0, 40.0, 41.0)), (11.1, {'events': {}})]}
+    y = ra.in_node_latency(ra.RunData(status=status))
+    assert y == {'n': 892, 'p50_ms': 1.0, 'p99_ms': 2.0, 'max_ms': 41.0}
+    status['/manipulating_node/status'][0] = (11.0, st(100, 30.0, 40.0, 41.0))
+    y = ra.in_node_latency(ra.RunData(status=status))
+    assert (y['p50_ms'], y['p99_ms']) == (1.0, 40.0)
+    assert ra.in_node_latency(ra.RunData()) is None
+
+
 def test_limits_and_status(good):
     _, o = good
     lim = o['limits']
