@@ -74,7 +74,9 @@ if prio > 0:
 sys.stdout.write('fifo %d\n' % fifo)
 sys.stdout.flush()
 stalls = []
+parent = os.getppid()
 last = time.monotonic()
+check = last
 try:
     while True:
         time.sleep(tick)
@@ -82,6 +84,10 @@ try:
         if now - last > threshold + tick:
             stalls.append((last, now))
         last = now
+        if now - check > 0.1:
+            check = now
+            if os.getppid() != parent:   # the bench died (killed, timed out): a FIFO 99 orphan must not stay
+                sys.exit(0)
 except KeyboardInterrupt:
     pass
 sys.stdout.write(''.join('%r %r\n' % s for s in stalls))
