@@ -500,17 +500,20 @@ def main():
                 time.sleep(0.2)
             if not truth.latest_tcp():
                 raise SystemExit('the simulated cell did not come up')
-            if a.fifo > 0:
-                from hand_teleop_control import realtime
-                fifo = realtime.prioritise_graph(rospy.get_name(), a.fifo)
-                fifo['bench_tracking'] = realtime.set_fifo(os.getpid(), a.fifo)
-                print('SCHED_FIFO %d: %d of %d processes' % (a.fifo, sum(1 for n in fifo.values() if n), len(fifo)))
             mapping = HandMapping.from_params(rospy.get_param('/reaching_node/unity_to_base'),
                                               rospy.get_param('/reaching_node/motion_scale'))
             mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
             hand = SyntheticHand(rospy, mapping).start()
             events = EventCounter(rospy)
             time.sleep(3.0)            # nodes connect, gripper activates
+            if a.fifo > 0:
+                from hand_teleop_control import realtime
+                fifo = realtime.prioritise_graph(rospy.get_name(), a.fifo)
+                missing = set(realtime.GRAPH_NODES) - {n.rsplit('/', 1)[-1] for n in fifo}
+                if missing:
+                    raise SystemExit('graph nodes not registered, cannot prioritise: %s' % sorted(missing))
+                fifo['bench_tracking'] = realtime.set_fifo(os.getpid(), a.fifo)
+                print('SCHED_FIFO %d: %d of %d processes' % (a.fifo, sum(1 for n in fifo.values() if n), len(fifo)))
             lift_arm(rospy, hand, mode_pub, a.lift)
             rows = []
             with ProcessStallDetector() as vm_stalls, StallDetector() as stalls:
