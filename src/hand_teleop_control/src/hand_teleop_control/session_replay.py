@@ -57,6 +57,10 @@ def list_bags(dirs: Sequence[str]) -> Dict[str, str]:
     return out
 
 
+def _valid_id(cid) -> bool:
+    return not isinstance(cid, bool) and isinstance(cid, (int, str)) and len(str(cid)) <= 64
+
+
 def command_id(text):
     """The command's "id" if it is a valid one (echoed as state.last_id even when the command
     itself is refused, so a client can tell its command was handled), else None."""
@@ -64,9 +68,7 @@ def command_id(text):
         cid = json.loads(text).get('id')
     except (TypeError, ValueError, AttributeError):
         return None
-    if isinstance(cid, bool) or not isinstance(cid, (int, str)) or len(str(cid)) > 64:
-        return None
-    return cid
+    return cid if _valid_id(cid) else None
 
 
 def parse_command(text) -> dict:
@@ -80,7 +82,7 @@ def parse_command(text) -> dict:
     op = d['op']
     cmd = {'op': op}
     if d.get('id') is not None:
-        if command_id(text) is None:
+        if not _valid_id(d['id']):
             raise ValueError('"id" must be an integer or a string of up to 64 characters')
         cmd['id'] = d['id']
     if op == 'load':
