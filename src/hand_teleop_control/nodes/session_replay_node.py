@@ -115,6 +115,11 @@ class SessionReplayNode:
                 'playing': bool(tl and tl.playing), 'rate': self.rate, 'error': self.error,
                 'last_id': self.last_id}
 
+    def _publish_due(self, now):
+        if self.timeline is not None:
+            for _t, topic, msg in self.timeline.due(now):
+                self.pubs[topic].publish(msg)
+
     def spin(self, stop):
         period = 1.0 / self.ns.state_rate
         next_state = time.monotonic()
@@ -130,6 +135,9 @@ class SessionReplayNode:
             except queue.Empty:
                 text = None
             now = time.monotonic()
+            # What was due before the command goes out first: after a late wake-up (a loaded
+            # machine) a pause or seek must not leave frames of before it unpublished.
+            self._publish_due(now)
             if text is not None:
                 self.last_id = command_id(text)
                 try:
@@ -142,9 +150,7 @@ class SessionReplayNode:
                     self.error = 'internal error: %r' % (e,)
                     rospy.logerr('session_replay_node: %s', self.error)
                 next_state = now
-            if self.timeline is not None:
-                for _t, topic, msg in self.timeline.due(now):
-                    self.pubs[topic].publish(msg)
+                self._publish_due(now)
             if now >= next_state:
                 next_state = now + period
                 self.state_pub.publish(String(data=json.dumps(self._state(now))))
