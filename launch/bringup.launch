@@ -2,7 +2,9 @@
   <!-- Bring-up of the teleoperation system.
        sim:=true  : ur5_sim plays the UR controller (TCP 30001-30003) and the gripper (Modbus TCP) on localhost.
        sim:=false : the drivers connect to the real UR5 (robot_ip) and Robotiq 3F (gripper_ip).
-       Nothing else changes between the two. -->
+       Nothing else changes between the two: robot_description and robot_state_publisher (TF from
+       the drivers' /joint_states) come from ur5_sim's description.launch either way, which starts
+       no simulator node. -->
   <arg name="sim" default="true"/>
   <arg name="robot_ip" default="127.0.0.1"/>
   <arg name="gripper_ip" default="127.0.0.1"/>
@@ -22,6 +24,14 @@
   <arg name="required" default="true"/>
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="regulator_config" default="$(find publishing_regulator)/config/regulator.yaml"/>
+  <!-- true: robot_description is the exact URDF pybullet loads (adds its <contact> friction and
+       placeholder masses; same frames and geometry) -->
+  <arg name="simulator_parts" default="false"/>
+
+  <include file="$(find ur5_sim)/launch/description.launch">
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="simulator_parts" value="$(arg simulator_parts)"/>
+  </include>
 
   <include if="$(arg sim)" file="$(find ur5_sim)/launch/sim.launch">
     <arg name="scene" value="$(arg scene)"/>

@@ -15,3 +15,5 @@ nodejs:
   debian: [nodejs]
 chromium:
   debian: [chromium]
+liburdfdom-tools:
+  debian: [liburdfdom-tools]

@@ -10,6 +10,13 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <test_depend>rostest</test_depend>
+  <!-- robot model / TF tests (robot_model_test.py, unit/test_launch_model.py) -->
+  <test_depend>roslaunch</test_depend>
+  <test_depend>rosgraph</test_depend>
+  <test_depend>tf2_ros</test_depend>
+  <test_depend>tf2_msgs</test_depend>
+  <test_depend>trajectory_msgs</test_depend>
+  <test_depend>liburdfdom-tools</test_depend>  <!-- check_urdf: the urdfdom parser robot_state_publisher uses -->
   <exec_depend>hand_teleop_msgs</exec_depend>
   <exec_depend>hand_teleop_control</exec_depend>
   <exec_depend>publishing_regulator</exec_depend>

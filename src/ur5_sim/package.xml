@@ -15,7 +15,8 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>hand_teleop_control</exec_depend>
-  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>  <!-- launch/description.launch -->
+  <exec_depend>tf2_ros</exec_depend>                <!-- the cameras' static TF -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
