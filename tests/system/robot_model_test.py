@@ -79,8 +79,6 @@ class FramePublishers:
 
 
 class RobotModel(unittest.TestCase):
-    bringup = 'real'
-
     @classmethod
     def setUpClass(cls):
         rospy.init_node('robot_model_test')
@@ -223,7 +221,6 @@ def _node_names(master):
 
 if __name__ == '__main__':
     ap = argparse.ArgumentParser()
-    ap.add_argument('--bringup', choices=('real', 'sim'), required=True)
+    ap.add_argument('--bringup', choices=('real', 'sim'), required=True)   # names the result
     args, _ = ap.parse_known_args(rospy.myargv(sys.argv)[1:])
-    RobotModel.bringup = args.bringup
     rostest.rosrun('hand_teleop_system_tests', 'robot_model_' + args.bringup, RobotModel)
