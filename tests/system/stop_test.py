@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """System test (issue 6, item 5 c/d/e): the arm comes to rest when its input dies mid-motion.
 
-The reference session is played at real time into the graph on the simulator. Once the simulator's
-ground truth shows the arm moving (some joint faster than --trigger rad/s for 3 samples in a row),
-the case's fault is injected:
+The reference session is played at real time into the graph on the simulator (shipped
+configuration, graph and player under SCHED_FIFO as in the pick-and-place tests). Once the
+simulator's ground truth shows the arm moving (some joint faster than --trigger rad/s for 3
+samples in a row, the newest of them at most one truth period old), the case's fault is injected
+at once (the victim's pid is looked up before the session starts, so nothing slow lies between
+trigger and fault):
 
   --case stale            the session stops: rosbag play is killed with SIGKILL; bound counted
                           from the arrival of the last /leap_motion_input frame (item c, 100 ms)
@@ -14,7 +17,8 @@ the case's fault is injected:
 and the arm must be at rest (every /sim/joint_states arm speed < --rest rad/s, and staying so for
 0.3 s) within --bound s of it, measured in simulated time (ground-truth stamps, with the time a VM
 freeze kept the simulated controller from running taken out: judge.physics_time). The limits
-invariant is checked up to the fault (after it the stop may brake harder than a_max on purpose).
+invariant is checked up to the fault (after it the stop may brake harder than a_max on purpose;
+docs/STOP_CHAIN.md).
 """
 import argparse
 import os
@@ -23,11 +27,10 @@ import sys
 import tempfile
 import time
 import unittest
-import xmlrpc.client
 
 import numpy as np
-import rosgraph
 import rospy
+from hand_teleop_control import realtime
 from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -38,13 +41,32 @@ VICTIMS = {'kill_regulator': '/publishing_regulator', 'kill_ur_driver': '/ur_dri
 CONTROL_NODE = {'reaching': '/reaching_node', 'manipulating/grasping': '/manipulating_node'}
 
 
-def node_pid(name):
-    master = rosgraph.Master('/stop_test')
-    uri = master.lookupNode(name)
-    code, msg, pid = xmlrpc.client.ServerProxy(uri).getPid('/stop_test')
-    if code != 1:
-        raise AssertionError('getPid of %s failed: %s' % (name, msg))
-    return int(pid)
+def victim_pids():
+    """{node name: pid} of every node a case may kill (asked before the session starts)."""
+    names = [n.lstrip('/') for n in list(VICTIMS.values()) + list(CONTROL_NODE.values())]
+    pids = realtime.node_pids(rospy.get_name(), names)
+    missing = set('/' + n for n in names) - set(pids)
+    if missing:
+        raise AssertionError('no pid for %s' % sorted(missing))
+    return pids
+
+
+def wait_for_motion(truth, mode, trigger, fresh, deadline, running):
+    """Block until the arm moves: 3 consecutive truth samples with some joint >= trigger rad/s in an
+    arm mode, the newest at most `fresh` s older than now (a sample that waited in a queue or behind
+    a stalled test process does not trigger; the next fresh one may). Returns (stamp, speed) of the
+    triggering sample, or None at the deadline / when the session ends."""
+    run, last_stamp = 0, None
+    while time.monotonic() < deadline and running():
+        stamp, speed = truth.latest_speed()
+        if stamp is not None and stamp != last_stamp:
+            last_stamp = stamp
+            run = run + 1 if speed >= trigger else 0
+        if run >= 3 and mode['value'] in CONTROL_NODE and \
+                rospy.get_rostime().to_sec() - last_stamp <= fresh:
+            return last_stamp, speed
+        time.sleep(0.001)
+    return None
 
 
 class StopOnFault(unittest.TestCase):
@@ -59,19 +81,14 @@ class StopOnFault(unittest.TestCase):
         sr.wait_for_cell(truth)
         bag = sr.reference_session()
         self.assertTrue(os.path.isfile(bag), 'reference session bag missing: %s' % bag)
+        pids = victim_pids()
+        sr.realtime_priority()
+        realtime.set_fifo(os.getpid(), 10)     # trigger -> fault without waiting behind the graph
         player = sr.SessionPlayer(bag, log_path=os.path.join(tmp, 'rosbag_play.log'))
-        # Wait for motion: 3 consecutive truth samples above the trigger speed.
-        run, last_stamp, t_fault = 0, None, None
-        deadline = time.monotonic() + a.timeout
-        while time.monotonic() < deadline and player.running():
-            stamp, speed = truth.latest_speed()
-            if stamp is not None and stamp != last_stamp:
-                last_stamp = stamp
-                run = run + 1 if speed >= a.trigger else 0
-                if run >= 3 and mode['value'] in CONTROL_NODE:
-                    break
-            time.sleep(0.002)
-        else:
+        player.realtime_priority()
+        period = 1.0 / rospy.get_param('/ur5_sim/truth_rate')
+        hit = wait_for_motion(truth, mode, a.trigger, period, time.monotonic() + a.timeout, player.running)
+        if hit is None:
             player.kill()
             self.fail('the arm never moved faster than %.2f rad/s during the session (mode %r)'
                       % (a.trigger, mode['value']))
@@ -82,10 +99,9 @@ class StopOnFault(unittest.TestCase):
             what = 'last hand frame'
         else:
             victim = VICTIMS.get(a.case) or CONTROL_NODE[mode['value']]
-            pid = node_pid(victim)
             t_fault = rospy.get_rostime().to_sec()
-            os.kill(pid, signal.SIGKILL)
-            what = 'kill -9 of %s (pid %d)' % (victim, pid)
+            os.kill(pids[victim], signal.SIGKILL)
+            what = 'kill -9 of %s (pid %d)' % (victim, pids[victim])
         time.sleep(1.5)
         if player.running():
             player.kill()
@@ -98,9 +114,10 @@ class StopOnFault(unittest.TestCase):
         t_phys, t_fault_phys = judge.physics_time(d['js_t'], t_fault, max_gap)
         delay, _ = judge.time_to_rest(t_phys, d['js_qd'], t_fault_phys, threshold=a.rest, hold=0.3)
         fmt = lambda x: 'never' if x is None else '%.1f ms' % (1e3 * x)  # noqa: E731
-        msg = ('%s: %s at %.3f with the arm at %.3f rad/s; at rest (< %.3f rad/s) after %s of simulated '
-               'time (%s wall) (bound %.0f ms); truth in %s' % (a.case, what, t_fault, v_ref, a.rest, fmt(delay),
-                                                               fmt(wall_delay), 1e3 * a.bound, tmp))
+        msg = ('%s: %s at %.3f (trigger sample at %+.1f ms) with the arm at %.3f rad/s; at rest (< %.3f rad/s) '
+               'after %s of simulated time (%s wall) (bound %.0f ms); truth in %s'
+               % (a.case, what, t_fault, 1e3 * (hit[0] - t_fault), v_ref, a.rest, fmt(delay), fmt(wall_delay),
+                  1e3 * a.bound, tmp))
         print(msg)
         rospy.loginfo(msg)
         self.assertGreaterEqual(v_ref, a.trigger * 0.5, 'not mid-motion at the fault: ' + msg)

@@ -16,14 +16,14 @@ rotation_beta: 4.0   # [Hz/(rad/s)] cutoff increase per rad/s of hand angular sp
 rotation_d_cutoff: 1.0   # [Hz] cutoff of the angular speed estimate
 filter_reset_after: 0.5   # [s] a longer gap between hand frames restarts the filters
 rate: 125.0   # [Hz] control tick between hand frames (UR needs 125 Hz)
-hand_timeout: 0.1   # [s] hand input older than this decelerates the arm to rest
+hand_timeout: 0.03   # [s] hand input older than this decelerates the arm to rest at a_max: 3 Leap frames at ~110 Hz, so a 1-2 frame drop-out goes unnoticed and a stopped session is noticed after 30 ms (input-stop bound 100 ms = hand_timeout + v/a_max + one cycle, docs/STOP_CHAIN.md)
 joint_state_timeout: 0.2   # [s] /joint_states older than this -> zero joint speed (a loaded 2-core VM stalls ~0.1 s; older states are compared with the reference as it was then)
 min_frame_interval: 0.004   # [s] lower bound of the frame interval over which a palm displacement is spread
 max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anchor)
 max_hand_step: 0.05   # [m] larger palm jump between two frames = tracking glitch, ignored (re-anchor)
 qd_max: [1.0, 1.0, 1.5, 2.0, 2.0, 2.0]   # [rad/s] joint speed limits (whole vector scaled)
 a_max: [3.0, 3.0, 3.0, 3.0, 3.0, 3.0]   # [rad/s^2] joint acceleration limits of the commanded joint speeds
-speedj_acceleration: 3.0    # [rad/s^2] speedj `a` sent with every command: ramp to each new speed, and braking when a command expires (the larger of this and max(a_max) is sent)
+speedj_acceleration: 15.0    # [rad/s^2] speedj `a` sent with every command: ramp to each new speed, and braking when a command expires (the larger of this and max(a_max) is sent). Controller-side: the commanded speeds still change by at most a_max per second; 15 (ur_modern_driver's max_vel_change) brakes a dead UR driver's last command in t + v/15 (stop bound 50 ms, docs/STOP_CHAIN.md; 3 = a_max took 73 ms from 0.16 rad/s)
 q_min: [-6.283185, -6.283185, -3.141593, -6.283185, -6.283185, -6.283185]   # [rad] joint lower limits
 q_max: [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # [rad] joint upper limits
 q_margin: 0.1   # [rad] band inside the joint limits never commanded into

@@ -60,7 +60,8 @@ class ReachingNodeTest(unittest.TestCase):
         self.assertTrue(np.all(np.abs(speeds) <= QD_MAX + 1e-9))
         self.assertEqual(cmds[0][4][0], 'shoulder_pan_joint')
         self.assertEqual(len(cmds[0][2]), 6)
-        self.assertEqual(cmds[0][3], [3.0] * 6)  # max(speedj_acceleration, a_max)
+        a_sent = max(rospy.get_param('/reaching_node/speedj_acceleration'), max(rospy.get_param('/reaching_node/a_max')))
+        self.assertEqual(cmds[0][3], [a_sent] * 6)  # max(speedj_acceleration, a_max)
         self.assert_at_rest(t1)
 
         # 3. Open hand (clutch released) moving: the arm stays.

@@ -62,13 +62,13 @@ class RegulatorWiring(unittest.TestCase):
         self.assertLess(rate, 200.0, 'output rate %.1f Hz, expected ~125 Hz' % rate)
         self.assertTrue(all(abs(r[1] - 0.5) < 1e-12 for r in window[-10:]), 'repeats must be the last input')
 
-        # Stale: stop publishing; after stale_timeout (0.1 s) only zeros, with the stop acceleration.
+        # Stale: stop publishing; after stale_timeout (shipped YAML) only zeros, with the stop acceleration.
         t2 = time.monotonic()
         time.sleep(0.6)
         after = [r for r in self.since(t2 + 0.2)]
         self.assertGreater(len(after), 20, 'regulator must keep publishing while stale')
         self.assertTrue(all(r[1] == 0.0 for r in after), 'stale input must give zero velocities')
-        self.assertEqual(after[-1][2], [10.0] * 6)
+        self.assertEqual(after[-1][2], [rospy.get_param('/publishing_regulator/stop_acceleration')] * 6)
         self.assertEqual(after[-1][3], JOINTS)
         nonzero = [r for r in self.since(t2) if r[1] != 0.0]
         self.assertTrue(nonzero and nonzero[-1][0] - t2 < 0.3, 'zeros came too late')

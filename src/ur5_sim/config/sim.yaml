@@ -6,7 +6,12 @@ realtime_port: 30003           # UR realtime interface (125 Hz, 1060-byte softwa
 modbus_port: 1502              # Robotiq 3F Modbus TCP port; the real gripper uses 502 (needs root), bringup passes 1502
 physics_rate: 500.0            # Hz, physics + joint control tick; multiple of 125 Hz, >= 500
 solver_iterations: 30          # pybullet constraint solver iterations per tick (unitless); 20 lets a squeezed 20 g can sink ~7 mm into the fingers
-max_lag: 0.5                   # s, backlog the real-time loop catches up (VM freezes reach ~0.3 s under load) before it drops ticks
+max_lag: 0.01                  # s, backlog the real-time loop catches up before it drops ticks. A VM freeze (these
+                               #    VMs freeze both CPUs 10-140 ms every 1-2 s) stops the drivers too; catching up
+                               #    more than the 20 ms speedj t in one burst lets t run out inside the burst (no
+                               #    command can arrive), so the arm brakes and re-accelerates, a stutter a real
+                               #    controller never sees. With 10 ms the frozen time is dropped: the cell pauses
+                               #    with the rest of the machine
 truth_rate: 50.0               # Hz, /sim/* ground-truth topics
 set_robot_description: true    # write the cell URDF to /robot_description
 gripper_activation_time: 1.5   # s, gripper activation motion (gIMC = 1 -> 3)

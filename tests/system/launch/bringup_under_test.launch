@@ -1,9 +1,10 @@
 <launch>
   <!-- The lead's bringup (launch/bringup.launch, sim:=true) as the system tests run it: no rosbridge
        endpoint and no cameras (neither is judged, and the camera renderer costs a core of the
-       2-core CI machine), config/system_test.yaml (test-only controller ports, 125 Hz ground truth,
-       no physics catch-up after a VM stall) and optionally one more override file (extra_config,
-       e.g. config/stop_timing.yaml). -->
+       2-core CI machine), config/system_test.yaml (test-only controller ports, 125 Hz ground truth)
+       and optionally one more file of the same kind (extra_config, e.g. a bench's truth rate). The
+       shipped node configs otherwise: no test overrides a safety or timing value
+       (tests/unit/test_system_test_overrides.py). -->
   <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
   <arg name="extra_config" default=""/>
   <arg name="required" default="true"/>

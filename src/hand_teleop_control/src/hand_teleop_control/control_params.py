@@ -51,7 +51,7 @@ def arm_param_specs(law):
         Param('motion_scale', float, 1.0, 'm/m', 'gripper displacement per palm displacement', min=0.01, max=10.0),
     ] + _filter_params() + [
         Param('rate', float, 125.0, 'Hz', 'control tick between hand frames (UR needs 125 Hz)', min=10.0, max=1000.0),
-        Param('hand_timeout', float, 0.1, 's', 'hand input older than this decelerates the arm to rest',
+        Param('hand_timeout', float, 0.03, 's', 'hand input older than this decelerates the arm to rest at a_max',
               min=0.005, max=2.0),
         Param('joint_state_timeout', float, 0.1, 's', '/joint_states older than this -> zero joint speed',
               min=0.005, max=2.0),
@@ -65,7 +65,7 @@ def arm_param_specs(law):
               length=6, min=1e-3, max=math.pi),
         Param('a_max', list, [3.0] * 6, 'rad/s^2', 'joint acceleration limits of the commanded joint speeds',
               length=6, min=0.01, max=40.0),
-        Param('speedj_acceleration', float, 3.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
+        Param('speedj_acceleration', float, 15.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
               '`a`): how fast the controller reaches each new speed and how hard it brakes when a command '
               'expires (dead driver); the larger of this and max(a_max) is sent', min=0.01, max=40.0),
         Param('q_min', list, [-TWO_PI, -TWO_PI, -math.pi, -TWO_PI, -TWO_PI, -TWO_PI], 'rad', 'joint lower limits',

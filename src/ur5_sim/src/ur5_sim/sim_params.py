@@ -24,7 +24,7 @@ SIM_PARAMS = (
     Param('physics_rate', float, 500.0, 'Hz', 'physics and joint-control tick rate', min=500.0, max=2000.0,
           check=_rate_multiple_of_125),
     Param('solver_iterations', int, 30, '', 'pybullet constraint solver iterations per tick', min=5, max=200),
-    Param('max_lag', float, 0.5, 's', 'largest backlog the real-time loop catches up before dropping ticks',
+    Param('max_lag', float, 0.01, 's', 'largest backlog the real-time loop catches up before dropping ticks',
           min=0.004, max=1.0),
     Param('truth_rate', float, 50.0, 'Hz', 'rate of the /sim ground-truth topics', min=1.0, max=500.0),
     Param('set_robot_description', bool, True, '', 'write the cell URDF to /robot_description'),
