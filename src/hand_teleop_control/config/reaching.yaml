@@ -17,6 +17,8 @@ rotation_d_cutoff: 1.0   # [Hz] cutoff of the angular speed estimate
 filter_reset_after: 0.5   # [s] a longer gap between hand frames restarts the filters
 rate: 125.0   # [Hz] control tick between hand frames (UR needs 125 Hz)
 hand_timeout: 0.03   # [s] hand input older than this decelerates the arm to rest at a_max: 3 Leap frames at ~110 Hz, so a 1-2 frame drop-out goes unnoticed and a stopped session is noticed after 30 ms (input-stop bound 100 ms = hand_timeout + v/a_max + one cycle, docs/STOP_CHAIN.md)
+hand_stop_timeout: 0.06   # [s] hand input older than this with the arm still commanded to move: zero speed at once, braked by the controller at stop_acceleration. Twice hand_timeout, so 1-3 frame drop-outs never reach it and the soft ramp comes first; with it a dead input stops the arm within 0.06 + 0.008 + v/40 s, <= 100 ms up to 1.3 rad/s (the ramp at a_max alone: 100 ms only up to 0.19 rad/s, the pick-and-place sessions reach 0.63; docs/STOP_CHAIN.md)
+stop_acceleration: 40.0   # [rad/s^2] speedj a of that zero command: controller-side braking of a dead input, as the regulator's and the UR driver's stops (URCL's speedj a)
 joint_state_timeout: 0.2   # [s] /joint_states older than this -> zero joint speed (a loaded 2-core VM stalls ~0.1 s; older states are compared with the reference as it was then)
 min_frame_interval: 0.004   # [s] lower bound of the frame interval over which a palm displacement is spread
 max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anchor)

@@ -5,6 +5,12 @@ Subscribes /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_
 (trajectory_msgs/JointTrajectory) only while its mode is active (plus a ramp to rest when the
 mode becomes "no arm mode"), and ~status (std_msgs/String, JSON).
 
+Stale hand input (docs/STOP_CHAIN.md): older than hand_timeout, the law ramps the arm down at a_max
+and keeps the motion, so a late frame continues it; older than hand_stop_timeout with the arm still
+commanded to move, the node sends zero speed at once with stop_acceleration (controller-side
+braking) until a fresh frame arrives, from which the law starts again from rest. Not right after
+this node's own oversleep (a frozen machine): the publishers get one period to catch up first.
+
 Software stop (/teleop/software_stop, std_msgs/Bool): true engages it, latched until a false
 arrives. While engaged the law sees "no arm mode" (ramp to rest at a_max, then silence); on
 release it re-activates from the measured joint speed like a mode switch (the hand re-anchors).
@@ -143,6 +149,8 @@ class ArmNode:
         next_fifo = time.monotonic()
         last_mode = None
         last_stop = False
+        last_now = None
+        hard_stop = False            # braking a dead hand input (hand_stop_timeout) until a fresh frame
         q = qd = None
         q_time = None
         while node_runner.running(stop):
@@ -182,10 +190,20 @@ class ArmNode:
                 rospy.logerr_throttle(1.0, '%s: internal error, stopping the arm: %r' % (rospy.get_name(), e))
                 self._count('internal_error')
                 cmd = self.ctrl.emergency_stop(now) if law_mode == self.law else None
+            overslept = last_now is not None and now - last_now > 2.0 * dt
+            last_now = now
+            hard_stop = hard_stop and not hands and law_mode == self.law
+            age = None if self.ctrl.last_frame_arrival is None else now - self.ctrl.last_frame_arrival
+            if cmd is not None and law_mode == self.law and age is not None and \
+                    age > self.ns.hand_stop_timeout and not overslept and np.any(cmd.velocities):
+                cmd = self.ctrl.emergency_stop(now, 'hand_stop')
+                hard_stop = True
+                rospy.logwarn_throttle(1.0, '%s: hand input %.0f ms old: stopping the arm at %.0f rad/s^2'
+                                       % (rospy.get_name(), 1e3 * age, self.ns.stop_acceleration))
             next_tick = now + dt
             if cmd is not None:
                 t_pub = time.monotonic()
-                self._publish(cmd)
+                self._publish(cmd, self.ns.stop_acceleration if hard_stop else None)
                 if cmd.new_frame and cmd.hand_arrival is not None:
                     t_done = time.monotonic()
                     self.latencies.append(t_done - cmd.hand_arrival)
@@ -208,13 +226,16 @@ class ArmNode:
     def _count(self, ev):
         self.events[ev] = self.events.get(ev, 0) + 1
 
-    def _publish(self, cmd):
+    def _publish(self, cmd, acceleration=None):
+        """acceleration: speedj a of a controller-side stop instead of max(a_max, speedj_acceleration)."""
+        if acceleration is None:
+            acceleration = max(cmd.acceleration, self.ns.speedj_acceleration)
         msg = JointTrajectory()
         msg.header.stamp = self._hand_stamp if self._hand_stamp != rospy.Time(0) else rospy.Time.now()
         msg.joint_names = list(JOINT_NAMES)
         msg.points.append(JointTrajectoryPoint(
             positions=cmd.positions.tolist(), velocities=cmd.velocities.tolist(),
-            accelerations=[max(cmd.acceleration, self.ns.speedj_acceleration)] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
+            accelerations=[acceleration] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
         self.pub.publish(msg)
 
     def _publish_status(self, now, mode, q_time, stopped=False):

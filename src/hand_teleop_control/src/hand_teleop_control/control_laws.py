@@ -478,10 +478,11 @@ class ArmController:
         return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
                           float(max(self.cfg.limits.a_max)), events, self.last_frame_arrival, new)
 
-    def emergency_stop(self, now: float) -> ArmCommand:
-        """Zero joint speed at once (used by a node after an unexpected internal error)."""
+    def emergency_stop(self, now: float, reason: str = 'internal_error') -> ArmCommand:
+        """Zero joint speed at once (a node's internal error, or its hand input older than
+        hand_stop_timeout); the next frames re-anchor and the arm starts again from rest."""
         self._drop_motion()
-        return self._command(np.zeros(6), np.zeros(6), ['internal_error'], now)
+        return self._command(np.zeros(6), np.zeros(6), [reason], now)
 
     def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
              qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:

@@ -53,6 +53,11 @@ def arm_param_specs(law):
         Param('rate', float, 125.0, 'Hz', 'control tick between hand frames (UR needs 125 Hz)', min=10.0, max=1000.0),
         Param('hand_timeout', float, 0.03, 's', 'hand input older than this decelerates the arm to rest at a_max',
               min=0.005, max=2.0),
+        Param('hand_stop_timeout', float, 0.06, 's', 'hand input older than this with the arm still commanded to '
+              'move: zero speed at once, braked by the controller at stop_acceleration (> hand_timeout)',
+              min=0.01, max=2.0),
+        Param('stop_acceleration', float, 40.0, 'rad/s^2', 'speedj a of that zero command (controller-side '
+              'braking, not a commanded ramp)', min=0.01, max=40.0),
         Param('joint_state_timeout', float, 0.1, 's', '/joint_states older than this -> zero joint speed',
               min=0.005, max=2.0),
         Param('min_frame_interval', float, 0.004, 's', 'lower bound of the frame interval over which a palm '
@@ -179,6 +184,8 @@ def arm_config_from(ns, law) -> ArmConfig:
         raise ValueError(f'parameters workspace_min/workspace_max: {e}') from None
     if ns.min_frame_interval > ns.max_frame_interval:
         raise ValueError('parameter min_frame_interval must be <= max_frame_interval')
+    if ns.hand_stop_timeout <= ns.hand_timeout:
+        raise ValueError('parameter hand_stop_timeout must be > hand_timeout')
     extra = {}
     if law == REACHING:
         if ns.c1_release > ns.c1:
