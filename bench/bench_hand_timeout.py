@@ -3,14 +3,19 @@
 and gains in stopping, on the real control law + hand pipeline (shipped YAML) with an ideal arm on a
 simulated clock (bench_tracking.offline_run's loop, no ROS graph).
 
+The arm node's hard stop is modelled as in arm_node.py (input older than hand_stop_timeout with the
+arm commanded to move: zero speed, ctrl.emergency_stop), and the arm as the controller's speedj: its
+joint speeds ramp to each command at the command's `a` (speedj_acceleration, stop_acceleration for
+the hard stop), leading axis, all joints in proportion.
+
 1. Tracking: the bench_tracking circle (radius 0.1 m) at --speeds m/s, 110 Hz Leap-like frames of
    which drop-outs of 1-3 frames (uniform) start with probability --drop-rate per frame, for each
-   --timeouts value: EE position error RMS / max [mm] vs the lag-free path (bench_tracking.evaluate),
-   and the stale_hand events of the law (one per 8 ms cycle with stale input).
+   --configs hand_timeout:hand_stop_timeout pair: EE position error RMS / max [mm] vs the lag-free
+   path (bench_tracking.evaluate), the law's stale_hand cycles and the hard stops.
 2. Stop: the hand stops dead mid-circle (no frames after it): time from the last frame to the arm at
-   rest (every commanded joint speed 0) and the joint speed at the last frame.
+   rest (every joint speed 0) and the leading joint speed at the last frame.
 
-    source scripts/env.sh && bench/bench_hand_timeout.py [--timeouts 0.03 0.04 0.1] [--drop-rate 0.02]
+    source scripts/env.sh && bench/bench_hand_timeout.py [--configs 0.03:0.05 0.1:2.0] [--drop-rate 0.02]
 """
 import argparse
 import math
@@ -28,10 +33,10 @@ from bench_tracking import REACHING, MANIPULATING, evaluate, hand_message, start
 from benchlib import print_table  # noqa: E402
 
 
-def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, yaw_amp=0.25, lift=0.15,
+def run(law, speed, hand_timeout, hand_stop_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, yaw_amp=0.25, lift=0.15,
         rate=110.0, dt=0.008, seed=1):
     """One circle; stop_at: s after which no frame comes (the hand input dies). Returns
-    (hand log, EE samples, t_anchor, t_a, t_b, stale_hand events, (t_last_frame, t_rest, v_last))."""
+    (hand log, EE samples, t_anchor, t_a, t_b, stale_hand cycles, hard stops, (t_last_frame, t_rest, v_last))."""
     import rospy
     from hand_teleop_msgs.msg import Human_Orion
     from hand_teleop_control import control_params as cp
@@ -41,7 +46,7 @@ def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, y
     with open(os.path.join(WS, 'src', 'hand_teleop_control', 'config',
                            'reaching.yaml' if law == REACHING else 'manipulating.yaml')) as f:
         y = yaml.safe_load(f)
-    y['hand_timeout'] = hand_timeout
+    y['hand_timeout'], y['hand_stop_timeout'] = hand_timeout, hand_stop_timeout
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
     cfg = cp.arm_config_from(ns, law)
     mapping = cp.mapping_from(ns, ns.motion_scale)
@@ -49,7 +54,16 @@ def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, y
     pipe = HandPipeline(ns.hand, mapping, *cp.filter_params_from(ns))
     M = np.asarray(mapping.unity_to_base, dtype=float)
     home = np.array([-0.12, 1.0, 0.35])
-    q, qd = start_q(lift), np.zeros(6)
+    q, qd = start_q(lift), np.zeros(6)          # arm joints and speeds
+    goal, acc = np.zeros(6), ns.speedj_acceleration   # the last command and its speedj a
+    hard, hard_on = 0, False     # hard stops; braking one until a fresh frame
+
+    def advance(q, qd, h):
+        """The controller's speedj over h s: speeds ramp to goal at acc (leading axis)."""
+        delta = goal - qd
+        lead = float(np.max(np.abs(delta)))
+        new = goal.copy() if lead <= acc * h else qd + delta * (acc * h / lead)
+        return q + 0.5 * (qd + new) * h, new
     w = speed / radius
     ramp, rest = 1.0, 1.0
     T_lap = 2 * math.pi / w
@@ -59,7 +73,7 @@ def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, y
     log, samples, last_frame, t_rest, v_last = [], [], None, None, None
     while t < total:
         if t_frame <= t_tick:
-            q = q + qd * (t_frame - t)
+            q, qd = advance(q, qd, t_frame - t)
             t = t_frame
             el = t - rest
             kk = 0.0 if el < 0 else min(1.0, el / ramp, max(0.0, (total - 0.5 - rest - el) / ramp))
@@ -79,13 +93,18 @@ def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, y
                                rospy.Time.from_sec(1000.0 + t), k, rate)
             mh, why = pipe(msg, t)
             ctrl.hand_frame(mh, t, why)
-            last_frame, v_last = t, float(np.max(np.abs(qd)))
+            last_frame, v_last, hard_on = t, float(np.max(np.abs(qd))), False
         else:
-            q = q + qd * (t_tick - t)
+            q, qd = advance(q, qd, t_tick - t)
             t = t_tick
         cmd = ctrl.step(t, law, q, t, qd)
+        if cmd is not None and ctrl.last_frame_arrival is not None and np.any(cmd.velocities) and \
+                t - ctrl.last_frame_arrival > hand_stop_timeout:
+            cmd = ctrl.emergency_stop(t, 'hand_stop')
+            hard_on, hard = True, hard + 1
+        acc = ns.stop_acceleration if hard_on else ns.speedj_acceleration
         if cmd is not None:
-            qd = cmd.velocities
+            goal = cmd.velocities
         if stop_at is not None and t > stop_at and t_rest is None and not np.any(qd):
             t_rest = t
         B = kin.forward(q)
@@ -93,34 +112,37 @@ def run(law, speed, hand_timeout, drop_rate, stop_at=None, radius=0.1, laps=2, y
         t_tick = t + dt
     t_a = rest + ramp + 0.3 * T_lap
     t_b = rest + ramp + laps * T_lap
-    return (log, samples, rest - 0.01, t_a, t_b, ctrl.counters.get('stale_hand', 0),
+    return (log, samples, rest - 0.01, t_a, t_b, ctrl.counters.get('stale_hand', 0), hard,
             (last_frame, t_rest, v_last))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--timeouts', type=float, nargs='+', default=[0.03, 0.04, 0.05, 0.1], help='s')
+    ap.add_argument('--configs', nargs='+', default=['0.03:0.05', '0.1:2.0', '0.03:2.0'],
+                    help='hand_timeout:hand_stop_timeout pairs [s] (2.0: no hard stop in practice)')
     ap.add_argument('--speeds', type=float, nargs='+', default=[0.1, 0.25, 0.5], help='m/s')
     ap.add_argument('--drop-rate', type=float, default=0.02, help='drop-out starts per frame')
     a = ap.parse_args()
+    configs = [tuple(float(x) for x in c.split(':')) for c in a.configs]
     rows, stops = [], []
     for law in (REACHING, MANIPULATING):
         for v in a.speeds:
-            base = evaluate(*run(law, v, a.timeouts[0], 0.0)[:5])
-            for T in a.timeouts:
-                out = run(law, v, T, a.drop_rate)
+            base = evaluate(*run(law, v, *configs[0], 0.0)[:5])
+            for T, Ts in configs:
+                out = run(law, v, T, Ts, a.drop_rate)
                 r = evaluate(*out[:5])
-                rows.append((law.split('/')[0], '%.2f' % v, '%.3f' % T, '%.2f' % (1e3 * base['rms']),
-                             '%.2f' % (1e3 * r['rms']), '%.2f' % (1e3 * r['max']), out[5]))
+                rows.append((law.split('/')[0], '%.2f' % v, '%.3f' % T, '%.3f' % Ts, '%.2f' % (1e3 * base['rms']),
+                             '%.2f' % (1e3 * r['rms']), '%.2f' % (1e3 * r['max']), out[5], out[6]))
                 if law == REACHING:
-                    t_last, t_rest, v_last = run(law, v, T, 0.0, stop_at=4.0)[6]
-                    stops.append(('%.2f' % v, '%.3f' % T, '%.3f' % v_last,
+                    t_last, t_rest, v_last = run(law, v, T, Ts, 0.0, stop_at=4.0)[7]
+                    stops.append(('%.2f' % v, '%.3f' % T, '%.3f' % Ts, '%.3f' % v_last,
                                   'never' if t_rest is None else '%.0f' % (1e3 * (t_rest - t_last))))
-    print_table('Tracking with 1-3 frame drop-outs (start probability %.3f per frame, 110 Hz), ideal arm'
-                % a.drop_rate, ['loop', 'v m/s', 'hand_timeout s', 'RMS no drops mm', 'RMS mm', 'max mm',
-                                'stale_hand cycles'], rows)
-    print_table('Hand input stops dead mid-circle (reaching): last frame -> commanded speeds all 0',
-                ['v m/s', 'hand_timeout s', 'joint speed at last frame rad/s', 'to rest ms'], stops)
+    print_table('Tracking with 1-3 frame drop-outs (start probability %.3f per frame, 110 Hz), speedj arm'
+                % a.drop_rate, ['loop', 'v m/s', 'hand_timeout s', 'hand_stop_timeout s', 'RMS no drops mm',
+                                'RMS mm', 'max mm', 'stale_hand cycles', 'hard stops'], rows)
+    print_table('Hand input stops dead mid-circle (reaching): last frame -> arm at rest',
+                ['v m/s', 'hand_timeout s', 'hand_stop_timeout s', 'joint speed at last frame rad/s', 'to rest ms'],
+                stops)
 
 
 if __name__ == '__main__':

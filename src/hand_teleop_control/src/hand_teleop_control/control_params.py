@@ -53,7 +53,7 @@ def arm_param_specs(law):
         Param('rate', float, 125.0, 'Hz', 'control tick between hand frames (UR needs 125 Hz)', min=10.0, max=1000.0),
         Param('hand_timeout', float, 0.03, 's', 'hand input older than this decelerates the arm to rest at a_max',
               min=0.005, max=2.0),
-        Param('hand_stop_timeout', float, 0.06, 's', 'hand input older than this with the arm still commanded to '
+        Param('hand_stop_timeout', float, 0.05, 's', 'hand input older than this with the arm still commanded to '
               'move: zero speed at once, braked by the controller at stop_acceleration (> hand_timeout)',
               min=0.01, max=2.0),
         Param('stop_acceleration', float, 40.0, 'rad/s^2', 'speedj a of that zero command (controller-side '
