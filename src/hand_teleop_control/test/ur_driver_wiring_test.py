@@ -188,7 +188,7 @@ class URDriverWiring(unittest.TestCase):
             self.pub.publish(traj([0.3] * 6, [2.0]))
             time.sleep(0.008)
         hits = self.wait_lines(t0, lambda l: l.startswith('stopj'), timeout=2.0)
-        self.assertEqual(hits[:1], ['stopj(4.000000)'])
+        self.assertEqual(hits[:1], ['stopj(%f)' % rospy.get_param('/ur_driver/stop_acceleration')])
         lines = self.ctl.lines_since(t0)
         n_speedj = len([l for l in lines if l.startswith('speedj([0.300000')])
         self.assertGreater(n_speedj, 5)

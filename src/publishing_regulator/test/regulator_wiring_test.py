@@ -51,11 +51,13 @@ class RegulatorWiring(unittest.TestCase):
         self.assertTrue(first, 'command was not forwarded')
         self.assertLess(first[0][0] - t0, 0.05, 'forwarding took longer than 50 ms')
 
-        # Repetition: keep feeding at 20 Hz (slower than 125 Hz) for 1 s; the output must be ~125 Hz.
+        # Repetition: keep feeding slower than 125 Hz (but within the shipped stale_timeout: every
+        # stale_timeout / 4) for 1 s; the output must be ~125 Hz, repeating the last input.
         t1 = time.monotonic()
+        feed = rospy.get_param('/publishing_regulator/stale_timeout') / 4.0
         while time.monotonic() - t1 < 1.0:
             self.pub.publish(command(0.5))
-            time.sleep(0.05)
+            time.sleep(feed)
         window = [r for r in self.since(t1 + 0.1) if r[0] < t1 + 1.0]
         rate = len(window) / 0.9
         self.assertGreater(rate, 90.0, 'output rate %.1f Hz, expected ~125 Hz' % rate)
