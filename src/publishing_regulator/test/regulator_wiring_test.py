@@ -51,24 +51,26 @@ class RegulatorWiring(unittest.TestCase):
         self.assertTrue(first, 'command was not forwarded')
         self.assertLess(first[0][0] - t0, 0.05, 'forwarding took longer than 50 ms')
 
-        # Repetition: keep feeding at 20 Hz (slower than 125 Hz) for 1 s; the output must be ~125 Hz.
+        # Repetition: keep feeding slower than 125 Hz (but within the shipped stale_timeout: every
+        # stale_timeout / 4) for 1 s; the output must be ~125 Hz, repeating the last input.
         t1 = time.monotonic()
+        feed = rospy.get_param('/publishing_regulator/stale_timeout') / 4.0
         while time.monotonic() - t1 < 1.0:
             self.pub.publish(command(0.5))
-            time.sleep(0.05)
+            time.sleep(feed)
         window = [r for r in self.since(t1 + 0.1) if r[0] < t1 + 1.0]
         rate = len(window) / 0.9
         self.assertGreater(rate, 90.0, 'output rate %.1f Hz, expected ~125 Hz' % rate)
         self.assertLess(rate, 200.0, 'output rate %.1f Hz, expected ~125 Hz' % rate)
         self.assertTrue(all(abs(r[1] - 0.5) < 1e-12 for r in window[-10:]), 'repeats must be the last input')
 
-        # Stale: stop publishing; after stale_timeout (0.1 s) only zeros, with the stop acceleration.
+        # Stale: stop publishing; after stale_timeout (shipped YAML) only zeros, with the stop acceleration.
         t2 = time.monotonic()
         time.sleep(0.6)
         after = [r for r in self.since(t2 + 0.2)]
         self.assertGreater(len(after), 20, 'regulator must keep publishing while stale')
         self.assertTrue(all(r[1] == 0.0 for r in after), 'stale input must give zero velocities')
-        self.assertEqual(after[-1][2], [10.0] * 6)
+        self.assertEqual(after[-1][2], [rospy.get_param('/publishing_regulator/stop_acceleration')] * 6)
         self.assertEqual(after[-1][3], JOINTS)
         nonzero = [r for r in self.since(t2) if r[1] != 0.0]
         self.assertTrue(nonzero and nonzero[-1][0] - t2 < 0.3, 'zeros came too late')
