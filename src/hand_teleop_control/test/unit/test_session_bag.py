@@ -1,6 +1,7 @@
 """Tests of session bags (hand_teleop_control.session_bag): write with rosbags, read back with rosbags
 AND with Debian's python rosbag, md5 sums and connection headers as `rosbag record` writes them,
 the md5 gate of the playback tool."""
+import dataclasses
 import hashlib
 import os
 import subprocess
@@ -8,7 +9,8 @@ import sys
 
 import numpy as np
 import pytest
-from rosbags.rosbag1 import Writer
+from bag_compare import bag_differences
+from rosbags.rosbag1 import Reader, Writer
 
 from hand_teleop_control import session_bag as sb
 from hand_teleop_control import session_plan as sp
@@ -205,11 +207,132 @@ SIM_SCENE = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'ur5_sim',
 def test_reference_session_is_current(tmp_path):
     """The shipped reference session equals what its documented command regenerates (so it matches
     the current scene, mapping and planner); if this fails, run the command in session_bag's
-    docstring."""
+    docstring. Compared by decoded content, not bytes: another CPU or numpy SIMD kernel rounds
+    some float64 operations differently (bag_compare.FLOAT_ATOL)."""
     assert os.path.getsize(REFERENCE) < 2 * 1024 * 1024
     assert sb.check_bag_md5s(REFERENCE, require=[sb.LEAP_TOPIC, sb.MODE_TOPIC])
     out = tmp_path / 'regen.bag'
     r = _run('generate_session.py', '--seed', 1, '--scene', SIM_SCENE, '--out', out)
     assert r.returncode == 0, r.stderr
-    assert hashlib.sha256(out.read_bytes()).digest() == hashlib.sha256(open(REFERENCE, 'rb').read()).digest(), \
-        'reference_session.bag is stale: regenerate it (command in session_bag.py docstring)'
+    diff = bag_differences(out, REFERENCE)
+    assert not diff, 'reference_session.bag is stale: regenerate it (command in session_bag.py ' \
+        'docstring):\n' + '\n'.join(diff)
+
+
+# ---- the comparison itself can fail --------------------------------------------------------------
+def _rewrite(src, dst, edit):
+    """Copy bag `src` to `dst` (same connections, bz2), passing each decoded message through
+    edit(index, topic, t_ns, msg) -> (t_ns, msg)."""
+    ts = sb.make_typestore()
+    w = Writer(dst)
+    w.set_compression(Writer.CompressionFormat.BZ2)
+    w.open()
+    conns = {}
+    with Reader(str(src)) as r:
+        for c in r.connections:
+            conns[c.id] = w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
+                                           callerid=c.ext.callerid, latching=c.ext.latching)
+        for i, (c, t_ns, raw) in enumerate(r.messages()):
+            t_ns, msg = edit(i, c.topic, t_ns, ts.deserialize_ros1(raw, c.msgtype))
+            w.write(conns[c.id], t_ns, ts.serialize_ros1(msg, c.msgtype))
+    w.close()
+    return dst
+
+
+@pytest.fixture(scope='module')
+def short_session(session):
+    """The first 40 frames of the session (both mode events are written after them)."""
+    return dataclasses.replace(session, frames=session.frames[:40])
+
+
+@pytest.fixture(scope='module')
+def short_bag(short_session, tmp_path_factory):
+    path = tmp_path_factory.mktemp('short') / 'short.bag'
+    sb.write_session(path, short_session, START_NS)
+    return path
+
+
+@pytest.mark.parametrize('case, expect', [
+    ('copy', None),
+    ('palm_center_1ulp', None),                  # the cross-machine rounding: accepted
+    ('palm_center_1e-9', None),                  # at the stated tolerance
+    ('palm_center_1e-8', 'palm_center.z'),
+    ('palm_normal_1e-6', 'palm_normal.x'),
+    ('grab_1ulp32', None),                       # a float32 rounding flip
+    ('grab_3ulp32', 'grab_strength'),
+    ('velocity_1e-6', 'palm_velocity[1]'),       # float32[]
+    ('stamp_1ns', 'header.stamp.nanosec'),
+    ('bag_time_1ns', 'bag time'),
+    ('frame_id', 'frame_id'),
+    ('mode', 'data'),
+    ('present', 'is_present'),
+])
+def test_bag_differences_catches_what_matters(short_bag, short_session, tmp_path, case, expect):
+    bag = short_bag
+    k = 1 + next(i for i, f in enumerate(short_session.frames) if f.left.is_present)   # mode 0 first
+
+    def edit(i, topic, t_ns, m):
+        if topic == sb.MODE_TOPIC:
+            if case == 'mode' and i > 0:
+                m.data = 'reaching'
+            return t_ns, m
+        if i != k:
+            return t_ns, m
+        h = m.left_hand
+        if case == 'palm_center_1ulp':
+            h.palm_center.z = float(np.nextafter(h.palm_center.z, 1.0))
+        elif case == 'palm_center_1e-9':
+            h.palm_center.z += 0.9e-9
+        elif case == 'palm_center_1e-8':
+            h.palm_center.z += 1e-8
+        elif case == 'palm_normal_1e-6':
+            h.palm_normal.x -= 1e-6
+        elif case.startswith('grab_'):
+            g = np.float32(h.grab_strength)
+            for _ in range(int(case[5])):
+                g = np.nextafter(g, np.float32(2.0))
+            h.grab_strength = float(g)
+        elif case == 'velocity_1e-6':
+            h.palm_velocity = h.palm_velocity + np.array([0.0, 1e-6, 0.0], dtype=np.float32)
+        elif case == 'stamp_1ns':
+            m.header.stamp.nanosec += 1
+        elif case == 'bag_time_1ns':
+            t_ns += 1
+        elif case == 'frame_id':
+            m.header.frame_id = 'world'
+        elif case == 'present':
+            m.right_hand.is_present = not m.right_hand.is_present
+        return t_ns, m
+
+    other = _rewrite(bag, tmp_path / f'{case}.bag', edit)
+    diff = bag_differences(bag, other)
+    if expect is None:
+        assert diff == []
+    else:
+        assert len(diff) == 1 and expect in diff[0], diff
+        assert diff[0].startswith(f'message {k} (') or case == 'mode', diff
+
+
+def test_bag_differences_catches_structure(short_bag, short_session, tmp_path):
+    bag = short_bag
+    w = Writer(tmp_path / 'short.bag')
+    w.set_compression(Writer.CompressionFormat.BZ2)
+    w.open()
+    with Reader(str(bag)) as r:
+        conns = {c.id: w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
+                                        callerid=c.ext.callerid, latching=c.ext.latching)
+                 for c in r.connections}
+        msgs = list(r.messages())
+        for c, t_ns, raw in msgs[:-1]:
+            w.write(conns[c.id], t_ns, raw)
+    w.close()
+    diff = bag_differences(bag, tmp_path / 'short.bag')
+    assert len(diff) == 1 and diff[0].startswith('message counts differ'), diff
+    lz4 = tmp_path / 'lz4.bag'
+    sb.write_session(lz4, short_session, START_NS, compression='lz4')
+    diff = bag_differences(bag, lz4)
+    assert len(diff) == 1 and diff[0].startswith('chunk compression differ'), diff
+    other_caller = tmp_path / 'caller.bag'
+    sb.write_session(other_caller, short_session, START_NS, callerid='/recorder')
+    diff = bag_differences(bag, other_caller)
+    assert len(diff) == 1 and diff[0].startswith('connections differ'), diff
