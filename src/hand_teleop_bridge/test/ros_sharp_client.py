@@ -10,7 +10,6 @@ reconnects and cleanup on disconnect. Run by test/ros_sharp_client.test.
 import json
 import math
 import time
-import unittest
 
 import rosgraph
 import rospy
@@ -21,18 +20,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32, String
 from websockets.sync.client import connect as ws_connect
 
+from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
-
-
-def wait_for(pred, timeout=10.0, step=0.05):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(step)
-    return False
 
 
 def ros_sharp(fields, op, rid):
@@ -45,7 +36,8 @@ def ros_sharp(fields, op, rid):
 
 class Client:
     def __init__(self, port):
-        self.ws = ws_connect(f'ws://127.0.0.1:{port}', max_size=None, compression=None)
+        # no open_timeout: connecting has no deadline of its own (bridge_rostest.py says why)
+        self.ws = ws_connect(f'ws://127.0.0.1:{port}', max_size=None, compression=None, open_timeout=None)
 
     def send(self, payload):
         if isinstance(payload, bytes) and len(payload) > 1024:
@@ -67,22 +59,17 @@ class Client:
         self.ws.close()
 
 
-def master_nodes_on(topic, kind):
-    pubs, subs, _ = rosgraph.Master('/t').getSystemState()
-    return [n for t, nodes in (pubs if kind == 'pub' else subs) if t == topic for n in nodes]
-
-
-class RosSharpClient(unittest.TestCase):
+class RosSharpClient(ClassSetupTestCase):
     @classmethod
-    def setUpClass(cls):
+    def setUpSuite(cls):
         rospy.init_node('ros_sharp_client')
-        assert wait_for(lambda: rospy.has_param(BRIDGE + '/actual_port'), 30)
-        cls.port = rospy.get_param(BRIDGE + '/actual_port')
+        cls.port = bridge_port(BRIDGE)
         cls.counts = []
         rospy.Subscriber(BRIDGE + '/client_count', Int32, lambda m: cls.counts.append(m.data))
         rospy.set_param('/robot_description', '<robot name="ur5"/>')
 
     def setUp(self):
+        super().setUp()
         self.c = Client(self.port)
 
     def tearDown(self):
@@ -260,8 +247,7 @@ class RosSharpClient(unittest.TestCase):
 
     def test_auth_op_when_enabled(self):
         from hand_teleop_bridge import auth
-        self.assertTrue(wait_for(lambda: rospy.has_param('/auth_bridge/actual_port'), 30))
-        port = rospy.get_param('/auth_bridge/actual_port')
+        port = bridge_port('/auth_bridge')
         probe = ros_sharp({'service': '/rosapi/get_time', 'args': {}}, 'call_service', 'probe')
         c = Client(port)  # no auth: refused and disconnected
         c.send(probe)

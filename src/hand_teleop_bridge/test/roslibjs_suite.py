@@ -6,7 +6,6 @@ the service the JS client provides (/test/js_service) through ROS. Run by test/r
 import os
 import re
 import subprocess
-import time
 import unittest
 
 import rospy
@@ -14,6 +13,7 @@ import rostest
 from sensor_msgs.msg import CompressedImage, JointState
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 
+from bridge_rostest import bridge_port
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
@@ -40,10 +40,7 @@ class RoslibjsSuite(unittest.TestCase):
             js.publish(JointState(name=['shoulder_pan_joint', 'shoulder_lift_joint'], position=[0.25, -0.5]))
             cam.publish(CompressedImage(format='jpeg', data=bytes(image)))
         rospy.Timer(rospy.Duration(0.05), tick)
-        end = time.time() + 30
-        while not rospy.has_param(BRIDGE + '/actual_port') and time.time() < end:
-            time.sleep(0.1)
-        port = rospy.get_param(BRIDGE + '/actual_port')
+        port = bridge_port(BRIDGE)   # no deadline of its own (bridge_rostest.py says why)
         self.assertTrue(os.path.isdir(os.path.join(JS_DIR, 'node_modules', 'roslib')),
                         'run `npm ci` in src/hand_teleop_bridge/test/js first')
         proc = subprocess.run(['node', '--test', '--test-reporter=spec', 'roslibjs_suite.mjs'], cwd=JS_DIR,

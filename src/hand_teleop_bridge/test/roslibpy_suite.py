@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """roslibpy (PyPI) client suite against the bridge node: topics both ways (Human_Orion,
 JointState, CompressedImage), service calls both ways, params, rosapi helpers, several clients,
-reconnect and cleanup on disconnect. Run by test/roslibpy_suite.test."""
+reconnect and cleanup on disconnect. Run by test/roslibpy_suite.test. Connecting has no deadline
+of its own (bridge_rostest.py says why)."""
 import base64
 import time
-import unittest
 
 import roslibpy
 import rosgraph
@@ -13,47 +13,31 @@ import rostest
 from sensor_msgs.msg import CompressedImage, JointState
 from std_srvs.srv import SetBool, SetBoolResponse
 
+from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
 
 
-def wait_for(pred, timeout=10.0, step=0.05):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(step)
-    return False
-
-
-def bridge_port():
-    assert wait_for(lambda: rospy.has_param(BRIDGE + '/actual_port'), 30)
-    return rospy.get_param(BRIDGE + '/actual_port')
-
-
 def connect():
     ros = roslibpy.Ros('127.0.0.1', bridge_port())
-    ros.run(timeout=10)
+    ros.run(timeout=None)   # autobahn drops a handshake stalled 5 s and roslibpy dials again
     assert ros.is_connected
     return ros
 
 
-def master_nodes_on(topic, kind):
-    pubs, subs, _ = rosgraph.Master('/t').getSystemState()
-    table = pubs if kind == 'pub' else subs
-    return [n for t, nodes in table if t == topic for n in nodes]
+class RoslibpySuite(ClassSetupTestCase):
+    ros = None
 
-
-class RoslibpySuite(unittest.TestCase):
     @classmethod
-    def setUpClass(cls):
+    def setUpSuite(cls):
         rospy.init_node('roslibpy_suite')
         cls.ros = connect()
 
     @classmethod
     def tearDownClass(cls):
-        cls.ros.terminate()
+        if cls.ros is not None:
+            cls.ros.terminate()
 
     def test_ros_to_client_joint_state(self):
         pub = rospy.Publisher('/joint_states', JointState, queue_size=10)
