@@ -222,7 +222,7 @@ def test_reference_session_is_current(tmp_path):
 # ---- the comparison itself can fail --------------------------------------------------------------
 def _rewrite(src, dst, edit):
     """Copy bag `src` to `dst` (same connections, bz2), passing each decoded message through
-    edit(index, topic, t_ns, msg) -> (t_ns, msg)."""
+    edit(index, topic, t_ns, msg) -> (t_ns, msg), or None to leave it out."""
     ts = sb.make_typestore()
     w = Writer(dst)
     w.set_compression(Writer.CompressionFormat.BZ2)
@@ -233,8 +233,9 @@ def _rewrite(src, dst, edit):
             conns[c.id] = w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
                                            callerid=c.ext.callerid, latching=c.ext.latching)
         for i, (c, t_ns, raw) in enumerate(r.messages()):
-            t_ns, msg = edit(i, c.topic, t_ns, ts.deserialize_ros1(raw, c.msgtype))
-            w.write(conns[c.id], t_ns, ts.serialize_ros1(msg, c.msgtype))
+            out = edit(i, c.topic, t_ns, ts.deserialize_ros1(raw, c.msgtype))
+            if out is not None:
+                w.write(conns[c.id], out[0], ts.serialize_ros1(out[1], c.msgtype))
     w.close()
     return dst
 
@@ -255,11 +256,11 @@ def short_bag(short_session, tmp_path_factory):
 @pytest.mark.parametrize('case, expect', [
     ('copy', None),
     ('palm_center_1ulp', None),                  # the cross-machine rounding: accepted
-    ('palm_center_1e-9', None),                  # at the stated tolerance
-    ('palm_center_1e-8', 'palm_center.z'),
+    ('palm_center_0.9e-9', None),                # inside the stated tolerance (1e-9)
+    ('palm_center_1.2e-9', 'palm_center.z'),     # just outside it
     ('palm_normal_1e-6', 'palm_normal.x'),
     ('grab_1ulp32', None),                       # a float32 rounding flip
-    ('grab_3ulp32', 'grab_strength'),
+    ('grab_2ulp32', 'grab_strength'),
     ('velocity_1e-6', 'palm_velocity[1]'),       # float32[]
     ('stamp_1ns', 'header.stamp.nanosec'),
     ('bag_time_1ns', 'bag time'),
@@ -281,10 +282,8 @@ def test_bag_differences_catches_what_matters(short_bag, short_session, tmp_path
         h = m.left_hand
         if case == 'palm_center_1ulp':
             h.palm_center.z = float(np.nextafter(h.palm_center.z, 1.0))
-        elif case == 'palm_center_1e-9':
-            h.palm_center.z += 0.9e-9
-        elif case == 'palm_center_1e-8':
-            h.palm_center.z += 1e-8
+        elif case.startswith('palm_center_'):
+            h.palm_center.z += float(case.split('_')[-1])
         elif case == 'palm_normal_1e-6':
             h.palm_normal.x -= 1e-6
         elif case.startswith('grab_'):
@@ -315,17 +314,8 @@ def test_bag_differences_catches_what_matters(short_bag, short_session, tmp_path
 
 def test_bag_differences_catches_structure(short_bag, short_session, tmp_path):
     bag = short_bag
-    w = Writer(tmp_path / 'short.bag')
-    w.set_compression(Writer.CompressionFormat.BZ2)
-    w.open()
-    with Reader(str(bag)) as r:
-        conns = {c.id: w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
-                                        callerid=c.ext.callerid, latching=c.ext.latching)
-                 for c in r.connections}
-        msgs = list(r.messages())
-        for c, t_ns, raw in msgs[:-1]:
-            w.write(conns[c.id], t_ns, raw)
-    w.close()
+    n = sum(1 for _ in sb.read_raw(bag))
+    _rewrite(bag, tmp_path / 'short.bag', lambda i, topic, t, m: None if i == n - 1 else (t, m))
     diff = bag_differences(bag, tmp_path / 'short.bag')
     assert len(diff) == 1 and diff[0].startswith('message counts differ'), diff
     lz4 = tmp_path / 'lz4.bag'
