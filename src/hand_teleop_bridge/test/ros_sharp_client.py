@@ -272,8 +272,10 @@ class RosSharpClient(ClassSetupTestCase):
         import subprocess
         for args, name in ((['_port:=70000'], 'port'), (['_json_nonfinite:=zero'], 'json_nonfinite'),
                            (['_publish_glob:=[x]'], 'publish_glob')):
+            # a node start: no deadline of its own (bridge_rostest.py); a bridge that does not exit
+            # fails by the .test's time-limit
             p = subprocess.run(['rosrun', 'hand_teleop_bridge', 'bridge_node.py', '__name:=bad_bridge'] + args,
-                               capture_output=True, text=True, timeout=60)
+                               capture_output=True, text=True)
             self.assertEqual(p.returncode, 1, p.stdout + p.stderr)
             self.assertIn(name, p.stdout + p.stderr)
             for key in rospy.get_param_names():  # keep the next run clean

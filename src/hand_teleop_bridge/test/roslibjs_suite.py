@@ -43,9 +43,9 @@ class RoslibjsSuite(unittest.TestCase):
         port = bridge_port(BRIDGE)   # no deadline of its own (bridge_rostest.py says why)
         self.assertTrue(os.path.isdir(os.path.join(JS_DIR, 'node_modules', 'roslib')),
                         'run `npm ci` in src/hand_teleop_bridge/test/js first')
+        # node's start has no deadline of its own (bridge_rostest.py); the .test's time-limit bounds it
         proc = subprocess.run(['node', '--test', '--test-reporter=spec', 'roslibjs_suite.mjs'], cwd=JS_DIR,
-                              env=dict(os.environ, BRIDGE_PORT=str(port)), capture_output=True, text=True,
-                              timeout=150)
+                              env=dict(os.environ, BRIDGE_PORT=str(port)), capture_output=True, text=True)
         print(proc.stdout[-6000:])
         print(proc.stderr[-3000:])
         self.assertEqual(proc.returncode, 0, 'roslibjs suite failed:\n' + proc.stdout[-3000:] + proc.stderr[-2000:])
