@@ -6,7 +6,8 @@
 //   <- {"id": 3, "ok": true, "value": null, "ms": 41}     or {"id": 3, "ok": false, "error": "..."}
 // The test logic and the ROS-side ground truth live in console_browser_test.py, which runs this
 // script as a subprocess; keeping the steps there lets each browser action be followed by a rospy
-// check. Ops: open, eval, wait, click, check, select, set_range, mouse, key, screenshot, errors, close.
+// check. Ops: open, viewport, eval, wait, click, check, select, set_range, mouse, key, screenshot,
+// errors, close.
 // Everything the page logs as an error (console.error, uncaught exceptions, failed requests) is
 // collected and returned by "errors".
 import fs from 'node:fs';
@@ -62,8 +63,13 @@ const ops = {
     const h = await page.waitForFunction(expr, null, { timeout: timeout_ms, polling });
     return h.jsonValue();
   },
-  async click({ selector, timeout = 5000 }) {
-    await page.locator(selector).click({ timeout });
+  async viewport({ width, height }) {
+    await page.setViewportSize({ width, height });
+    return page.viewportSize();
+  },
+  // count > 1: that many clicks in quick succession, as a fast user (or a double-click) makes them.
+  async click({ selector, timeout = 5000, count = 1 }) {
+    await page.locator(selector).click({ timeout, clickCount: count });
     return null;
   },
   async check({ selector, checked = true, timeout = 5000 }) {

@@ -15,9 +15,15 @@ truth where the robot is concerned (/sim/joint_states, /sim/tcp_pose). The check
   5 grasp feedback appears when the simulated gripper closes on the canister (/SModelRobotInput
     reports contact; #grasp-alert shown, cue played), and the 3-D view's fingers close: their
     joints are where the simulator's map (ur5_sim.world) puts them for the reported positions
-  6 the software stop brings the moving arm to rest and keeps it there while hand input goes on
+  6 the software stop brings the moving arm to rest and keeps it there while hand input goes on; it
+    is a latch (quick clicks publish only true); releasing takes holding "release" for 1 s
   7 the virtual hand moves the arm in reaching mode
-  8 no console errors over the whole run
+  8 Esc and Space engage the stop; the stop stays visible at 1024x768, scrolled to the bottom
+  9 pausing the simulator (SIGSTOP) marks its cameras, /joint_states and gripper state stale within
+    their timeouts and takes the connection pill off green; all live again after SIGCONT
+  9a no console errors over the whole run
+  9b with the bridge killed (last: it stays down), STOP, Esc and a mode click show "not sent" at
+    once and every source turns stale
 
 Screenshots go to $ROS_TEST_RESULTS_DIR/hand_teleop_console/screenshots (default
 build/test_results/...). With CONSOLE_README_SCREENSHOT=<png> set, a full-page screenshot taken
@@ -28,13 +34,17 @@ import json
 import os
 import queue
 import shutil
+import signal
 import subprocess
 import sys
 import threading
 import time
 import unittest
+import xmlrpc.client
 
 import numpy as np
+import rosgraph
+import rosnode
 import rospkg
 import rospy
 from hand_teleop_msgs.msg import Human_Orion, SModel_robot_input
@@ -71,6 +81,7 @@ STOP_HOLD = 2.0          # s the arm must then stay at rest while the session ke
 REPLAY_RATE = 0.5        # replay speed factor of the reference session (see start_replay)
 VHAND_MIN_TRAVEL = 0.03  # m of TCP travel the virtual-hand drag must cause
 VHAND_IDLE_TRAVEL = 0.01  # m the TCP may drift while the virtual hand is clutched but not dragged
+RELEASE_HOLD = 1.0       # s the release button must be held (panels.js RELEASE_HOLD_MS)
 
 
 def results_dir():
@@ -517,7 +528,8 @@ class ConsoleBrowser(unittest.TestCase):
             shutil.copy(self.shot('readme_console.png'), os.environ['CONSOLE_README_SCREENSHOT'])
             self.wait_arm_moving(30.0, 'replayed session (transport)', STOP_TRIGGER)
         t_click = self.ros.now()
-        b.call('click', selector='#btn-stop')
+        # Three quick clicks (a nervous operator; a toggle sent true, false, true): each engages.
+        b.call('click', selector='#btn-stop', count=3)
         sr.wait_for(lambda: any(v for _t, v in self.ros.stops_since(t_click)), 10.0,
                     '/teleop/software_stop true on ROS after clicking #btn-stop')
         t_stop = [t for t, v in self.ros.stops_since(t_click) if v][0]
@@ -549,13 +561,46 @@ class ConsoleBrowser(unittest.TestCase):
         self.assertLessEqual(delay, STOP_BOUND, 'arm not at rest within the bound: ' + msg)
         self.assertLess(v_after, REST_SPEED, 'arm moved again while stopped: ' + msg)
         self.assertGreater(hand_during - hand_n, 50, 'no hand input during the stop (nothing to hold against): ' + msg)
-        # Stop the session, then release: the console shows the release once the arm nodes report it.
+        # The stop is a latch: the triple click published only true (once per click), and a
+        # double-click on the stopped arm publishes true again, never false.
+        b.call('click', selector='#btn-stop', count=2)
+        time.sleep(1.0)
+        stops = self.ros.stops_since(t_click)
+        report('/teleop/software_stop after 3 + 2 quick clicks: %s' % [v for _t, v in stops])
+        self.assertTrue(stops and all(v for _t, v in stops), 'clicks on STOP published false: %s' % stops)
+        self.assertEqual(len(stops), 5, 'one true per click expected: %s' % stops)
+        self.assertEqual(b.eval('document.querySelector("#btn-stop").dataset.state'), 'stopped', '#btn-stop state')
+        # Stop the session, then release: a click on release does nothing, holding it for 1 s does.
         b.call('click', selector='#btn-replay-pause')
         b.wait('window.consoleState.replay && !window.consoleState.replay.playing', 10, 'replay paused')
+        self.release_stop()
+
+    def release_stop(self, keyboard=False):
+        """A short press on #btn-release publishes nothing; holding it (mouse, or Enter with focus)
+        for RELEASE_HOLD publishes false, and the console shows the release once the arm nodes report it."""
+        b = self.browser
+        b.wait('!document.querySelector("#btn-release").disabled', 10, '#btn-release enabled while stopped')
         t_rel = self.ros.now()
-        b.call('click', selector='#btn-stop')
-        sr.wait_for(lambda: any(not v for _t, v in self.ros.stops_since(t_rel)), 10.0,
-                    '/teleop/software_stop false on ROS after clicking #btn-stop again')
+        b.call('click', selector='#btn-release', count=2)
+        time.sleep(RELEASE_HOLD + 0.5)
+        self.assertEqual(self.ros.stops_since(t_rel), [], 'a double-click on release published')
+        self.assertIn('hold', b.eval('document.querySelector("#stop-note").textContent'), '#stop-note after a click')
+        t_down = self.ros.now()
+        if keyboard:
+            b.eval('document.querySelector("#btn-release").focus()')
+            b.call('key', key='Enter', action='down')
+        else:
+            b.call('mouse', selector='#btn-release', action='down')
+        sr.wait_for(lambda: self.ros.stops_since(t_down), RELEASE_HOLD + 5.0, '/teleop/software_stop false while '
+                    'holding #btn-release')
+        held = self.ros.stops_since(t_down)[0][0] - t_down
+        if keyboard:
+            b.call('key', key='Enter', action='up')
+        else:
+            b.call('mouse', selector='#btn-release', action='up')
+        report('release: false on ROS %.2f s after the hold began (%s)' % (held, 'Enter' if keyboard else 'mouse'))
+        self.assertEqual([v for _t, v in self.ros.stops_since(t_down)], [False], 'holding release')
+        self.assertGreaterEqual(held, RELEASE_HOLD - 0.05, 'released before the hold time')
         b.wait('document.querySelector("#btn-stop").dataset.state === "released"', 10,
                '#btn-stop data-state "released"')
 
@@ -620,11 +665,155 @@ class ConsoleBrowser(unittest.TestCase):
         self.assertGreater(travel, VHAND_MIN_TRAVEL, 'virtual-hand drag moved the TCP only %.3f m' % travel)
 
     # ---- 8 -------------------------------------------------------------------------------------
-    def test_8_no_console_errors_during_run(self):
+    def stop_visible(self):
+        """#btn-stop is inside the viewport and not covered (the element at its centre is it)."""
+        return self.browser.eval('(() => { const b = document.querySelector("#btn-stop"), r = b.getBoundingClientRect();'
+                                 ' const x = r.left + r.width / 2, y = r.top + r.height / 2;'
+                                 ' return {visible: r.top >= 0 && r.left >= 0 && r.bottom <= innerHeight &&'
+                                 ' r.right <= innerWidth && r.width > 0 && document.elementFromPoint(x, y) === b,'
+                                 ' scrollY, maxScroll: document.documentElement.scrollHeight - innerHeight,'
+                                 ' rect: [r.left, r.top, r.right, r.bottom]}; })()')
+
+    def stop_by(self, press, what):
+        """press() engages the stop: true (only) on ROS and the console shows it stopped."""
+        t0 = self.ros.now()
+        press()
+        sr.wait_for(lambda: self.ros.stops_since(t0), 5.0, '/teleop/software_stop after %s' % what)
+        time.sleep(0.3)
+        stops = [v for _t, v in self.ros.stops_since(t0)]
+        self.assertEqual(stops, [True], '/teleop/software_stop after %s' % what)
+        self.browser.wait('document.querySelector("#btn-stop").dataset.state === "stopped"', 10,
+                          '#btn-stop "stopped" after %s' % what)
+        report('%s: /teleop/software_stop %s' % (what, stops))
+
+    def test_8_stop_keys_and_always_visible(self):
+        b = self.browser
+        # The STOP stays in view at 1024x768, at the top and scrolled to the bottom.
+        b.call('viewport', width=1024, height=768)
+        try:
+            for where in ('top', 'bottom'):
+                b.eval('window.scrollTo(0, %s)' % ('0' if where == 'top' else 'document.documentElement.scrollHeight'))
+                time.sleep(0.3)
+                v = self.stop_visible()
+                report('1024x768, scrolled to the %s: #btn-stop %s' % (where, v))
+                self.assertTrue(v['visible'], '#btn-stop not visible at 1024x768 scrolled to the %s: %s' % (where, v))
+                if where == 'bottom':
+                    self.assertGreater(v['scrollY'], 200, 'the page did not scroll (nothing tested): %s' % v)
+                    self.shots.append(b.call('screenshot', file=os.path.join(self.out, '06_stop_visible_1024x768.png'),
+                                             fullPage=False))
+            # Esc engages the stop (page scrolled down, focus on the body).
+            b.eval('document.activeElement && document.activeElement.blur()')
+            self.stop_by(lambda: b.call('key', key='Escape'), 'Esc')
+            self.release_stop(keyboard=True)
+            # Space engages it too, also with the virtual-hand pad focused (its fist key is F now).
+            b.eval('document.activeElement && document.activeElement.blur()')
+            self.stop_by(lambda: b.call('key', key=' '), 'Space')
+            self.release_stop()
+            b.eval('document.querySelector("#vhand-pad").focus()')
+            self.stop_by(lambda: b.call('key', key=' '), 'Space on the focused virtual-hand pad')
+            self.assertFalse(b.eval('document.querySelector("#vhand-dot").dataset.fist === "true"'),
+                             'Space made a fist on the pad')
+            self.release_stop()
+        finally:
+            b.eval('window.scrollTo(0, 0)')
+            b.call('viewport', width=1600, height=900)
+
+    # ---- 9 -------------------------------------------------------------------------------------
+    def sources(self):
+        return self.state('sources') or {}
+
+    def test_9_paused_simulator_marks_sources_stale(self):
+        """SIGSTOP the simulator: its cameras, /joint_states (the UR driver gets no data) and
+        /SModelRobotInput stop; each is marked stale within its timeout, the pill leaves green while
+        /teleop/status (teleop_status_node, still running) stays fresh. SIGCONT: all live again."""
+        b = self.browser
+        sim = ['/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed',
+               'joint_states', 'gripper']
+        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => s[k] && !s[k].stale) && '
+               '!s.status.stale && window.consoleState.robotLive; })()' % js_str(sim), 20,
+               'every source fresh and the pill live before the pause')
+        self.assertEqual(b.eval('document.querySelector("#conn-status").dataset.live'), 'true', 'pill live')
+        pid = node_pid('/ur5_sim')
+        seen = {}
+        t_pause = time.monotonic()
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            deadline = t_pause + 10.0
+            while time.monotonic() < deadline and len(seen) < len(sim) + 1:
+                v = b.eval('(() => { const s = window.consoleState.sources; const out = {}; for (const k in s) '
+                           'out[k] = s[k].stale; out.pill = document.querySelector("#conn-status").dataset.live === "true";'
+                           ' out.marked = [...document.querySelectorAll("#cameras figure")].every(f => f.dataset.stale '
+                           '=== "true") && document.querySelector("#robot-view").dataset.stale === "true"; return out; })()')
+                now = time.monotonic() - t_pause
+                for k in sim:
+                    if v[k] and k not in seen:
+                        seen[k] = now
+                if not v['pill'] and 'pill' not in seen:
+                    seen['pill'] = now
+                time.sleep(0.05)
+            src = self.sources()
+            marked = v['marked']
+            pill_text = b.eval('document.querySelector("#conn-status").textContent')
+            self.shot('07_simulator_paused.png')
+        finally:
+            os.kill(pid, signal.SIGCONT)
+        # Page side: from the last message to the stale mark, timeout + detection delay.
+        late = {k: (src[k]['staleAt'] - src[k]['lastAt'] - src[k]['timeoutMs']) for k in sim if src[k].get('staleAt')}
+        report('simulator paused: stale seen by the test after %s s; page: stale marked %s ms after the timeout; '
+               'status stale %s; pill "%s"; page long tasks %s'
+               % ({k: round(t, 2) for k, t in seen.items()}, {k: round(d) for k, d in late.items()},
+                  src['status']['stale'], pill_text, self.state('longTasks')))
+        for k in sim:
+            self.assertIn(k, seen, '%s not marked stale within 10 s of pausing the simulator' % k)
+            # The page checks every 100 ms; 150 ms more for the page's main thread on this loaded VM.
+            self.assertLess(late[k], 250, '%s marked stale %.0f ms after its timeout' % (k, late[k]))
+        self.assertIn('pill', seen, 'connection pill still green with the simulator paused')
+        self.assertTrue(marked, 'camera figures / 3-D view not marked stale (data-stale)')
+        self.assertIn('robot silent', pill_text)
+        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => !s[k].stale) && '
+               'window.consoleState.robotLive; })()' % js_str(sim), 20, 'every source fresh again after SIGCONT')
+
+    # ---- 9a ------------------------------------------------------------------------------------
+    def test_9a_no_console_errors_during_run(self):
         errors = self.browser.call('errors')
         page_errors = self.state('errors')
         self.assertEqual(errors, [], 'browser console errors during the run: %s' % errors)
         self.assertEqual(page_errors or [], [], 'consoleState.errors: %s' % page_errors)
+
+    # ---- 9b (last: the bridge stays down) ------------------------------------------------------
+    def test_9b_bridge_down_commands_not_sent(self):
+        b = self.browser
+        t0 = self.ros.now()
+        os.kill(node_pid('/hand_teleop_bridge'), signal.SIGTERM)
+        b.wait('!window.consoleState.connected', 10, 'consoleState.connected false after killing the bridge')
+        b.call('click', selector='#btn-stop')
+        note = b.eval('document.querySelector("#stop-note").textContent')
+        b.call('click', selector='#btn-mode-idle')
+        mode_note = b.eval('document.querySelector("#control-note").textContent')
+        b.call('key', key='Escape')
+        esc_note = b.eval('document.querySelector("#stop-note").textContent')
+        sim = ['/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed',
+               'joint_states', 'gripper', 'status']
+        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => s[k].stale); })()'
+               % js_str(sim), 5, 'every source stale with the bridge down')
+        pill = b.eval('(() => { const e = document.querySelector("#conn-status"); return [e.textContent, e.dataset.live]; })()')
+        self.shot('08_bridge_down.png')
+        report('bridge down: stop note "%s", mode note "%s", Esc note "%s", pill %s' % (note, mode_note, esc_note, pill))
+        self.assertIn('NOT SENT', note, '#stop-note right after clicking STOP with the bridge down')
+        self.assertIn('NOT SENT (Esc)', esc_note, '#stop-note right after Esc with the bridge down')
+        self.assertIn('not sent', mode_note, '#control-note right after a mode click with the bridge down')
+        self.assertEqual(pill[1], 'false', 'pill live with the bridge down')
+        self.assertNotIn('connected', pill[0].replace('disconnected', ''), 'pill text')
+        self.assertEqual(self.ros.stops_since(t0), [], 'stop published with the bridge down?')
+
+
+def node_pid(name):
+    """Process id of a ROS node (its XML-RPC getPid)."""
+    uri = rosnode.get_api_uri(rosgraph.Master('/console_browser_test'), name, skip_cache=True)
+    code, msg, pid = xmlrpc.client.ServerProxy(uri).getPid('/console_browser_test')
+    if code != 1:
+        raise AssertionError('getPid %s: %s' % (name, msg))
+    return pid
 
 
 def main():

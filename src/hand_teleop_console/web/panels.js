@@ -2,15 +2,29 @@
  * Status panel (hand_teleop_msgs/TeleopStatus on /teleop/status, SModelRobotInput), the control
  * panels (mode buttons -> /system_mode, software stop -> /teleop/software_stop, gripper ->
  * /teleop/gripper_command) and grasp feedback (alert + WebAudio cue). Every button shows the state
- * the robot side reports, never the one it asked for: a click only marks it data-pending="true".
+ * the robot side reports, never the one it asked for: a click only marks it data-pending="true", and
+ * a command that cannot be sent (bridge down) is marked data-sent="false" with "not sent" at once.
+ *
+ * The software stop is a latch: STOP (button, Esc, or Space outside text fields) only ever publishes
+ * true; releasing it (publishing false) takes holding "release" for RELEASE_HOLD_MS.
  */
 import { state, guard, setText, bytes } from './state.js';
+import { ageText } from './freshness.js';
 
 const PENDING_TIMEOUT_MS = 5000;
-const STATUS_STALE_S = 1.0;
+export const RELEASE_HOLD_MS = 1000;
 // recent_events names that are limits/faults (teleop_status.py categories); others are informative.
 const ALARM_EVENTS = new Set(['velocity_limit', 'joint_limit', 'workspace', 'tracking_limit', 'rejected', 'singularity',
   'stale_hand', 'stale_joint_states', 'bad_joint_states', 'gripper_command_ignored']);
+const STOP_TEXT = { released: 'released: the arm follows the hand', stopping: 'STOP engaged, arm braking',
+  stopped: 'STOPPED: arm at rest' };
+
+/** Focus in a field where Space types text (Space then does not stop the arm). */
+function typingIn(el) {
+  if (!el) return false;
+  if (el.isContentEditable || el.tagName === 'TEXTAREA') return true;
+  return el.tagName === 'INPUT' && ['text', 'search', 'number', 'email', 'password', 'url', 'tel'].includes(el.type);
+}
 
 function markPending(button) {
   button.dataset.pending = 'true';
@@ -21,6 +35,16 @@ function markPending(button) {
 function clearPending(button) {
   clearTimeout(button._pendingTimer);
   button.dataset.pending = 'false';
+}
+
+/** publish() (true when sent) for `button`: pending when sent, "not sent" (data-sent="false") otherwise. */
+function sendFrom(button, publish) {
+  const sent = publish();
+  button.dataset.sent = String(sent);
+  if (sent) markPending(button);
+  else clearPending(button);
+  state.commandsNotSent += sent ? 0 : 1;
+  return sent;
 }
 
 /** Short two-tone cue; the AudioContext is created/resumed on the first user gesture (browsers
@@ -63,40 +87,102 @@ class Cue {
 export class Panels {
   /** onGripper(msg): also told of each /SModelRobotInput (the 3-D view's fingers), so the page
    * holds a single subscription to it. */
-  constructor(bridge, onGripper = null) {
+  constructor(bridge, freshness, timeouts, onGripper = null) {
+    this.freshness = freshness;
     this.onGripperHook = onGripper ? guard('gripper state', onGripper) : null;
     this.bridge = bridge;
     this.cue = new Cue();
     this.lastContacts = null;
-    this.statusAt = null;
     this.modeButtons = Array.from(document.querySelectorAll('button.mode'));
     this.stopButton = document.getElementById('btn-stop');
     this.gripButtons = Array.from(document.querySelectorAll('button.grip'));
     this.alert = document.getElementById('grasp-alert');
+    this.releaseButton = document.getElementById('btn-release');
+    this.controlNote = document.getElementById('control-note');
 
     for (const b of this.modeButtons) {
       b.addEventListener('click', guard('mode button', () => {
-        if (this.bridge.publish('/system_mode', 'std_msgs/String', { data: b.dataset.mode })) markPending(b);
+        this.note(b, sendFrom(b, () => this.bridge.publish('/system_mode', 'std_msgs/String', { data: b.dataset.mode })));
       }));
     }
-    this.stopButton.addEventListener('click', guard('stop button', () => {
-      const engage = this.stopButton.dataset.state === 'released';
-      if (this.bridge.publish('/teleop/software_stop', 'std_msgs/Bool', { data: engage })) {
-        this.stopButton.dataset.requested = String(engage);
-        markPending(this.stopButton);
-      }
-    }));
     for (const b of this.gripButtons) {
       b.addEventListener('click', guard('gripper button', () => {
-        if (this.bridge.publish('/teleop/gripper_command', 'std_msgs/String', { data: b.dataset.command })) markPending(b);
+        this.note(b, sendFrom(b, () => this.bridge.publish('/teleop/gripper_command', 'std_msgs/String',
+          { data: b.dataset.command })));
       }));
     }
+    this.stopButton.addEventListener('click', guard('stop button', () => this.engageStop('button')));
+    window.addEventListener('keydown', guard('stop keys', (e) => {
+      const space = e.key === ' ' && !typingIn(document.activeElement);
+      if (e.key !== 'Escape' && !space) return;
+      e.preventDefault();                 // Space neither scrolls nor presses the focused button
+      e.stopPropagation();
+      if (!e.repeat) this.engageStop(e.key === ' ' ? 'Space' : 'Esc');
+    }), { capture: true });
+    window.addEventListener('keyup', guard('stop keys', (e) => {
+      if (e.key === ' ' && !typingIn(document.activeElement)) e.preventDefault();
+    }), { capture: true });
+    this._bindRelease();
 
     bridge.subscribe('/system_mode', 'std_msgs/String', {}, (m) => this.onMode(m));
-    bridge.subscribe('/teleop/status', 'hand_teleop_msgs/TeleopStatus', { queue_length: 1 }, (m) => this.onStatus(m));
+    bridge.subscribe('/teleop/status', 'hand_teleop_msgs/TeleopStatus', { queue_length: 1 }, (m) => {
+      freshness.seen('status');
+      this.onStatus(m);
+    });
     bridge.subscribe('/SModelRobotInput', 'hand_teleop_msgs/SModel_robot_input', { throttle_rate: 100, queue_length: 1 },
-      (m) => this.onGripper(m));
-    setInterval(guard('status age', () => this.showStatusAge()), 500);
+      (m) => {
+        freshness.seen('gripper');
+        this.onGripper(m);
+      });
+    freshness.add('status', timeouts.status, (age, stale) => this.showStatusAge(age, stale));
+    freshness.add('gripper', timeouts.gripper, (age, stale) => this.showGripperAge(age, stale));
+  }
+
+  /** STOP: publishes true (every time; the arm nodes latch it). `how`: button | Esc | Space. */
+  engageStop(how) {
+    const b = this.stopButton;
+    b.dataset.requested = 'true';
+    const sent = sendFrom(b, () => this.bridge.publish('/teleop/software_stop', 'std_msgs/Bool', { data: true }));
+    state.stopRequests.push({ how, sent, at: performance.now() });
+    if (state.stopRequests.length > 50) state.stopRequests.shift();
+    this.stopNote = sent ? null : `STOP NOT SENT (${how}): no bridge connection`;
+    this.showStop();
+  }
+
+  /** Releasing publishes false only after RELEASE_HOLD_MS of holding the release button (pointer, or
+   * Enter while it has focus); letting go earlier, or a click, does nothing but say so. */
+  _bindRelease() {
+    const r = this.releaseButton;
+    const start = guard('release hold', () => {
+      if (r.disabled || this.holdTimer) return;
+      r.classList.add('holding');
+      this.holdTimer = setTimeout(guard('release', () => {
+        this.holdTimer = null;
+        r.classList.remove('holding');
+        this.stopButton.dataset.requested = 'false';
+        const sent = sendFrom(r, () => this.bridge.publish('/teleop/software_stop', 'std_msgs/Bool', { data: false }));
+        this.stopNote = sent ? 'release sent, waiting for the arm nodes' : 'RELEASE NOT SENT: no bridge connection';
+        this.showStop();
+      }), RELEASE_HOLD_MS);
+    });
+    const cancel = guard('release hold', () => {
+      if (!this.holdTimer) return;
+      clearTimeout(this.holdTimer);
+      this.holdTimer = null;
+      r.classList.remove('holding');
+      this.stopNote = `not released: hold the button for ${RELEASE_HOLD_MS / 1000} s`;
+      this.showStop();
+    });
+    r.addEventListener('pointerdown', (e) => { if (e.button === 0) start(); });
+    for (const ev of ['pointerup', 'pointerleave', 'pointercancel', 'blur']) r.addEventListener(ev, cancel);
+    r.addEventListener('keydown', (e) => { if (e.key === 'Enter') { e.preventDefault(); if (!e.repeat) start(); } });
+    r.addEventListener('keyup', (e) => { if (e.key === 'Enter') cancel(); });
+  }
+
+  /** Shows `sent` of a mode/gripper command in the control panel's note line. */
+  note(button, sent) {
+    this.controlNote.textContent = sent ? '' : `not sent: ${button.textContent} (no bridge connection)`;
+    this.controlNote.className = sent ? 'small' : 'small err';
   }
 
   onMode(msg) {
@@ -111,7 +197,6 @@ export class Panels {
 
   onStatus(s) {
     state.status = s;
-    this.statusAt = performance.now();
     const on = (flag) => (flag ? 'on' : '');
     setText('status-mode', s.mode || '(none yet)');
     setText('status-clutch', s.clutch_engaged ? 'ENGAGED' : 'released', on(s.clutch_engaged));
@@ -129,14 +214,13 @@ export class Panels {
     setText('status-latency', s.latency_p50_ms < 0 ? 'no commands yet'
       : `p50 ${s.latency_p50_ms.toFixed(1)} ms \u00b7 p99 ${s.latency_p99_ms.toFixed(1)} ms`);
 
-    // Software stop: released | stopping (engaged, arm still moving) | stopped (engaged, at rest).
-    const st = !s.software_stop ? 'released' : (s.arm_at_rest ? 'stopped' : 'stopping');
-    const b = this.stopButton;
-    b.dataset.state = st;
-    b.textContent = st === 'released' ? 'STOP ARM' : 'RELEASE STOP';
-    setText('stop-text', { released: 'released: the arm follows the hand',
-      stopping: 'stop engaged, arm braking', stopped: 'STOPPED: arm at rest' }[st]);
-    if (b.dataset.requested === String(!!s.software_stop)) clearPending(b);
+    if (this.stopButton.dataset.requested === String(!!s.software_stop)) clearPending(this.stopButton);
+    if (!s.software_stop) {
+      clearPending(this.releaseButton);
+      if (this.stopNote && this.stopNote.startsWith('release sent')) this.stopNote = null;
+    }
+
+    this.showStop();
 
     // Grasp feedback: shown while in contact; a cue on each new rising edge counted by the status node.
     this.alert.hidden = !s.object_detected;
@@ -151,10 +235,34 @@ export class Panels {
     this.lastContacts = n;            // also re-bases when the status node restarted (n dropped)
   }
 
-  showStatusAge() {
-    if (this.statusAt === null) return;
-    const age = (performance.now() - this.statusAt) / 1000;
-    setText('status-age', age > STATUS_STALE_S ? `STALE (${age.toFixed(1)} s old)` : 'live', age > STATUS_STALE_S ? 'err' : 'dim');
+  /** The stop as the robot side reports it: released | stopping (engaged, arm still moving) |
+   * stopped (engaged, at rest), or unknown while /teleop/status is missing or stale. */
+  showStop() {
+    const s = state.status;
+    const fresh = s && !this.freshness.isStale('status');
+    const st = !fresh ? 'unknown' : (!s.software_stop ? 'released' : (s.arm_at_rest ? 'stopped' : 'stopping'));
+    this.stopButton.dataset.state = st;
+    this.releaseButton.disabled = st === 'released';
+    setText('stop-text', st === 'unknown' ? `stop state unknown: ${s ? 'status stale' : 'no status yet'}` : STOP_TEXT[st],
+      st === 'released' ? 'dim' : '');
+    const note = this.stopNote || '';
+    setText('stop-note', note, note.includes('NOT SENT') ? 'err' : 'dim');
+  }
+
+  showStatusAge(age, stale) {
+    setText('status-age', age === null ? 'no status yet' : (stale ? `STALE (${ageText(age)} old)` : ageText(age)),
+      stale ? 'err' : 'dim');
+    const panel = document.getElementById('status-panel');
+    if (panel.dataset.stale !== String(stale)) {
+      panel.dataset.stale = String(stale);
+      this.showStop();
+    }
+  }
+
+  showGripperAge(age, stale) {
+    setText('gripper-age', age === null ? 'no /SModelRobotInput yet' : (stale ? `STALE (${ageText(age)} old)` : ageText(age)),
+      stale ? 'err' : 'dim');
+    document.getElementById('gripper-group').dataset.stale = String(stale);
   }
 
   onGripper(g) {

@@ -32,7 +32,8 @@ export class ReplayPanel {
   }
 
   send(cmd) {
-    this.bridge.publish('/teleop/replay/command', 'std_msgs/String', { data: JSON.stringify(cmd) });
+    const sent = this.bridge.publish('/teleop/replay/command', 'std_msgs/String', { data: JSON.stringify(cmd) });
+    if (!sent) setText('replay-error', `not sent: ${cmd.op} (no bridge connection)`);
   }
 
   onState(msg) {

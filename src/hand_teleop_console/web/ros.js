@@ -16,7 +16,8 @@ export class Bridge {
     this.ros = null;
     this.subs = [];            // {name, type, opts, cb, topic}
     this.pubs = new Map();     // name -> {type, latch, topic}
-    this.handlers = { connection: [], close: [] };
+    this.handlers = { connection: [], close: [], status: [] };
+    this.statusText = 'connecting';
     this.retryMs = RETRY_MIN_MS;
     this.retryTimer = null;
     this.attempts = 0;
@@ -143,12 +144,10 @@ export class Bridge {
     }));
   }
 
+  /** The connection state text ('connected', 'disconnected, retrying in 2 s', ...) to the 'status'
+   * handlers (main.js combines it with the robot side's liveness in the connection pill). */
   _showStatus(text) {
-    const el = document.getElementById('conn-status');
-    if (!el) return;
-    el.textContent = text;
-    el.dataset.connected = String(state.connected);
-    const url = document.getElementById('conn-url');
-    if (url) url.textContent = this.url;
+    this.statusText = text;
+    for (const fn of this.handlers.status) fn(text);
   }
 }

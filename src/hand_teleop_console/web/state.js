@@ -17,6 +17,11 @@ export const state = {
   vhandPublished: 0,     // virtual-hand frames published
   replay: null,          // last /teleop/replay/state (parsed JSON)
   robotLoaded: false,    // robot_description parsed into the 3-D model
+  sources: {},           // data source -> {stale, ageMs, lastAt, staleAt, freshAt, timeoutMs, maxGapMs} (freshness.js)
+  robotLive: false,      // bridge connected and /joint_states and /teleop/status fresh (the green pill)
+  stopRequests: [],      // {how: button|Esc|Space, sent, at} per STOP request
+  commandsNotSent: 0,    // commands refused because the bridge was down
+  longTasks: { count: 0, maxMs: 0, totalMs: 0 },   // main-thread tasks > 50 ms (PerformanceObserver)
   errors: [],
   warnings: [],
 };
@@ -78,6 +83,17 @@ export function bytes(field) {
   const raw = atob(field);
   return Array.from(raw, (c) => c.charCodeAt(0));
 }
+
+// Long main-thread tasks delay everything the page does (messages, timers, input): counted for tests.
+try {
+  new PerformanceObserver((list) => {
+    for (const e of list.getEntries()) {
+      state.longTasks.count += 1;
+      state.longTasks.totalMs += e.duration;
+      state.longTasks.maxMs = Math.max(state.longTasks.maxMs, e.duration);
+    }
+  }).observe({ type: 'longtask', buffered: true });
+} catch (e) { /* no longtask timing in this browser */ }
 
 window.addEventListener('error', (ev) => reportError('page', ev.error || ev.message));
 window.addEventListener('unhandledrejection', (ev) => reportError('promise', ev.reason));

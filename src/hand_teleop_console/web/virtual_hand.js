@@ -9,6 +9,7 @@ import { state, guard, setText, reportError } from './state.js';
 const PAD_RANGE = { x: 0.25, z: 0.2 }; // m, half-extent of the pad around the home position
 const HEIGHT_RANGE = 0.25;             // m, +- around the home height
 const STEP = 0.01;                     // m per key press / wheel notch
+const FIST_KEYS = new Set(['f', 'F']);  // held on the focused pad = fist (Space is the page's STOP key)
 const HOMES = { left: [-0.12, 1.0, 0.35], right: [0.12, 1.0, 0.35] };  // Unity m (session_plan palm_home)
 
 export class VirtualHand {
@@ -87,10 +88,10 @@ export class VirtualHand {
       const moves = { ArrowLeft: [0, -STEP], ArrowRight: [0, STEP], ArrowUp: [2, STEP], ArrowDown: [2, -STEP],
         PageUp: [1, STEP], PageDown: [1, -STEP] };
       if (moves[e.key]) { this._move(...moves[e.key]); e.preventDefault(); }
-      if (e.key === ' ') { this.clutchKey = true; e.preventDefault(); this._changed(); }
+      if (FIST_KEYS.has(e.key)) { this.clutchKey = true; e.preventDefault(); this._changed(); }
     }));
     pad.addEventListener('keyup', guard('pad keys', (e) => {
-      if (e.key === ' ') { this.clutchKey = false; this._changed(); }
+      if (FIST_KEYS.has(e.key)) { this.clutchKey = false; this._changed(); }
     }));
     pad.addEventListener('blur', guard('pad', () => { this.clutchKey = false; this._changed(); }));
   }

@@ -44,6 +44,16 @@ SPECS = [
           'page (rosbridge throttle_rate)', min=0.0, max=10.0),
     Param('joint_states_throttle', float, 0.033, 's', 'least interval between /joint_states sent to the page',
           min=0.0, max=10.0),
+    # Staleness: data older than its timeout is marked stale on the page (greyed, no green values), and
+    # the connection pill is green only while /joint_states and /teleop/status are both fresh.
+    Param('camera_timeout', float, 1.0, 's', 'a camera image older than this is marked stale (15 Hz shipped: '
+          '15 frame periods; 3 frame periods at the browser test\'s 3 Hz)', min=0.1, max=30.0),
+    Param('joint_states_timeout', float, 0.5, 's', '/joint_states older than this: the 3-D view is marked stale '
+          '(driver 125 Hz, sent to the page every joint_states_throttle)', min=0.1, max=30.0),
+    Param('status_timeout', float, 0.5, 's', '/teleop/status older than this: the status values and the stop '
+          'state are marked stale (status_rate 10 Hz: 5 periods)', min=0.1, max=30.0),
+    Param('gripper_timeout', float, 0.5, 's', '/SModelRobotInput older than this: the gripper state is marked '
+          'stale (driver 50 Hz, sent to the page at 10 Hz)', min=0.1, max=30.0),
     Param('retry_startup_delay', float, 2.0, 's', 'wait between attempts while the port cannot be bound',
           min=0.1, max=60.0),
 ]
@@ -63,4 +73,8 @@ def page_config(p):
         'vhand_rate_hz': p.vhand_rate,
         'camera_throttle_ms': int(round(p.camera_throttle * 1000)),
         'joint_states_throttle_ms': int(round(p.joint_states_throttle * 1000)),
+        'timeouts_ms': {'camera': int(round(p.camera_timeout * 1000)),
+                        'joint_states': int(round(p.joint_states_timeout * 1000)),
+                        'status': int(round(p.status_timeout * 1000)),
+                        'gripper': int(round(p.gripper_timeout * 1000))},
     }
