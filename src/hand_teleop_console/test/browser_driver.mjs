@@ -59,9 +59,18 @@ const ops = {
     return page.evaluate(expr);
   },
   // Polls a JS expression until truthy; returns its value. Fails after timeout ms.
+  // On timeout the error also gives the expression's value then and how long evaluating it took
+  // (a page whose main thread is blocked answers late).
   async wait({ expr, timeout_ms = 10000, polling = 100 }) {
-    const h = await page.waitForFunction(expr, null, { timeout: timeout_ms, polling });
-    return h.jsonValue();
+    try {
+      const h = await page.waitForFunction(expr, null, { timeout: timeout_ms, polling });
+      return h.jsonValue();
+    } catch (e) {
+      const t0 = Date.now();
+      let now;
+      try { now = JSON.stringify(await page.evaluate(expr)); } catch (e2) { now = `(not evaluable: ${e2.message})`; }
+      throw new Error(`${e.message} (value afterwards: ${now}, evaluated in ${Date.now() - t0} ms)`);
+    }
   },
   async viewport({ width, height }) {
     await page.setViewportSize({ width, height });

@@ -259,6 +259,11 @@ class ConsoleBrowser(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
+        try:
+            report('page timing %s; long tasks %s' % (
+                cls.browser.eval('JSON.stringify([window.consoleState.timing, window.consoleState.longTasks])'), ''))
+        except AssertionError as e:
+            report('page timing not read: %s' % e)
         cls.browser.close()
         d = cls.truth.arrays()
         cls.truth.close()
@@ -315,7 +320,13 @@ class ConsoleBrowser(unittest.TestCase):
         b.call('select', selector='#replay-rate', value=str(REPLAY_RATE))
         b.wait('window.consoleState.replay && Math.abs(window.consoleState.replay.rate - %s) < 1e-6' % REPLAY_RATE,
                10, 'replay rate %s' % REPLAY_RATE)
+        # The grasp feedback baseline (test 5), read before the session can have grasped: the session
+        # reaches the canister ~42 s after play, and the tests before test 5 take a load-dependent
+        # part of that (test 4 alone 12 s at load 25, far more under stress).
+        type(self).before_grasp = {'cue': self.state('cuePlayed') or 0, 'alert': b.eval(
+            'document.querySelector("#grasp-alert").dataset.active === "true"'), 'contacts': len(self.ros.contact_since(0))}
         t_play = self.ros.now()
+        type(self).t_play = t_play
         b.call('click', selector='#btn-replay-play')
         b.wait('window.consoleState.replay && window.consoleState.replay.playing', 10, 'replay playing')
         sr.wait_for(lambda: len(self.ros.hand_frames_since(t_play)) > 20, 10.0,
@@ -336,7 +347,6 @@ class ConsoleBrowser(unittest.TestCase):
         # ... and the fingers from the gripper's reported state (/SModelRobotInput).
         b.wait('(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
                % js_str(FINGER_JOINTS), 20, 'the 3-D robot renders the finger joints from /SModelRobotInput')
-        type(self).fingers_open = self.rendered_fingers()[1]     # the gripper is open at bringup
         b.wait('document.querySelector("#robot-view canvas") !== null', 5, '#robot-view canvas')
         self.gripper_closeup('01b_gripper_open.png')
         time.sleep(1.0)  # let late asynchronous errors of the start-up show
@@ -453,19 +463,24 @@ class ConsoleBrowser(unittest.TestCase):
 
     def test_5_grasp_feedback(self):
         b = self.browser
-        fingers_open = getattr(self, 'fingers_open', None)
-        self.assertIsNotNone(fingers_open, 'no open finger pose from test 1')
+        # Open pose: the simulator's map of the gripper's first reported position (open at bringup).
+        with self.ros.lock:
+            self.assertTrue(self.ros.gripper, 'no /SModelRobotInput on ROS')
+            g0 = self.ros.gripper[0][2]
+        fingers_open = {FINGERS[f] + 'joint_1': world.finger_angles(getattr(g0, 'gPO' + f))[0] for f in 'ABC'}
         self.start_replay()
-        cue0 = self.state('cuePlayed') or 0
-        alert0 = b.eval('document.querySelector("#grasp-alert").dataset.active === "true"')
-        self.assertFalse(alert0, '#grasp-alert active before the gripper closed')
-        t0 = self.ros.now() - 1.0
+        t_test = self.ros.now()
+        base = self.before_grasp
+        self.assertEqual(base['contacts'], 0, 'contact on /SModelRobotInput before the replay started')
+        self.assertFalse(base['alert'], '#grasp-alert active before the replay started')
+        cue0 = base['cue']
+        t0 = self.t_play
         # The session closes the gripper on the canister about 21 s into the bag (42 s at half speed).
         sr.wait_for(lambda: self.ros.contact_since(t0), 30.0 + 21.0 / REPLAY_RATE,
                     'contact (gDTx in {1,2} or gSTA in {1,2}) on /SModelRobotInput')
         tm, m = self.ros.contact_since(t0)[0]
-        report('gripper contact at %.2f: gSTA %d gDTA/B/C %d %d %d gPOA/B/C %d %d %d'
-               % (tm, m.gSTA, m.gDTA, m.gDTB, m.gDTC, m.gPOA, m.gPOB, m.gPOC))
+        report('gripper contact %.1f s after play (test 5 began %.1f s after play): gSTA %d gDTA/B/C %d %d %d '
+               'gPOA/B/C %d %d %d' % (tm - t0, t_test - t0, m.gSTA, m.gDTA, m.gDTB, m.gDTC, m.gPOA, m.gPOB, m.gPOC))
         b.wait('(() => { const e = document.querySelector("#grasp-alert"); return e.dataset.active === "true" && '
                'e.offsetParent !== null && e.getBoundingClientRect().height > 0; })()', 10,
                '#grasp-alert shown (data-active="true", visible)')
@@ -573,18 +588,19 @@ class ConsoleBrowser(unittest.TestCase):
         # Stop the session, then release: a click on release does nothing, holding it for 1 s does.
         b.call('click', selector='#btn-replay-pause')
         b.wait('window.consoleState.replay && !window.consoleState.replay.playing', 10, 'replay paused')
-        self.release_stop()
+        self.release_stop(click_first=True)
 
-    def release_stop(self, keyboard=False):
+    def release_stop(self, keyboard=False, click_first=False):
         """A short press on #btn-release publishes nothing; holding it (mouse, or Enter with focus)
         for RELEASE_HOLD publishes false, and the console shows the release once the arm nodes report it."""
         b = self.browser
         b.wait('!document.querySelector("#btn-release").disabled', 10, '#btn-release enabled while stopped')
-        t_rel = self.ros.now()
-        b.call('click', selector='#btn-release', count=2)
-        time.sleep(RELEASE_HOLD + 0.5)
-        self.assertEqual(self.ros.stops_since(t_rel), [], 'a double-click on release published')
-        self.assertIn('hold', b.eval('document.querySelector("#stop-note").textContent'), '#stop-note after a click')
+        if click_first:
+            t_rel = self.ros.now()
+            b.call('click', selector='#btn-release', count=2)
+            time.sleep(RELEASE_HOLD + 0.5)
+            self.assertEqual(self.ros.stops_since(t_rel), [], 'a double-click on release published')
+            self.assertIn('hold', b.eval('document.querySelector("#stop-note").textContent'), '#stop-note after a click')
         t_down = self.ros.now()
         if keyboard:
             b.eval('document.querySelector("#btn-release").focus()')

@@ -262,7 +262,10 @@ export class Panels {
   showGripperAge(age, stale) {
     setText('gripper-age', age === null ? 'no /SModelRobotInput yet' : (stale ? `STALE (${ageText(age)} old)` : ageText(age)),
       stale ? 'err' : 'dim');
-    document.getElementById('gripper-group').dataset.stale = String(stale);
+    // The status panel's gripper values are the gripper's, relayed by teleop_status_node: stale with it.
+    for (const id of ['gripper-group', 'status-gripper', 'status-object', 'grasp-alert']) {
+      document.getElementById(id).dataset.stale = String(stale);
+    }
   }
 
   onGripper(g) {

@@ -75,6 +75,7 @@ export class RobotView {
   loadUrdf(xml) {
     if (this.robot) return true;
     let robot;
+    const t0 = performance.now();
     try {
       const loader = new URDFLoader();
       loader.parseCollision = false;
@@ -100,6 +101,8 @@ export class RobotView {
       reportWarning('robot view', 'robot_description has no base_link: canister and target not shown');
     }
     state.robotLoaded = true;
+    state.timing.urdfAt = t0;
+    state.timing.urdfMs = performance.now() - t0;
     if (state.gripper) this.setGripper(state.gripper);   // arrived before the model
     this._message('');
     this.invalidate();
@@ -206,9 +209,15 @@ export class RobotView {
     const wait = Math.max(0, this.lastRender + MIN_RENDER_INTERVAL_MS - performance.now());
     setTimeout(() => requestAnimationFrame(guard('robot view render', () => {
       this.pending = false;
-      this.lastRender = performance.now();
+      const t0 = performance.now();
       this.renderer.render(this.scene, this.camera);
+      this.lastRender = performance.now();
       state.viewRenders += 1;
+      if (this.robot && state.timing.firstRenderMs === undefined) {
+        state.timing.firstRenderAt = t0;
+        state.timing.firstRenderMs = this.lastRender - t0;
+      }
+      state.timing.maxRenderMs = Math.max(state.timing.maxRenderMs || 0, this.lastRender - t0);
     })), wait);
   }
 

@@ -21,7 +21,8 @@ export const state = {
   robotLive: false,      // bridge connected and /joint_states and /teleop/status fresh (the green pill)
   stopRequests: [],      // {how: button|Esc|Space, sent, at} per STOP request
   commandsNotSent: 0,    // commands refused because the bridge was down
-  longTasks: { count: 0, maxMs: 0, totalMs: 0 },   // main-thread tasks > 50 ms (PerformanceObserver)
+  longTasks: { count: 0, maxMs: 0, totalMs: 0, maxAt: null },   // main-thread tasks > 50 ms (ms, page clock)
+  timing: {},            // ms spent in one-off steps (robot view: urdfMs, firstRenderMs; *At: page clock)
   errors: [],
   warnings: [],
 };
@@ -90,7 +91,10 @@ try {
     for (const e of list.getEntries()) {
       state.longTasks.count += 1;
       state.longTasks.totalMs += e.duration;
-      state.longTasks.maxMs = Math.max(state.longTasks.maxMs, e.duration);
+      if (e.duration > state.longTasks.maxMs) {
+        state.longTasks.maxMs = e.duration;
+        state.longTasks.maxAt = e.startTime;
+      }
     }
   }).observe({ type: 'longtask', buffered: true });
 } catch (e) { /* no longtask timing in this browser */ }
