@@ -18,7 +18,8 @@ truth where the robot is concerned (/sim/joint_states, /sim/tcp_pose). The check
   6 the software stop brings the moving arm to rest and keeps it there while hand input goes on; it
     is a latch (quick clicks publish only true); releasing takes holding "release" for 1 s
   7 the virtual hand moves the arm in reaching mode
-  8 Esc and Space engage the stop; the stop stays visible at 1024x768, scrolled to the bottom
+  8 Esc and Space engage the stop (also during a release hold, which it abandons); the stop stays
+    visible at 1024x768, scrolled to the bottom
   9 pausing the simulator (SIGSTOP) marks its cameras, /joint_states and gripper state stale within
     their timeouts and takes the connection pill off green; all live again after SIGCONT
   9a no console errors over the whole run
@@ -720,6 +721,17 @@ class ConsoleBrowser(unittest.TestCase):
             # Esc engages the stop (page scrolled down, focus on the body).
             b.eval('document.activeElement && document.activeElement.blur()')
             self.stop_by(lambda: b.call('key', key='Escape'), 'Esc')
+            # STOP during a release hold abandons the release (one page action, so that the order
+            # of the two events does not depend on the driver's latency).
+            t0 = self.ros.now()
+            b.eval('(() => { const r = document.querySelector("#btn-release"); r.dispatchEvent(new PointerEvent('
+                   '"pointerdown", {button: 0, bubbles: true})); window.dispatchEvent(new KeyboardEvent("keydown", '
+                   '{key: "Escape", bubbles: true})); })()')
+            time.sleep(RELEASE_HOLD + 0.5)
+            b.eval('document.querySelector("#btn-release").dispatchEvent(new PointerEvent("pointerup", {bubbles: true}))')
+            stops = [v for _t, v in self.ros.stops_since(t0)]
+            report('Esc while holding release: /teleop/software_stop %s' % stops)
+            self.assertEqual(stops, [True], 'Esc during a release hold')
             self.release_stop(keyboard=True)
             # Space engages it too, also with the virtual-hand pad focused (its fist key is F now).
             b.eval('document.activeElement && document.activeElement.blur()')

@@ -141,6 +141,7 @@ export class Panels {
   /** STOP: publishes true (every time; the arm nodes latch it). `how`: button | Esc | Space. */
   engageStop(how) {
     const b = this.stopButton;
+    this._endHold();                      // a release being held is abandoned: STOP wins
     b.dataset.requested = 'true';
     const sent = sendFrom(b, () => this.bridge.publish('/teleop/software_stop', 'std_msgs/Bool', { data: true }));
     state.stopRequests.push({ how, sent, at: performance.now() });
@@ -166,10 +167,7 @@ export class Panels {
       }), RELEASE_HOLD_MS);
     });
     const cancel = guard('release hold', () => {
-      if (!this.holdTimer) return;
-      clearTimeout(this.holdTimer);
-      this.holdTimer = null;
-      r.classList.remove('holding');
+      if (!this._endHold()) return;
       this.stopNote = `not released: hold the button for ${RELEASE_HOLD_MS / 1000} s`;
       this.showStop();
     });
@@ -177,6 +175,15 @@ export class Panels {
     for (const ev of ['pointerup', 'pointerleave', 'pointercancel', 'blur']) r.addEventListener(ev, cancel);
     r.addEventListener('keydown', (e) => { if (e.key === 'Enter') { e.preventDefault(); if (!e.repeat) start(); } });
     r.addEventListener('keyup', (e) => { if (e.key === 'Enter') cancel(); });
+  }
+
+  /** Ends a release hold before its time; true when one was in progress. */
+  _endHold() {
+    if (!this.holdTimer) return false;
+    clearTimeout(this.holdTimer);
+    this.holdTimer = null;
+    this.releaseButton.classList.remove('holding');
+    return true;
   }
 
   /** Shows `sent` of a mode/gripper command in the control panel's note line. */
