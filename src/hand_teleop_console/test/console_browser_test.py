@@ -304,8 +304,13 @@ class ConsoleBrowser(unittest.TestCase):
         """Load and play the reference session from the console's replay panel (once)."""
         if self.replay_started:
             return
-        type(self).replay_started = True
         b = self.browser
+        # The grasp feedback baseline (test 5), read before the session can have grasped: the session
+        # reaches the canister ~42 s after play, and the tests before test 5 take a load-dependent
+        # part of that (test 4 alone 12 s at load 25, far more under stress).
+        type(self).before_grasp = {'cue': self.state('cuePlayed') or 0, 'alert': b.eval(
+            'document.querySelector("#grasp-alert").dataset.active === "true"'), 'contacts': len(self.ros.contact_since(0))}
+        type(self).replay_started = True
         b.wait('document.querySelectorAll("#replay-bag option").length > 0', 20, 'replay bag list')
         options = b.eval('[...document.querySelectorAll("#replay-bag option")].map(o => o.value)')
         names = [o for o in options if 'reference_session' in o]
@@ -321,11 +326,6 @@ class ConsoleBrowser(unittest.TestCase):
         b.call('select', selector='#replay-rate', value=str(REPLAY_RATE))
         b.wait('window.consoleState.replay && Math.abs(window.consoleState.replay.rate - %s) < 1e-6' % REPLAY_RATE,
                10, 'replay rate %s' % REPLAY_RATE)
-        # The grasp feedback baseline (test 5), read before the session can have grasped: the session
-        # reaches the canister ~42 s after play, and the tests before test 5 take a load-dependent
-        # part of that (test 4 alone 12 s at load 25, far more under stress).
-        type(self).before_grasp = {'cue': self.state('cuePlayed') or 0, 'alert': b.eval(
-            'document.querySelector("#grasp-alert").dataset.active === "true"'), 'contacts': len(self.ros.contact_since(0))}
         t_play = self.ros.now()
         type(self).t_play = t_play
         b.call('click', selector='#btn-replay-play')
@@ -471,11 +471,13 @@ class ConsoleBrowser(unittest.TestCase):
         fingers_open = {FINGERS[f] + 'joint_1': world.finger_angles(getattr(g0, 'gPO' + f))[0] for f in 'ABC'}
         self.start_replay()
         t_test = self.ros.now()
-        base = self.before_grasp
+        base = getattr(self, 'before_grasp', None)
+        self.assertIsNotNone(base, 'the replay was never started (see the test that started it)')
         self.assertEqual(base['contacts'], 0, 'contact on /SModelRobotInput before the replay started')
         self.assertFalse(base['alert'], '#grasp-alert active before the replay started')
         cue0 = base['cue']
-        t0 = self.t_play
+        t0 = getattr(self, 't_play', None)
+        self.assertIsNotNone(t0, 'the replay never played (see the test that started it)')
         # The session closes the gripper on the canister about 21 s into the bag (42 s at half speed).
         sr.wait_for(lambda: self.ros.contact_since(t0), 30.0 + 21.0 / REPLAY_RATE,
                     'contact (gDTx in {1,2} or gSTA in {1,2}) on /SModelRobotInput')
@@ -787,14 +789,18 @@ class ConsoleBrowser(unittest.TestCase):
             os.kill(pid, signal.SIGCONT)
         # Page side: from the last message to the stale mark, timeout + detection delay.
         late = {k: (src[k]['staleAt'] - src[k]['lastAt'] - src[k]['timeoutMs']) for k in sim if src[k].get('staleAt')}
-        report('simulator paused: stale seen by the test after %s s; page: stale marked %s ms after the timeout; '
-               'status stale %s; pill "%s"; page long tasks %s'
+        gaps = {k: src[k]['checkGapMs'] for k in late}
+        report('simulator paused: stale seen by the test after %s s; page: stale marked %s ms after the timeout, '
+               'check gaps then %s ms (checks every 100 ms); status stale %s; pill "%s"; page long tasks %s'
                % ({k: round(t, 2) for k, t in seen.items()}, {k: round(d) for k, d in late.items()},
-                  src['status']['stale'], pill_text, self.state('longTasks')))
+                  {k: round(g) for k, g in gaps.items()}, src['status']['stale'], pill_text, self.state('longTasks')))
         for k in sim:
             self.assertIn(k, seen, '%s not marked stale within 10 s of pausing the simulator' % k)
-            # The page checks every 100 ms; 150 ms more for the page's main thread on this loaded VM.
-            self.assertLess(late[k], 250, '%s marked stale %.0f ms after its timeout' % (k, late[k]))
+            # Marked at the first check after the timeout: not before it, and no later than the gap
+            # since the check before (100 ms, more while the page's main thread was busy).
+            self.assertGreaterEqual(late[k], 0, '%s marked stale before its timeout' % k)
+            self.assertLessEqual(late[k], gaps[k] + 1, '%s marked stale %.0f ms after its timeout, later than the '
+                                 'check gap %.0f ms' % (k, late[k], gaps[k]))
         self.assertIn('pill', seen, 'connection pill still green with the simulator paused')
         self.assertTrue(marked, 'camera figures / 3-D view not marked stale (data-stale)')
         self.assertIn('robot silent', pill_text)
