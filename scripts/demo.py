@@ -9,7 +9,9 @@
    live graph (play_session.py: md5 check, then `rosbag play`, whose progress line is shown);
 4. stops the recorder, runs the analyzer on the recorded run and prints its outcome table; the
    report (plots, camera montage, the run bag) is written to report/<UTC timestamp>/.
-Exit status 0 only if the analyzer judges the pick-and-place successful.
+Exit status 0 only if the analyzer judges the pick-and-place successful and within the limits
+(every command within qd_max / a_max from command to command, measured acceleration within its
+tolerance); otherwise the analyzer's exit status, with a line saying which.
 Usage: scripts/run_demo.sh [--session BAG] [--report DIR] [--rate R] [--no-cameras]
 """
 import argparse
@@ -113,6 +115,10 @@ def main():
     print(f'[demo] analysing the run -> {os.path.relpath(report, WS)}/')
     analysis = subprocess.run([sys.executable, os.path.join(TOOLS, 'analyze_session.py'), run_bag,
                                '--out', report])
+    if analysis.returncode == 3:
+        print('[demo] FAIL: the run broke the limits (see the "limits" row above)', file=sys.stderr)
+    elif analysis.returncode != 0:
+        print(f'[demo] FAIL: the analyzer judged the run a failure (exit {analysis.returncode})', file=sys.stderr)
     return analysis.returncode
 
 

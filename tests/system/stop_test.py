@@ -106,10 +106,7 @@ class StopOnFault(unittest.TestCase):
         self.assertGreaterEqual(v_ref, a.trigger * 0.5, 'not mid-motion at the fault: ' + msg)
         self.assertIsNotNone(delay, 'arm never at rest: ' + msg)
         self.assertLessEqual(delay, a.bound, 'arm not at rest within the bound: ' + msg)
-        before = {k: v for k, v in d.items()}
-        sel = d['js_t'] <= t_fault
-        before['js_t'], before['js_qd'], before['js_q'] = d['js_t'][sel], d['js_qd'][sel], d['js_q'][sel]
-        sr.check_limits_invariant(self, before)
+        sr.check_limits_invariant(self, d, until=t_fault)
         # The gripper stays above the table after the fault too (whole record).
         low = judge.lowest_gripper_z(d['tcp_p'], d['tcp_q'])
         self.assertGreaterEqual(float(low.min()), 0.0, 'gripper below the table top: %.4f m' % low.min())

@@ -2,7 +2,9 @@
 invariant checked on every run (imports rospy; the verdict arithmetic is in judge.py).
 
 Ground truth comes from the simulator only (/sim/joint_states, /sim/tcp_pose, /sim/canister_pose,
-/sim/place_target); times are the simulator's header stamps [s].
+/sim/place_target); times are the simulator's header stamps [s]. The command streams
+(/joint_speed_temp, /joint_speed) are recorded on their command times (header.stamp +
+points[0].time_from_start) for the analyzer's limits judgement (run_analysis.judge_limits).
 """
 import os
 import signal
@@ -14,8 +16,10 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from hand_teleop_control import realtime
+from hand_teleop_control import run_analysis as ra
 from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
 import judge
 
@@ -47,6 +51,7 @@ class TruthLog:
         self.can_t, self.can_p = [], []
         self.target = None
         self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
+        self.cmds = {'/joint_speed_temp': [], '/joint_speed': []}   # (t_cmd s, v, a, callerid, tfs ns)
         self._idx = None
         self._subs = [
             rospy.Subscriber('/sim/joint_states', JointState, self._on_js, queue_size=200, tcp_nodelay=True),
@@ -54,7 +59,18 @@ class TruthLog:
             rospy.Subscriber('/sim/canister_pose', PoseStamped, self._on_can, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/place_target', PointStamped, self._on_target, queue_size=1),
             rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
-        ]
+        ] + [rospy.Subscriber(t, JointTrajectory, self._on_cmd, callback_args=t, queue_size=500, tcp_nodelay=True)
+             for t in self.cmds]
+
+    def _on_cmd(self, m, topic):
+        if not m.points or len(m.points[0].velocities) != 6:
+            return
+        p = m.points[0]
+        src = (getattr(m, '_connection_header', None) or {}).get('callerid', '')
+        row = ((m.header.stamp + p.time_from_start).to_sec(), tuple(p.velocities),
+               max(p.accelerations) if p.accelerations else 100.0, src, p.time_from_start.to_nsec())
+        with self.lock:
+            self.cmds[topic].append(row)
 
     def _on_js(self, m):
         if self._idx is None:
@@ -95,6 +111,13 @@ class TruthLog:
                      tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
                      can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
                      hand_t=np.array(self.hand_t))
+            for topic, rows in self.cmds.items():
+                k = 'cmd_js' if topic == '/joint_speed' else 'cmd_temp'
+                d[k + '_t'] = np.array([r[0] for r in rows])
+                d[k + '_v'] = np.array([r[1] for r in rows]).reshape(-1, 6)
+                d[k + '_a'] = np.array([r[2] for r in rows])
+                d[k + '_src'] = np.array([r[3] for r in rows], dtype=str)
+                d[k + '_tfs'] = np.array([r[4] for r in rows], dtype=np.int64)
         return d
 
     def latest_speed(self):
@@ -210,26 +233,59 @@ def arm_limits():
     return np.max(qd, axis=0), np.max(a, axis=0)
 
 
-def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, table_top_z=0.0):
-    """The invariant of every system run, on the simulator's ground truth (unittest.TestCase tc):
-    joint speeds never above the control nodes' qd_max, joint accelerations never above a_max
-    (outside the windows of `exclude`, where an emergency stop brakes harder on purpose), and
-    no gripper point below the table top (base_link z = table_top_z). Returns a summary dict."""
-    qd_max, a_max = arm_limits()
-    sv = judge.speed_violations(d['js_t'], d['js_qd'], qd_max, speed_tol)
-    av, peaks = judge.acceleration_violations(d['js_t'], d['js_qd'], a_max, acc_tol, exclude=exclude)
+def command_limits():
+    """(qd_max [rad/s], a_max [rad/s^2]) per joint of the commanded speeds, from the running arm
+    nodes' parameters (the larger of the two nodes' values)."""
+    qd = [rospy.get_param('/%s/qd_max' % n) for n in ('reaching_node', 'manipulating_node')]
+    a = [rospy.get_param('/%s/a_max' % n) for n in ('reaching_node', 'manipulating_node')]
+    return np.max(qd, axis=0), np.max(a, axis=0)
+
+
+def limits_judgement(d, until=None):
+    """The analyzer's limits judgement (run_analysis.judge_limits: the command streams command to
+    command on their command times, the measured acceleration on the simulator's truth) of a
+    TruthLog.arrays() record, cut at `until` [s] if given. Returns (dict, the analyzer's line)."""
+    run = ra.RunData()
+    cut = (lambda t: t <= until) if until is not None else (lambda t: np.ones(len(t), dtype=bool))
+    for k, topic in (('cmd_temp', '/joint_speed_temp'), ('cmd_js', '/joint_speed')):
+        t = d.get(k + '_t', np.zeros(0))
+        sel = np.nonzero(cut(t))[0]
+        run.streams[topic] = [(float(t[i]), d[k + '_v'][i], float(d[k + '_a'][i]), str(d[k + '_src'][i]))
+                              for i in sel]
+        if k == 'cmd_temp':
+            run.temp_tfs = set(int(x) for x in d[k + '_tfs'][sel][:1000])
+    sel = cut(d['js_t'])
+    run.sim_js_t, run.sim_js_qd = d['js_t'][sel], d['js_qd'][sel]
+    qd_max, a_max = command_limits()
+    lim = ra.judge_limits(run, qd_max, a_max)
+    return lim, ra.limits_line(lim)
+
+
+def check_limits_invariant(tc, d, until=None, speed_tol=0.05, table_top_z=0.0):
+    """The invariant of every system run (unittest.TestCase tc), up to `until` [s] if given (a
+    fault after which a stop may brake harder on purpose): the analyzer's limits line passes
+    (every command of /joint_speed_temp and /joint_speed within qd_max and within a_max from
+    command to command on the command times, stop commands apart; the measured joint
+    acceleration within a_max plus run_analysis.MEASURED_ACCEL_TOL), the simulator's joint speeds
+    never above qd_max (1 + speed_tol), and no gripper point below the table top (base_link z =
+    table_top_z; whole record). Returns a summary dict."""
+    lim, line = limits_judgement(d, until)
+    qd_max, _a_max = arm_limits()
+    sel = d['js_t'] <= until if until is not None else np.ones(len(d['js_t']), dtype=bool)
+    sv = judge.speed_violations(d['js_t'][sel], d['js_qd'][sel], qd_max, speed_tol)
     low = judge.lowest_gripper_z(d['tcp_p'], d['tcp_q']) if len(d['tcp_t']) else np.array([np.inf])
-    summary = {'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
-               'qd_max': list(qd_max), 'peak_acc': [round(x, 2) for x in peaks], 'a_max': list(a_max),
-               'lowest_gripper_z': float(low.min()), 'speed_violations': len(sv),
-               'acc_violations': len(av)}
+    summary = {'limits': line, 'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
+               'qd_max': list(qd_max), 'lowest_gripper_z': float(low.min()), 'speed_violations': len(sv),
+               'first_over': [lim.get(k, {}).get('first_over') for k in ('cmd_temp', 'cmd_js')]}
     rospy.loginfo('limits invariant: %s', summary)
+    print('limits: %s' % line)
+    tc.assertTrue(lim.get('cmd_frames', 0) > 0, 'no commands recorded: %s' % line)
+    tc.assertTrue(lim['ok'], 'limits over: %s (summary %s)' % (line, summary))
     tc.assertFalse(sv, 'joint speed above qd_max*(1+%.2f): first %s (summary %s)' % (speed_tol, sv[:5], summary))
-    tc.assertFalse(av, 'joint acceleration above a_max*(1+%.2f): first %s (summary %s)' % (acc_tol, av[:5], summary))
     tc.assertGreaterEqual(float(low.min()), table_top_z,
                           'gripper point %.4f m below the table top (base_link z=%.3f)' % (low.min(), table_top_z))
     return summary
 
 
-__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits',
-           'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority']
+__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits', 'command_limits',
+           'limits_judgement', 'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority']

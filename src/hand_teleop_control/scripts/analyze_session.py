@@ -11,7 +11,9 @@ Topics read: /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joi
 The hand mapping, arm hand and limits come from the control nodes' YAMLs (--config-dir,
 default hand_teleop_control/config), the place target from --place, else the recorded
 /sim/place_target, else the scene (default ur5_sim/config/scene.yaml). Exit status: 0 = pick-and-place succeeded (lifted >= 5 cm for
->= 2 s, then placed within 3 cm), 1 = it did not, 2 = the bag could not be read.
+>= 2 s, then placed within 3 cm) within the limits, 1 = it did not succeed, 2 = the bag could not
+be read, 3 = it succeeded but the limits row failed (a command over qd_max / a_max from command
+to command, or measured acceleration over the tolerance; the table's 'limits' row says which).
 """
 import argparse
 import json
@@ -98,7 +100,12 @@ def main(argv=None):
     for n in notes:
         print(f'note: {n}')
     print(f'report: {a.out}')
-    return 0 if o['success'] else 1
+    if not o['success']:
+        return 1
+    if not o['limits'].get('ok'):
+        print(f"analyze_session: LIMITS FAILED: {ra.limits_line(o['limits'])}", file=sys.stderr)
+        return 3
+    return 0
 
 
 if __name__ == '__main__':

@@ -110,6 +110,9 @@ class RegulatorNode {
       p.velocities.assign(6, 0.0);
       p.accelerations.assign(6, config_.stop_acceleration);
       p.effort.clear();
+      // stamp + time_from_start is a command's time (the control nodes' convention): a zero's
+      // command time is when it is sent
+      p.time_from_start = ros::Duration(0.0);
     }
     zero_->header.stamp = ros::Time::now();
     pub_.publish(zero_);

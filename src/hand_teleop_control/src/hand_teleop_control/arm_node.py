@@ -15,7 +15,13 @@ burst (positions are differenced frame to frame; skipping frames of a burst make
 stamp gap, which the law treats as a tracking gap and re-anchors, losing that hand motion). The
 loop feeds all queued frames in order, then computes at once when a new hand frame (or mode) arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps
 between frames and the stale-input checks. Command header.stamp = ROS time at which the newest
-hand frame it is based on arrived (so downstream can see the input age).
+hand frame it is based on arrived (so downstream can see the input age); header.stamp +
+points[0].time_from_start = the command time (ROS time of the control cycle that computed it),
+the time base on which the acceleration limit holds from command to command.
+
+The node also listens to /joint_speed (what the regulator sends the arm) so that its rate limiter
+starts from the stream's previous command: after a hand-over, the other node's last command;
+after the regulator's stop zeros, the speed that braking has reached (control_laws).
 """
 import json
 import os
@@ -95,6 +101,9 @@ class ArmNode:
         self._mode = ''
         self._stop = False           # software stop engaged (latched until a false arrives)
         self._js = None              # (q, qd, monotonic arrival) of the newest valid joint_states
+        self._stream = deque(maxlen=64)   # (velocities, monotonic command time, acceleration) of /joint_speed
+        # ROS (wall) time = monotonic + offset: one clock for command times, stamps and the limiter
+        self._ros_offset = rospy.Time.now().to_sec() - time.monotonic()
         self._bad_js = 0             # joint_states without the six UR5 joints / non-finite
         self._hand_stamp = rospy.Time(0)
         self.latencies = deque(maxlen=2000)
@@ -107,13 +116,26 @@ class ArmNode:
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/teleop/software_stop', Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber('/joint_speed', JointTrajectory, self._on_command, queue_size=64, tcp_nodelay=True)
         rospy.loginfo('%s: %s control on the %s hand, %.0f Hz tick', rospy.get_name(), law, ns.hand, ns.rate)
 
     # -- callbacks: store + wake ----------------------------------------------------------------
+    def _ros_time(self, t_mono):
+        return rospy.Time.from_sec(t_mono + self._ros_offset)
+
     def _on_hand(self, msg):
+        t = time.monotonic()
         with self.lock:
-            self._hands.append((msg, time.monotonic(), rospy.Time.now()))
+            self._hands.append((msg, t, self._ros_time(t)))
         self.wake.set()
+
+    def _on_command(self, msg):
+        if not msg.points:
+            return
+        p = msg.points[0]
+        t = (msg.header.stamp + p.time_from_start).to_sec() - self._ros_offset
+        with self.lock:
+            self._stream.append((p.velocities, t, max(p.accelerations) if p.accelerations else 0.0))
 
     def _on_mode(self, msg):
         with self.lock:
@@ -154,6 +176,8 @@ class ArmNode:
                 hands = list(self._hands)
                 self._hands.clear()
                 hand = hands[-1] if hands else None
+                stream = list(self._stream)
+                self._stream.clear()
                 mode, js, stopped = self._mode, self._js, self._stop
                 bad_js, self._bad_js = self._bad_js, 0
             now = time.monotonic()
@@ -169,6 +193,8 @@ class ArmNode:
             if hand is None and law_mode == last_mode and now < next_tick:
                 continue
             last_mode = law_mode
+            for v, t_cmd, acc in stream:
+                self.ctrl.observe_command(v, t_cmd, acc)
             try:
                 for msg, t_arr, ros_arr in hands:      # a burst: every frame, in order
                     t_wake = now
@@ -185,7 +211,7 @@ class ArmNode:
             next_tick = now + dt
             if cmd is not None:
                 t_pub = time.monotonic()
-                self._publish(cmd)
+                self._publish(cmd, now)
                 if cmd.new_frame and cmd.hand_arrival is not None:
                     t_done = time.monotonic()
                     self.latencies.append(t_done - cmd.hand_arrival)
@@ -203,18 +229,22 @@ class ArmNode:
                 set_fifo_priority(self.ns.sched_fifo_priority)
         if self.ctrl.active and np.any(self.ctrl.qd_prev != 0.0):
             # Going down while commanding: leave a stop behind (speedj decelerates at speedj_acceleration).
-            self._publish(self.ctrl.emergency_stop(time.monotonic()))
+            now = time.monotonic()
+            self._publish(self.ctrl.emergency_stop(now), now)
 
     def _count(self, ev):
         self.events[ev] = self.events.get(ev, 0) + 1
 
-    def _publish(self, cmd):
+    def _publish(self, cmd, now):
+        """Publish cmd, computed in the control cycle at monotonic time `now` (its command time)."""
+        t_cmd = self._ros_time(now)
         msg = JointTrajectory()
-        msg.header.stamp = self._hand_stamp if self._hand_stamp != rospy.Time(0) else rospy.Time.now()
+        msg.header.stamp = self._hand_stamp if self._hand_stamp != rospy.Time(0) else t_cmd
         msg.joint_names = list(JOINT_NAMES)
         msg.points.append(JointTrajectoryPoint(
             positions=cmd.positions.tolist(), velocities=cmd.velocities.tolist(),
-            accelerations=[max(cmd.acceleration, self.ns.speedj_acceleration)] * 6, time_from_start=rospy.Duration(self.cfg.dt)))
+            accelerations=[max(cmd.acceleration, self.ns.speedj_acceleration)] * 6,
+            time_from_start=t_cmd - msg.header.stamp))
         self.pub.publish(msg)
 
     def _publish_status(self, now, mode, q_time, stopped=False):

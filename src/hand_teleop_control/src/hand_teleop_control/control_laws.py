@@ -33,10 +33,18 @@ Clutch (Algorithm 1): the arm moves only while grab_strength >= c1 (0.9); it is 
 c1_release (hysteresis; the paper has a single threshold). The first frame after (re-)engaging
 only re-anchors (no dp from the released period), so there is never a jump.
 
-Stops: stale joint_states -> zero speed at once (nothing to integrate from; the hand motion is
-kept, the arm catches up when they resume); hand stale -> decelerate, keeping the last frame and
-the budget (a late frame continues the motion); hand lost, invalid, clutch open, IK failure ->
-decelerate to rest within the acceleration limit.
+Stops: stale joint_states -> decelerate to rest at once (nothing to integrate from; the hand
+motion is kept, the arm catches up when they resume); hand stale -> decelerate, keeping the last
+frame and the budget (a late frame continues the motion); hand lost, invalid, clutch open, IK
+failure -> decelerate to rest within the acceleration limit.
+
+Limits hold in the command stream. Every command differs from the previous command of the
+stream the arm receives (/joint_speed) by at most a_max dt, dt the time since that command (its
+command time; at most one control period). The previous command is this node's own last one,
+unless the stream shows a later one that is not (observe_command): a stop (the regulator's
+zeros after a stall, sent with their own braking acceleration: the next command continues from
+where that braking has taken the controller's speed), or the other arm node's last command
+(hand-over). A node that takes over with no live stream starts from the measured joint speed.
 
 Closing the loop on the measured pose. Starting each step from the measured theta_k keeps the
 arm from overshooting on late joint_states, but whatever the arm does not execute of a command
@@ -211,6 +219,11 @@ class ArmController:
         self.stopping = False         # mode left for 'no arm mode': ramping down, then silent
         self.qd_prev = np.zeros(6)
         self.t_prev: Optional[float] = None
+        # newest command of the arm's stream (velocities, command time, is a stop), and the last
+        # non-stop command before the current stop (what the stop brakes from) with the stop's
+        # acceleration and start time
+        self._stream: Optional[Tuple[np.ndarray, float, bool]] = None
+        self._stop_brake: Optional[Tuple[Optional[np.ndarray], float, float]] = None
         self.engaged = False
         self.present = False
         self.last_frame_arrival: Optional[float] = None
@@ -478,10 +491,49 @@ class ArmController:
         return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
                           float(max(self.cfg.limits.a_max)), events, self.last_frame_arrival, new)
 
+    def observe_command(self, velocities, t: float, acceleration: float):
+        """A command of the stream the arm receives (/joint_speed, this node's own included) at
+        its command time t (caller's clock) with its speedj acceleration [rad/s^2]. All-zero
+        speeds sent with an acceleration above a_max are a stop (controller-side braking)."""
+        try:
+            v = np.array(velocities, dtype=float).reshape(-1)
+            a = float(acceleration)
+        except (TypeError, ValueError):
+            return
+        if v.shape != (6,) or not np.all(np.isfinite(v)) or not (math.isfinite(t) and math.isfinite(a)):
+            return
+        stop = not np.any(v) and a > max(self.cfg.limits.a_max) * (1.0 + 1e-9)
+        if stop and not (self._stream is not None and self._stream[2]):
+            before = None if self._stream is None else self._stream[0]
+            self._stop_brake = (before, a, t)
+        self._stream = (v, float(t), stop)
+
+    def _limiter_start(self, now: float, qd_measured) -> Tuple[np.ndarray, float]:
+        """(speed [rad/s] the next command is limited from, time step [s]): the stream's previous
+        command (see the module docstring), the step at most one control period."""
+        dt = self.cfg.dt
+        s = self._stream
+        live = s is not None and now - s[1] <= self.cfg.max_frame_interval
+        if live and (self.t_prev is None or (s[1] > self.t_prev and not np.array_equal(s[0], self.qd_prev))):
+            step = min(max(now - s[1], 1e-6), dt)
+            if not s[2]:
+                return s[0].copy(), step
+            before, a, t0 = self._stop_brake
+            if before is not None:
+                return safety.decelerate_to_rest(before, a, max(now - t0, 1e-9)), step
+        elif self.t_prev is not None:
+            return self.qd_prev, min(max(now - self.t_prev, 1e-6), dt)
+        qm = None if qd_measured is None else np.asarray(qd_measured, dtype=float)
+        ok = qm is not None and qm.shape == (6,) and np.all(np.isfinite(qm))
+        return (qm.copy() if ok else np.zeros(6)), dt
+
     def emergency_stop(self, now: float) -> ArmCommand:
-        """Zero joint speed at once (used by a node after an unexpected internal error)."""
+        """Ramp to rest within the acceleration limit from the previous command (used by a node
+        after an unexpected internal error; called every cycle while the error lasts)."""
         self._drop_motion()
-        return self._command(np.zeros(6), np.zeros(6), ['internal_error'], now)
+        step = self.cfg.dt if self.t_prev is None else min(max(now - self.t_prev, 1e-6), self.cfg.dt)
+        qd = safety.decelerate_to_rest(self.qd_prev, self.cfg.limits.a_max, step)
+        return self._command(qd, np.zeros(6), ['internal_error'], now)
 
     def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
              qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:
@@ -501,14 +553,11 @@ class ArmController:
             if not self.stopping:
                 return None
         elif not self.active:
-            # Activation: continue from the arm's measured speed so the hand-over has no jump.
+            # Activation (hand-over): continue from the stream's last command (or the measured speed).
             self.active, self.stopping = True, False
-            qm = None if qd_measured is None else np.asarray(qd_measured, dtype=float)
-            self.qd_prev = qm.copy() if qm is not None and qm.shape == (6,) and \
-                np.all(np.isfinite(qm)) else np.zeros(6)
             self.t_prev = None
             self._drop_motion()
-        elapsed = cfg.dt if self.t_prev is None else min(max(now - self.t_prev, 1e-4), cfg.dt)
+        self.qd_prev, elapsed = self._limiter_start(now, qd_measured)
         self._consume(now)
 
         events: List[str] = []
@@ -525,9 +574,10 @@ class ArmController:
                     self._ref_R = so3.exp(self._pending_r) @ self._ref_R
                 self._pending_p[:] = 0.0
                 self._pending_r[:] = 0.0
-            self.stopping = False if not own else self.stopping
-            cmd = self._command(np.zeros(6), q if q is not None else np.zeros(6), ['stale_joint_states'], now)
-            return cmd
+            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
+            if self.stopping and not np.any(qd):
+                self.stopping = False
+            return self._command(qd, q if q is not None else np.zeros(6), ['stale_joint_states'], now)
         q = np.asarray(q, dtype=float)
 
         # Reasons not to move: ramp down within the acceleration limit.

@@ -13,10 +13,16 @@ topic (std_msgs/String JSON of the control nodes), then judges:
   reaching, manipulating entered, hand reacquired after a drop-out or a frame gap > 0.1 s) and
   then moves by the mapped palm displacements (and hand rotation changes in manipulating):
   Algorithms 1-2 without lag. Error = position distance at each hand frame (lag included);
-* limits: controller status event counts, commanded joint speed/acceleration vs the limits
-  (accelerations differenced over >= 16 ms; stop commands, which brake at their own speedj `a`
-  by design, counted apart), measured joint acceleration (/sim/joint_states if recorded),
-  lowest gripper point above the table top;
+* limits: controller status event counts; the command streams judged command to command on the
+  commands' own time base (judge_command_stream: command time = header.stamp +
+  points[0].time_from_start, the control cycle that computed it; record times bunch up after a
+  stall and the recorder drops messages, so they are no time base): every speed within qd_max,
+  every change |dv_j| <= a_max_j dt from the stream's previous command; stop commands (all-zero
+  speeds with a speedj `a` above a_max: the regulator's stale zeros) are controller-side braking
+  at their own `a`, counted apart, and the command after a stop is judged against the speed that
+  braking has reached. Measured joint acceleration on the simulator's truth (/sim/joint_states
+  stamps) against a_max (1 + MEASURED_ACCEL_TOL), outside the braking of stop commands; lowest
+  gripper point above the table top;
 * latency hand -> command: if /joint_speed_temp header stamps equal Human_Orion header stamps
   (stamp-copy contract), latency = record time of the first command carrying a stamp - record time
   of that hand frame; otherwise (arm_node's contract: command stamp = ROS time the hand frame
@@ -87,6 +93,11 @@ class RunData:
     js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
     cmd_temp: List[Tuple[float, int, np.ndarray]] = field(default_factory=list)  # t, stamp_ns, v
     cmd: List[Tuple[float, int, np.ndarray, float]] = field(default_factory=list)  # t, stamp, v, acc
+    # command streams for judge_command_stream: topic -> [(command time s, v, acc, callerid)]
+    streams: Dict[str, list] = field(default_factory=dict)
+    # distinct points[0].time_from_start values seen on /joint_speed_temp (ns, a few): one constant
+    # value = a bag from before the command-time convention (no command time base)
+    temp_tfs: set = field(default_factory=set)
     grip_out: List[Tuple[float, int, int]] = field(default_factory=list)   # t, rPRA, rSPA
     grip_in: List[Tuple[float, int, int]] = field(default_factory=list)    # t, gPOA, gSTA
     canister: List[Tuple[float, np.ndarray, Optional[np.ndarray], str]] = field(default_factory=list)
@@ -131,7 +142,7 @@ def load_run(path, typestore=None) -> RunData:
     want = [t for t in d.topics if t not in CAMERA_TOPICS and not t.endswith('/image_raw')]
     js_t, js_q, js_qd = [], [], []
     sim_t, sim_qd = [], []
-    for topic, t_ns, msg in session_bag.iter_bag(path, want, typestore):
+    for topic, t_ns, msg, src in session_bag.iter_bag(path, want, typestore, sources=True):
         t = t_ns * 1e-9
         try:
             if topic == session_bag.LEAP_TOPIC:
@@ -170,6 +181,11 @@ def load_run(path, typestore=None) -> RunData:
                     continue
                 acc = float(max(pt.accelerations)) if len(pt.accelerations) else 100.0
                 st = session_bag.stamp_ns(msg.header)
+                tfs = pt.time_from_start
+                t_cmd = (st + int(tfs.sec) * 1_000_000_000 + int(tfs.nanosec)) * 1e-9
+                d.streams.setdefault(topic, []).append((t_cmd, v, acc, src))
+                if topic == '/joint_speed_temp' and len(d.temp_tfs) < 3:
+                    d.temp_tfs.add(int(tfs.sec) * 1_000_000_000 + int(tfs.nanosec))
                 if topic == '/joint_speed_temp':
                     d.cmd_temp.append((t, st, v))
                 else:
@@ -246,6 +262,15 @@ def longest_run(t, mask) -> float:
 
 
 ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two control periods)
+# Measured acceleration tolerance: ur5_sim's joint controller ramps its speed target at exactly the
+# speedj `a` (joint_controller._sync_ramp); the pybullet joint motors (position gain 0.5, velocity
+# gain 1.0) tracking that target overshoot at the ramp corners. Offline, the measured speed peaks
+# at 1.025 x a on isolated speed steps and at 1.057 x a on a recorded reference run's /joint_speed
+# replayed into the cell (target exactly 1.000 x a); live runs (grasp contact, 50 Hz truth) showed
+# up to 1.10 x. Above 1.15 x, the arm did something the commands did not ask for.
+MEASURED_ACCEL_TOL = 0.15
+STOP_BRAKE_WINDOW = 0.3   # s after a stop command in which the arm may brake at the stop's own `a`
+CMD_SLACK = 1e-5          # rad/s, round-off of speeds and command times (ns stamps, float64)
 
 
 def difference_over(t, v, min_dt):
@@ -261,6 +286,94 @@ def difference_over(t, v, min_dt):
             tm.append(0.5 * (t[i] + t[j]))
             j = i
     return np.array(tm), np.array(acc).reshape(-1, v.shape[1] if v.ndim == 2 else 1)
+
+
+# ----------------------------------------------------------------------------- command streams
+def is_stop_command(v, acc, a_max) -> bool:
+    """All-zero speeds sent with a speedj acceleration above a_max: controller-side braking."""
+    return not np.any(v) and acc > float(np.max(a_max)) * (1.0 + 1e-6)
+
+
+def _brake_profile(v0, a, elapsed):
+    """Speed [rad/s] of a controller braking from v0 at leading-axis deceleration a for elapsed s."""
+    if v0 is None:
+        return np.zeros(6)
+    lead = float(np.max(np.abs(v0)))
+    if lead == 0.0 or a * elapsed >= lead:
+        return np.zeros(6)
+    return v0 * (1.0 - a * elapsed / lead)
+
+
+def judge_command_stream(cmds, qd_max, a_max) -> dict:
+    """The command-to-command limits of one command stream.
+
+    cmds: (command time [s], velocities (6,) [rad/s], speedj acceleration [rad/s^2], source) in
+    any order (sorted here by command time; several publishers merge into one stream). A repeat
+    (same time, same speeds: the regulator re-sending) is one command. Each command must have
+    |v_j| <= qd_max_j and |v_j - b_j| <= a_max_j dt + CMD_SLACK, b the previous command (dt the
+    command-time difference) or, after a stop, the speed the stop's braking has reached (dt from
+    the last stop command). Returns counts, the worst ratios and the first frames over."""
+    qd_max = np.asarray(qd_max, dtype=float)
+    a_max = np.asarray(a_max, dtype=float)
+    order = sorted(range(len(cmds)), key=lambda i: cmds[i][0])
+    out = dict(n=0, stop_commands=0, speed_ratio_max=0.0, accel_ratio_max=0.0,
+               speed_over=0, accel_over=0, over_by_source={}, first_over=[])
+    prev = None           # (t, v) of the previous non-stop command
+    stop = None           # (t first, t last, a, braked-from v) of the current stop
+    for i in order:
+        t, v, acc, src = cmds[i]
+        v = np.asarray(v, dtype=float)
+        if is_stop_command(v, acc, a_max):
+            if stop is None:
+                out['stop_commands'] += 1
+                stop = [t, t, float(acc), None if prev is None else prev[1]]
+            stop[1] = t
+            continue
+        if stop is not None:
+            base, t_ref = _brake_profile(stop[3], stop[2], t - stop[0]), stop[1]
+            stop = None
+        elif prev is not None:
+            base, t_ref = prev[1], prev[0]
+        else:
+            base = None
+        if base is not None and t == t_ref and np.array_equal(v, base):
+            continue          # a repeat
+        out['n'] += 1
+        sr = float(np.max(np.abs(v) / qd_max))
+        out['speed_ratio_max'] = max(out['speed_ratio_max'], sr)
+        bad = sr > 1.0 + 1e-6
+        out['speed_over'] += int(bad)
+        if base is not None:
+            dv = np.abs(v - base)
+            allowed = a_max * max(t - t_ref, 0.0)
+            out['accel_ratio_max'] = max(out['accel_ratio_max'], float(np.max(dv / (allowed + CMD_SLACK))))
+            over = bool(np.any(dv > allowed + CMD_SLACK))
+            out['accel_over'] += int(over)
+            bad = bad or over
+        if bad:
+            out['over_by_source'][src] = out['over_by_source'].get(src, 0) + 1
+            if len(out['first_over']) < 5:
+                out['first_over'].append(dict(t=float(t), source=src, v=np.round(v, 4).tolist(),
+                                              base=None if base is None else np.round(base, 4).tolist(),
+                                              dt=None if base is None else float(t - t_ref)))
+        prev = (t, v)
+    out['frames_over'] = sum(out['over_by_source'].values())
+    return out
+
+
+def measured_acceleration(t, qd, a_max, stop_times=(), tol=MEASURED_ACCEL_TOL) -> dict:
+    """Joint accelerations of a measured speed series (the simulator's truth, stamped with the
+    physics time each sample stands for), differenced over >= ACCEL_SPAN, against a_max (1 + tol),
+    leaving out the STOP_BRAKE_WINDOW after each stop command (braking at the stop's own `a`)."""
+    a_max = np.asarray(a_max, dtype=float)
+    tm, acc = difference_over(t, qd, ACCEL_SPAN)
+    keep = np.ones(len(tm), dtype=bool)
+    for ts in stop_times:
+        keep &= ~((tm >= ts - ACCEL_SPAN) & (tm <= ts + STOP_BRAKE_WINDOW))
+    r = np.max(np.abs(acc[keep]) / a_max, axis=1) if np.any(keep) else np.zeros(0)
+    i = int(np.argmax(r)) if len(r) else None
+    return dict(n=int(len(r)), ratio_max=float(r[i]) if len(r) else 0.0, tolerance=tol,
+                over=int(np.sum(r > 1.0 + tol)), t_max=float(tm[keep][i]) if len(r) else None)
 
 
 def percentile(x, p):
@@ -384,6 +497,50 @@ def in_node_latency(d: RunData) -> Optional[dict]:
                 max_ms=float(max(x['max'] for x in w)))
 
 
+def judge_limits(d: RunData, qd_max, a_max) -> dict:
+    """The limits of the command streams (judge_command_stream) and of the measured motion
+    (measured_acceleration) of a run; 'ok' is False if any frame or measurement is over."""
+    a_max = np.asarray(a_max, dtype=float)
+    out: dict = {}
+    js = d.streams.get('/joint_speed', [])
+    stops = [c for c in js if is_stop_command(c[1], c[2], a_max)]
+    stop_times = []
+    for c in sorted(stops, key=lambda c: c[0]):
+        if not stop_times or c[0] - stop_times[-1][1] > 0.05:
+            stop_times.append([c[0], c[0]])
+        stop_times[-1][1] = c[0]
+    has_base = len(d.temp_tfs) > 1 or not d.streams.get('/joint_speed_temp')
+    out['command_time_base'] = has_base
+    if has_base:
+        # /joint_speed_temp with the stops the regulator put into the stream (the nodes continue
+        # from them); /joint_speed is what the arm received
+        for name, cmds in (('temp', d.streams.get('/joint_speed_temp', []) + stops), ('js', js)):
+            if cmds:
+                out['cmd_' + name] = judge_command_stream(cmds, qd_max, a_max)
+        j = [out[k] for k in ('cmd_temp', 'cmd_js') if k in out]
+        if j:
+            out['cmd_speed_ratio_max'] = max(x['speed_ratio_max'] for x in j)
+            out['cmd_accel_ratio_max'] = max(x['accel_ratio_max'] for x in j)
+            out['cmd_frames_over'] = sum(x['frames_over'] for x in j)
+            out['cmd_frames'] = sum(x['n'] for x in j)
+            out['stop_commands'] = max(x['stop_commands'] for x in j)
+    # Measured joint acceleration: on the simulator's truth if recorded (stamped with the physics
+    # tick each sample stands for), else on /joint_states record times (stalls of the recorder or
+    # the driver bunch those up: an upper bound, not a measurement, not judged).
+    if len(d.sim_js_t) > 1:
+        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times])
+        out['measured_accel_source'] = '/sim/joint_states stamps'
+        out['measured_accel_ratio_max'] = m['ratio_max']
+        out['measured_accel_over'] = m['over']
+        out['measured_accel_tolerance'] = m['tolerance']
+    elif len(d.js_qd) and np.all(np.isfinite(d.js_qd)):
+        _tm, macc = difference_over(d.js_t, d.js_qd, ACCEL_SPAN)
+        out['measured_accel_source'] = '/joint_states record times (not judged)'
+        out['measured_accel_ratio_max'] = float(np.max(np.abs(macc) / a_max)) if len(macc) else 0.0
+    out['ok'] = bool(has_base and out.get('cmd_frames_over', 0) == 0 and out.get('measured_accel_over', 0) == 0)
+    return out
+
+
 def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
     o: dict = {'topics': {k: v[1] for k, v in d.topics.items()}}
     # ---- canister
@@ -435,38 +592,9 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
     a_max = np.asarray(cfg.a_max, dtype=float)
     lim = dict(status_events=ev, limit_events=sum(v for k, v in ev.items()
                                                   if k in LIMIT_EVENTS or k.startswith('ik_')))
-    if d.cmd:
-        v = np.array([c[2] for c in d.cmd])
-        tc = np.array([c[0] for c in d.cmd])
-        ac = np.array([c[3] for c in d.cmd])
-        lim['cmd_speed_ratio_max'] = float(np.max(np.abs(v) / qd_max))
-        lim['cmd_speed_over'] = int(np.sum(np.any(np.abs(v) > qd_max * (1 + 1e-6), axis=1)))
-        # Stop commands (all-zero speeds sent with a speedj acceleration above a_max: the
-        # regulator's stale-input zeros, a node's emergency stop) brake at their own `a` by
-        # design; they are counted, not differenced as if they were the commanded profile.
-        stop = np.all(v == 0.0, axis=1) & (ac > float(np.max(a_max)) * (1 + 1e-6))
-        lim['stop_commands'] = int(np.sum(stop & ~np.r_[False, stop[:-1]]))
-        # Acceleration of the commanded profile, differenced over >= 16 ms of record time: the
-        # recorder receives in bursts after a stall (record times bunch up), and the regulator
-        # repeats each command, so message-to-message differences are no acceleration.
-        keep = ~stop
-        tm, acc = difference_over(tc[keep], v[keep], ACCEL_SPAN)
-        lim['cmd_accel_ratio_max'] = float(np.max(np.abs(acc) / a_max)) if len(acc) else 0.0
-        lim['cmd_accel_over'] = int(np.sum(np.any(np.abs(acc) > a_max * 1.05, axis=1))) if len(acc) else 0
+    lim.update(judge_limits(d, qd_max, a_max))
     if len(d.js_qd) and np.all(np.isfinite(d.js_qd)):
         lim['measured_speed_max'] = float(np.max(np.abs(d.js_qd)))
-    # Measured joint acceleration: on the simulator's truth if recorded (stamped with the physics
-    # tick each sample stands for), else on /joint_states record times (stalls of the recorder or
-    # the driver bunch those up: an upper bound, not a measurement).
-    if len(d.sim_js_t) > 1:
-        _tm, macc = difference_over(d.sim_js_t, d.sim_js_qd, ACCEL_SPAN)
-        lim['measured_accel_source'] = '/sim/joint_states stamps'
-    else:
-        _tm, macc = difference_over(d.js_t, d.js_qd, ACCEL_SPAN) if len(d.js_qd) and \
-            np.all(np.isfinite(d.js_qd)) else (None, np.zeros((0, 6)))
-        lim['measured_accel_source'] = '/joint_states record times'
-    if len(macc):
-        lim['measured_accel_ratio_max'] = float(np.max(np.abs(macc) / a_max))
         lim['measured_speed_over_ur'] = int(np.sum(np.any(np.abs(d.js_qd) > cfg.ur_qd_max, axis=1)))
     if len(T_js):
         pts = np.einsum('nij,kj->nki', T_js[:, :3, :3], GRIPPER_POINTS) + T_js[:, None, :3, 3]
@@ -504,6 +632,31 @@ def _fmt(v, unit='', nd=1):
     return f'{v}{unit}'
 
 
+def limits_line(M: dict) -> str:
+    """One line: the command streams on their command time base and the measured acceleration."""
+    if not M.get('command_time_base'):
+        cmd = 'commands: no command time base in this bag (not judged)'
+    elif 'cmd_frames' not in M:
+        cmd = 'commands: none recorded'
+    else:
+        cmd = (f"cmd speed max {M['cmd_speed_ratio_max']:.2f} x limit, accel max {M['cmd_accel_ratio_max']:.2f} x limit "
+               f"(command to command, command clock), {M['cmd_frames_over']} of {M['cmd_frames']} frames over "
+               f"({M.get('stop_commands', 0)} stop commands apart)")
+        over = {}
+        for k in ('cmd_temp', 'cmd_js'):
+            for src, n in M.get(k, {}).get('over_by_source', {}).items():
+                over[src] = over.get(src, 0) + n
+        if over:
+            cmd += f' by {over}'
+    meas = f"measured accel max {_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit"
+    if 'measured_accel_over' in M:
+        meas += (f" (tolerance {M['measured_accel_tolerance'] * 100:.0f} %, {M['measured_accel_over']} samples over, "
+                 f"{M['measured_accel_source']})")
+    else:
+        meas += f" ({M.get('measured_accel_source', 'n/a')})"
+    return cmd + '; ' + meas
+
+
 def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
     L, P, T, M, Y = o['lift'], o['place'], o['tracking'], o['limits'], o['latency']
     rows = [
@@ -518,11 +671,8 @@ def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
          f"({T['n']} frames)"),
         ('limit events', '', f"{M.get('limit_events', 0)} controller limit events "
          f"{ {k: v for k, v in M.get('status_events', {}).items() if k in LIMIT_EVENTS or k.startswith('ik_')} }; "
-         f"cmd speed max {_fmt(M.get('cmd_speed_ratio_max'), '', 2)} x limit, "
-         f"accel max {_fmt(M.get('cmd_accel_ratio_max'), '', 2)} x limit "
-         f"({M.get('stop_commands', 0)} stop commands apart), measured accel max "
-         f"{_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit; "
          f"gripper min {_fmt(M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100, ' cm')} above table"),
+        ('limits', 'PASS' if M.get('ok') else 'FAIL', limits_line(M)),
         ('hand->command latency', '', f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
          f"(n={Y['n']}; record times, {Y['method']})"),
     ]

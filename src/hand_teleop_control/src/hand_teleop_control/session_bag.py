@@ -329,9 +329,10 @@ def write_session(path, session, start_ns: int, compression: Optional[str] = 'bz
     return path
 
 
-def iter_bag(path, topics: Optional[Iterable[str]] = None, typestore=None
+def iter_bag(path, topics: Optional[Iterable[str]] = None, typestore=None, sources=False
              ) -> Iterator[Tuple[str, int, object]]:
-    """Yield (topic, bag_time_ns, message) in time order, deserialised with rosbags.
+    """Yield (topic, bag_time_ns, message) in time order, deserialised with rosbags (with
+    sources=True: (topic, bag_time_ns, message, publishing node's callerid or '')).
 
     Types unknown to the typestore are registered from the bag's own message definitions,
     so any recorded bag can be read. Topics not in the bag are skipped silently.
@@ -354,7 +355,10 @@ def iter_bag(path, topics: Optional[Iterable[str]] = None, typestore=None
                 msg = ts.deserialize_ros1(raw, conn.msgtype)
             except Exception:
                 continue  # a truncated/odd record must not abort a whole analysis
-            yield conn.topic, t_ns, msg
+            if sources:
+                yield conn.topic, t_ns, msg, str(getattr(getattr(conn, 'ext', None), 'callerid', '') or '')
+            else:
+                yield conn.topic, t_ns, msg
 
 
 def bag_topics(path) -> Dict[str, Tuple[str, int]]:

@@ -17,6 +17,7 @@ import numpy as np
 from hand_teleop_control import session_bag as sb
 from hand_teleop_control import session_plan as sp
 from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control.safety import limit_acceleration
 
 BASE_Z = 0.75
 
@@ -26,7 +27,8 @@ def _header(ts, t_ns, frame=''):
 
 
 def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, latency=0.004,
-                  slip=False, cameras=True, place_error=(0.0, 0.0)):
+                  slip=False, cameras=True, place_error=(0.0, 0.0), step_at=None):
+    """step_at: session time [s] of one 0.5 rad/s speed step in the /joint_speed commands."""
     ts = sb.make_typestore()
     rr = sp.replay_ideal(session)
     T = ts.types
@@ -57,6 +59,7 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
         grasped = False
         can = c0.copy()
         i_frame = 0
+        cmd = np.zeros(6)
         times = rr.times
         for k in range(int(session.duration / 0.008)):
             t = k * 0.008
@@ -67,13 +70,17 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
                 q = ik.q
             qd = (q - q_prev) / 0.008
             q_prev = q.copy()
+            # the commands, as a controller sends them: within a_max from command to command
+            cmd = limit_acceleration(qd, cmd, 3.0, 0.008) if k else np.zeros(6)
+            if step_at is not None and abs(t - step_at) < 0.004:
+                cmd = cmd + 0.5            # a speed step: a stream over its acceleration limit
             t_ns = start_ns + int(t * 1e9)
             w.write_msg('/joint_states', 'sensor_msgs/msg/JointState', t_ns, T['sensor_msgs/msg/JointState'](
                 header=_header(ts, t_ns), name=list(kin.JOINT_NAMES), position=q.copy(), velocity=qd.copy(),
                 effort=np.zeros(6)))
             pt = T['trajectory_msgs/msg/JointTrajectoryPoint'](
-                positions=q.copy(), velocities=qd.copy(), accelerations=np.full(6, 3.0), effort=np.zeros(0),
-                time_from_start=T['builtin_interfaces/msg/Duration'](sec=0, nanosec=8_000_000))
+                positions=q.copy(), velocities=cmd.copy(), accelerations=np.full(6, 3.0), effort=np.zeros(0),
+                time_from_start=T['builtin_interfaces/msg/Duration'](sec=0, nanosec=0))   # command time = stamp
             w.write_msg('/joint_speed', 'trajectory_msgs/msg/JointTrajectory', t_ns + 1_000_000,
                         T['trajectory_msgs/msg/JointTrajectory'](header=_header(ts, t_ns), joint_names=list(kin.JOINT_NAMES),
                                                                  points=[pt]))
@@ -113,10 +120,11 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
             if not h.is_present:
                 continue
             t_ns = start_ns + int(f.t * 1e9)
+            jitter = int(1e9 * latency * (1.0 + 0.5 * math.sin(f.frame_id)))
+            # command time = hand stamp + time_from_start = the record time less the recorder's delay
             pt = T['trajectory_msgs/msg/JointTrajectoryPoint'](
                 positions=np.zeros(6), velocities=np.zeros(6), accelerations=np.full(6, 3.0),
-                effort=np.zeros(0), time_from_start=T['builtin_interfaces/msg/Duration'](sec=0, nanosec=8_000_000))
-            jitter = int(1e9 * latency * (1.0 + 0.5 * math.sin(f.frame_id)))
+                effort=np.zeros(0), time_from_start=T['builtin_interfaces/msg/Duration'](sec=0, nanosec=jitter // 2))
             w.write_msg('/joint_speed_temp', 'trajectory_msgs/msg/JointTrajectory', t_ns + jitter,
                         T['trajectory_msgs/msg/JointTrajectory'](
                             header=T['std_msgs/msg/Header'](seq=0, stamp=sb._stamp(ts, t_ns), frame_id=''),

@@ -183,3 +183,33 @@ def test_longest_run_and_mode_at():
     assert ra.longest_run(t, m) == pytest.approx(2.0)
     modes = [(1.0, 'a'), (3.0, 'b')]
     assert ra.mode_at(modes, 0.5) == '' and ra.mode_at(modes, 2.0) == 'a' and ra.mode_at(modes, 9) == 'b'
+
+
+def test_limits_judged_command_to_command(good, session, tmp_path):
+    """The good run's commands are within a_max from command to command on their command times;
+    one 0.5 rad/s speed step makes the limits row fail and analyze_session exit 3."""
+    _, o = good
+    lim = o['limits']
+    assert lim['command_time_base'] and lim['ok'] and lim['cmd_frames_over'] == 0
+    assert 0.5 < lim['cmd_accel_ratio_max'] <= 1.0 + 1e-6
+    assert 'limits' in ra.outcome_table(o) and 'PASS' in ra.outcome_table(o).split('limits ')[1][:20]
+    bag = synthetic_run.write_run_bag(tmp_path / 'step.bag', session, cameras=False, step_at=3.0)
+    o2 = ra.analyze(ra.load_run(bag), ra.RunConfig(place_xy=SCENE.place_xy))
+    assert o2['success'] and not o2['limits']['ok']
+    assert o2['limits']['cmd_js']['frames_over'] == 1          # onto the step (ramped off)
+    assert o2['limits']['cmd_js']['over_by_source'] == {'/rosbag_test': 1}
+    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(bag),
+                        '--out', str(tmp_path / 'r3'), '--place', '0.5', '-0.2', '--no-plots'],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 3 and 'LIMITS FAILED' in r.stderr, r.stdout + r.stderr
+
+
+def test_bag_without_command_times_is_not_judged():
+    """Commands all with one time_from_start (older bags: a constant 8 ms) have no command time
+    base: the limits row fails rather than judging record times."""
+    v = np.zeros(6)
+    d = ra.RunData(streams={'/joint_speed_temp': [(1.0, v, 3.0, 'n'), (1.0, v + 0.1, 3.0, 'n')]},
+                   temp_tfs={8_000_000})
+    lim = ra.judge_limits(d, (1.0,) * 6, (3.0,) * 6)
+    assert not lim['command_time_base'] and not lim['ok']
+    assert 'no command time base' in ra.limits_line(lim)

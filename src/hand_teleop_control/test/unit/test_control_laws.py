@@ -205,15 +205,20 @@ def test_invalid_hand_decelerates_and_is_reported():
     assert sim.ctrl.counters.get('invalid_hand', 0) > 0
 
 
-def test_stale_joint_states_give_zero_at_once():
+def test_stale_joint_states_brake_to_rest_within_the_limit():
     sim = ArmSim(R_CFG)
     sim.run(0.4, moving_hand([0.0, 0.0, 0.25]), 0.01)
     assert np.max(np.abs(sim.qd)) > 0.1
     sim.joint_states_fresh = False
     n0 = len(sim.commands)
-    sim.run(0.1, moving_hand([0.0, 0.0, 0.25]), 0.01)
-    tail = sim.commands[n0:]
-    assert tail and all(np.all(c.velocities == 0) and 'stale_joint_states' in c.events for _, c in tail)
+    sim.run(0.4, moving_hand([0.0, 0.0, 0.25]), 0.01)
+    tail = sim.commands[n0 - 1:]
+    assert len(tail) > 2 and all('stale_joint_states' in c.events for _, c in tail[1:])
+    a_dt = np.asarray(R_CFG.limits.a_max) * R_CFG.dt + 1e-12
+    for (_, c0), (_, c1) in zip(tail, tail[1:]):
+        assert np.all(np.abs(c1.velocities - c0.velocities) <= a_dt)
+        assert np.max(np.abs(c1.velocities)) <= np.max(np.abs(c0.velocities)) + 1e-12
+    assert np.all(tail[-1][1].velocities == 0)
 
 
 def test_mode_gating_and_handover():

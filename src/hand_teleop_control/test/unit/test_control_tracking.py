@@ -86,7 +86,8 @@ def test_stale_joint_states_pause_then_catch_up():
     sim.joint_states_fresh = False            # joint_states stop for 0.15 s mid-stroke
     sim.run(0.15, fn, 0.009)
     stale = [c for t, c in sim.commands if t > 0.3]
-    assert stale and all('stale_joint_states' in c.events and not np.any(c.velocities) for c in stale)
+    assert stale and all('stale_joint_states' in c.events for c in stale)   # braking to rest at a_max
+    assert not np.any(stale[-1].velocities)
     sim.joint_states_fresh = True
     sim.run(1.15, fn, 0.009)
     # the hand motion during the pause goes into the reference and is made up afterwards (the old
