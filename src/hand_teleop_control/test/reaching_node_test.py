@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest of reaching_node wiring: mode gating, fist-clutched following of the palm
 displacement (direction and magnitude in base_link), clutch release/re-anchor, stale hand and
-stale joint_states -> zero, 'no arm mode' -> ramp down then silence, ~status JSON."""
+stale joint_states -> ramp to zero, 'no arm mode' -> ramp down then silence, ~status JSON."""
 import time
 import unittest
 
@@ -91,15 +91,16 @@ class ReachingNodeTest(unittest.TestCase):
         self.assertTrue(st and st[-1]['input_age'] > 0.1)
         self.assertIn('stale_hand', st[-1]['events'])
 
-        # 6. joint_states stop: zero speed with the event in ~status.
+        # 6. joint_states stop: a ramp to rest within a_max, with the event in ~status.
         stream(self.hand_pub, 0.3, lambda el: fist(0.14 + 0.1 * el))
         arm.publishing = False
         t4, t4_ros = time.monotonic(), rospy.get_time()
-        stream(self.hand_pub, 0.5, lambda el: fist(0.17 + 0.1 * el))
-        # joint_state_timeout is 0.2 s (reaching.yaml): from 0.3 s on every command must be zero.
-        # Judged on the node's clock (the command's stamp is when its hand frame reached the node):
-        # this process may receive commands late when the VM freezes.
-        late = [c for c in arm.since(t4) if c[7] > t4_ros + 0.3]
+        stream(self.hand_pub, 0.7, lambda el: fist(0.17 + 0.1 * el))
+        # joint_state_timeout is 0.2 s (reaching.yaml), then the ramp (< 0.15 s from these speeds at
+        # a_max): from 0.45 s on every command must be zero. Judged on the node's clock (the
+        # command's stamp is when its hand frame reached the node): this process may receive
+        # commands late when the VM freezes.
+        late = [c for c in arm.since(t4) if c[7] > t4_ros + 0.45]
         self.assertTrue(late, 'commands must continue while joint_states are stale')
         self.assertTrue(all_zero(late), 'stale joint_states must stop the arm')
         self.assertTrue(any('stale_joint_states' in s['events'] for s in status_of(self.status, t4 + 0.2)))
