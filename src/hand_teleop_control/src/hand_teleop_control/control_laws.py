@@ -515,12 +515,11 @@ class ArmController:
         s = self._stream
         live = s is not None and now - s[1] <= self.cfg.max_frame_interval
         if live and (self.t_prev is None or (s[1] > self.t_prev and not np.array_equal(s[0], self.qd_prev))):
-            step = min(max(now - s[1], 1e-6), dt)
             if not s[2]:
-                return s[0].copy(), step
+                return s[0].copy(), min(max(now - s[1], 1e-6), dt)
             before, a, t0 = self._stop_brake
-            if before is not None:
-                return safety.decelerate_to_rest(before, a, max(now - t0, 1e-9)), step
+            if before is not None:      # (the step counts from the start of the stop)
+                return safety.decelerate_to_rest(before, a, max(now - t0, 1e-9)), min(max(now - t0, 1e-6), dt)
         elif self.t_prev is not None:
             return self.qd_prev, min(max(now - self.t_prev, 1e-6), dt)
         qm = None if qd_measured is None else np.asarray(qd_measured, dtype=float)

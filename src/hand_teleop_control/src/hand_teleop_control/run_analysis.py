@@ -271,6 +271,7 @@ ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two c
 MEASURED_ACCEL_TOL = 0.15
 STOP_BRAKE_WINDOW = 0.3   # s after a stop command in which the arm may brake at the stop's own `a`
 CMD_SLACK = 1e-5          # rad/s, round-off of speeds and command times (ns stamps, float64)
+CONTROL_PERIOD = 0.008    # s, the arm nodes' control period (rate 125 Hz): their largest limiter step
 
 
 def difference_over(t, v, min_dt):
@@ -304,15 +305,20 @@ def _brake_profile(v0, a, elapsed):
     return v0 * (1.0 - a * elapsed / lead)
 
 
-def judge_command_stream(cmds, qd_max, a_max) -> dict:
+def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
     """The command-to-command limits of one command stream.
 
     cmds: (command time [s], velocities (6,) [rad/s], speedj acceleration [rad/s^2], source) in
     any order (sorted here by command time; several publishers merge into one stream). A repeat
     (same time, same speeds: the regulator re-sending) is one command. Each command must have
     |v_j| <= qd_max_j and |v_j - b_j| <= a_max_j dt + CMD_SLACK, b the previous command (dt the
-    command-time difference) or, after a stop, the speed the stop's braking has reached (dt from
-    the last stop command). Returns counts, the worst ratios and the first frames over."""
+    command-time difference). A stop is the safety chain braking the arm at the stop's own `a`
+    (counted apart, not judged against a_max); the command after it may either restart from the
+    speed that braking has reached (dt = time since the stop began, at most one control period
+    `period`) or continue the command before the stop (dt = the command-time gap across the
+    stop: the stop may not have reached the node in time; either way the controller ramps to it
+    at the command's own `a`, which the measured acceleration checks). Returns counts, the worst
+    ratios and the first frames over."""
     qd_max = np.asarray(qd_max, dtype=float)
     a_max = np.asarray(a_max, dtype=float)
     order = sorted(range(len(cmds)), key=lambda i: cmds[i][0])
@@ -329,25 +335,30 @@ def judge_command_stream(cmds, qd_max, a_max) -> dict:
                 stop = [t, t, float(acc), None if prev is None else prev[1]]
             stop[1] = t
             continue
+        bases = []            # (speed, time step): what the command may continue from
         if stop is not None:
-            base, t_ref = _brake_profile(stop[3], stop[2], t - stop[0]), stop[1]
+            bases.append((_brake_profile(stop[3], stop[2], t - stop[0]), min(t - stop[0], period)))
+            if prev is not None:
+                bases.append((prev[1], t - prev[0]))
             stop = None
         elif prev is not None:
-            base, t_ref = prev[1], prev[0]
-        else:
-            base = None
-        if base is not None and t == t_ref and np.array_equal(v, base):
-            continue          # a repeat
+            if t == prev[0] and np.array_equal(v, prev[1]):
+                continue          # a repeat
+            bases.append((prev[1], t - prev[0]))
         out['n'] += 1
         sr = float(np.max(np.abs(v) / qd_max))
         out['speed_ratio_max'] = max(out['speed_ratio_max'], sr)
         bad = sr > 1.0 + 1e-6
         out['speed_over'] += int(bad)
-        if base is not None:
-            dv = np.abs(v - base)
-            allowed = a_max * max(t - t_ref, 0.0)
-            out['accel_ratio_max'] = max(out['accel_ratio_max'], float(np.max(dv / (allowed + CMD_SLACK))))
-            over = bool(np.any(dv > allowed + CMD_SLACK))
+        base = None
+        if bases:
+            ratios = []
+            for b, step in bases:
+                allowed = a_max * max(step, 0.0)
+                ratios.append((float(np.max(np.abs(v - b) / (allowed + CMD_SLACK))),
+                               bool(np.any(np.abs(v - b) > allowed + CMD_SLACK)), b, step))
+            r, over, base, t_step = min(ratios, key=lambda x: x[0])
+            out['accel_ratio_max'] = max(out['accel_ratio_max'], r)
             out['accel_over'] += int(over)
             bad = bad or over
         if bad:
@@ -355,7 +366,7 @@ def judge_command_stream(cmds, qd_max, a_max) -> dict:
             if len(out['first_over']) < 5:
                 out['first_over'].append(dict(t=float(t), source=src, v=np.round(v, 4).tolist(),
                                               base=None if base is None else np.round(base, 4).tolist(),
-                                              dt=None if base is None else float(t - t_ref)))
+                                              dt=None if base is None else float(t_step)))
         prev = (t, v)
     out['frames_over'] = sum(out['over_by_source'].values())
     return out

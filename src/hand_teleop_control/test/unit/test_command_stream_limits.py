@@ -188,14 +188,18 @@ def test_hand_over_between_the_arm_nodes(first, second):
 
 
 def test_a_step_in_the_stream_is_caught():
-    """The judge itself: one command over a_max dt, and a resume from a stale speed after a stop."""
+    """The judge itself: one command over a_max dt; after a stop, a command that neither
+    restarts from the stop's braking nor continues the command before the stop."""
     lim = ArmConfig().limits
     v = np.array([0.3, 0, 0, 0, 0, 0])
     s = [(0.0, 0 * v, 3.0, 'n'), (0.008, 0.024 / 0.3 * v, 3.0, 'n'), (0.016, v, 3.0, 'n')]
     assert ra.judge_command_stream(s, lim.qd_max, lim.a_max)['frames_over'] == 1
-    s = [(0.0, v, 3.0, 'n'), (0.1, 0 * v, STOP_A, 'r'), (0.108, 0 * v, STOP_A, 'r'), (0.116, v, 3.0, 'n')]
+    s = [(0.0, v, 3.0, 'n'), (0.03, 0 * v, STOP_A, 'r'), (0.038, 0 * v, STOP_A, 'r'), (0.046, -v, 3.0, 'n')]
     res = ra.judge_command_stream(s, lim.qd_max, lim.a_max)
     assert res['stop_commands'] == 1 and res['over_by_source'] == {'n': 1}
-    # resuming from where the stop's braking (10 rad/s^2 for 16 ms: 0.3 -> 0.14) has got to is fine
-    s[-1] = (0.116, 0.14 / 0.3 * v + 0.02, 3.0, 'n')
+    # restarting from where the braking (10 rad/s^2 for 16 ms: 0.3 -> 0.14) has got to is fine,
+    s[-1] = (0.046, 0.14 / 0.3 * v + 0.02, 3.0, 'n')
+    assert ra.judge_command_stream(s, lim.qd_max, lim.a_max)['frames_over'] == 0
+    # and so is continuing the command before the stop (within a_max over the 46 ms gap)
+    s[-1] = (0.046, v * 1.4, 3.0, 'n')
     assert ra.judge_command_stream(s, lim.qd_max, lim.a_max)['frames_over'] == 0
