@@ -514,7 +514,11 @@ class ArmController:
         dt = self.cfg.dt
         s = self._stream
         live = s is not None and now - s[1] <= self.cfg.max_frame_interval
-        if live and (self.t_prev is None or (s[1] > self.t_prev and not np.array_equal(s[0], self.qd_prev))):
+        # a stop that began before this node's last command only had not seen that command yet
+        later = s is not None and (self.t_prev is None or (
+            s[1] > self.t_prev and not np.array_equal(s[0], self.qd_prev) and
+            (not s[2] or self._stop_brake[2] > self.t_prev)))
+        if live and later:
             if not s[2]:
                 return s[0].copy(), min(max(now - s[1], 1e-6), dt)
             before, a, t0 = self._stop_brake

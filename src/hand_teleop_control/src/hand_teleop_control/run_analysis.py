@@ -311,20 +311,21 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
     cmds: (command time [s], velocities (6,) [rad/s], speedj acceleration [rad/s^2], source) in
     any order (sorted here by command time; several publishers merge into one stream). A repeat
     (same time, same speeds: the regulator re-sending) is one command. Each command must have
-    |v_j| <= qd_max_j and |v_j - b_j| <= a_max_j dt + CMD_SLACK, b the previous command (dt the
-    command-time difference). A stop is the safety chain braking the arm at the stop's own `a`
-    (counted apart, not judged against a_max); the command after it may either restart from the
-    speed that braking has reached (dt = time since the stop began, at most one control period
-    `period`) or continue the command before the stop (dt = the command-time gap across the
-    stop: the stop may not have reached the node in time; either way the controller ramps to it
-    at the command's own `a`, which the measured acceleration checks). Returns counts, the worst
+    |v_j| <= qd_max_j and |v_j - b_j| <= a_max_j dt + CMD_SLACK, b the previous command of the
+    stream and dt the command-time difference. A stop is the safety chain braking the arm at the
+    stop's own `a` (counted apart, not judged against a_max); after it b is the speed that
+    braking has reached (dt = time since the stop began, at most one control period `period`)
+    or the command before the stop (dt = the gap across it). What another publisher sent less
+    than `period` before a command may not have reached the node that computed it (the other
+    arm node's last command at a hand-over, a stop), so the command before that counts as b too.
+    The command passes if it is within the limit of one of these. Returns counts, the worst
     ratios and the first frames over."""
     qd_max = np.asarray(qd_max, dtype=float)
     a_max = np.asarray(a_max, dtype=float)
     order = sorted(range(len(cmds)), key=lambda i: cmds[i][0])
     out = dict(n=0, stop_commands=0, speed_ratio_max=0.0, accel_ratio_max=0.0,
                speed_over=0, accel_over=0, over_by_source={}, first_over=[])
-    prev = None           # (t, v) of the previous non-stop command
+    hist = []             # recent non-stop commands (t, v, source), oldest first
     stop = None           # (t first, t last, a, braked-from v) of the current stop
     for i in order:
         t, v, acc, src = cmds[i]
@@ -332,25 +333,25 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
         if is_stop_command(v, acc, a_max):
             if stop is None:
                 out['stop_commands'] += 1
-                stop = [t, t, float(acc), None if prev is None else prev[1]]
+                stop = [t, t, float(acc), hist[-1][1] if hist else None]
             stop[1] = t
             continue
-        bases = []            # (speed, time step): what the command may continue from
+        if stop is None and hist and t == hist[-1][0] and np.array_equal(v, hist[-1][1]):
+            continue              # a repeat
+        bases = []                # (speed, time step): what the command may continue from
         if stop is not None:
             bases.append((_brake_profile(stop[3], stop[2], t - stop[0]), min(t - stop[0], period)))
-            if prev is not None:
-                bases.append((prev[1], t - prev[0]))
-            stop = None
-        elif prev is not None:
-            if t == prev[0] and np.array_equal(v, prev[1]):
-                continue          # a repeat
-            bases.append((prev[1], t - prev[0]))
+        for t_h, v_h, src_h in reversed(hist):
+            bases.append((v_h, t - t_h))
+            if not (src_h != src and t - t_h < period):
+                break             # the newest command the publisher can have received
+        stop = None
         out['n'] += 1
         sr = float(np.max(np.abs(v) / qd_max))
         out['speed_ratio_max'] = max(out['speed_ratio_max'], sr)
         bad = sr > 1.0 + 1e-6
         out['speed_over'] += int(bad)
-        base = None
+        base = t_step = None
         if bases:
             ratios = []
             for b, step in bases:
@@ -367,7 +368,9 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
                 out['first_over'].append(dict(t=float(t), source=src, v=np.round(v, 4).tolist(),
                                               base=None if base is None else np.round(base, 4).tolist(),
                                               dt=None if base is None else float(t_step)))
-        prev = (t, v)
+        hist.append((t, v, src))
+        if len(hist) > 16:
+            del hist[0]
     out['frames_over'] = sum(out['over_by_source'].values())
     return out
 
@@ -513,7 +516,10 @@ def judge_limits(d: RunData, qd_max, a_max) -> dict:
     (measured_acceleration) of a run; 'ok' is False if any frame or measurement is over."""
     a_max = np.asarray(a_max, dtype=float)
     out: dict = {}
-    js = d.streams.get('/joint_speed', [])
+    # the regulator forwards the nodes' commands unchanged: name each by the node that made it
+    made_by = {(c[0], np.asarray(c[1], dtype=float).tobytes()): c[3] for c in d.streams.get('/joint_speed_temp', [])}
+    js = [(c[0], c[1], c[2], made_by.get((c[0], np.asarray(c[1], dtype=float).tobytes()), c[3]))
+          for c in d.streams.get('/joint_speed', [])]
     stops = [c for c in js if is_stop_command(c[1], c[2], a_max)]
     stop_times = []
     for c in sorted(stops, key=lambda c: c[0]):
