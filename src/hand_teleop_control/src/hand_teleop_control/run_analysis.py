@@ -19,8 +19,9 @@ topic (std_msgs/String JSON of the control nodes), then judges:
   stall and the recorder drops messages, so they are no time base): every speed within qd_max,
   every change |dv_j| <= a_max_j dt from the stream's previous command; stop commands (all-zero
   speeds with a speedj `a` above a_max: the regulator's stale zeros) are controller-side braking
-  at their own `a`, counted apart, and the command after a stop is judged against the speed that
-  braking has reached. Measured joint acceleration on the simulator's truth (/sim/joint_states
+  at their own `a`, counted apart; the command after a stop restarts from the speed that braking
+  has reached or continues the command before it (judge_command_stream says when what counts as
+  the previous command). Measured joint acceleration on the simulator's truth (/sim/joint_states
   stamps) against a_max (1 + MEASURED_ACCEL_TOL), outside the braking of stop commands; lowest
   gripper point above the table top;
 * latency hand -> command: if /joint_speed_temp header stamps equal Human_Orion header stamps
