@@ -57,6 +57,19 @@ def wait_for_cell(timeout):
     return True
 
 
+def stop_recorder(run_bag, timeout=60.0):
+    """Shut the recorder down first and wait for it to close the bag: on a loaded machine writing
+    the index takes longer than roslaunch waits before its SIGKILL (the bag was left .active)."""
+    try:
+        subprocess.run(['rosnode', 'kill', '/run_recorder'], stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and os.path.exists(run_bag + '.active'):
+        time.sleep(0.2)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--session', default=DEFAULT_SESSION, help='hand session bag to play')
@@ -104,6 +117,7 @@ def main():
         time.sleep(3.0)  # let the arm settle and the recorder catch the end
         ok = True
     finally:
+        stop_recorder(run_bag)
         os.killpg(launch.pid, signal.SIGINT)  # rosbag record closes its bag on SIGINT
         try:
             launch.wait(timeout=30)
