@@ -9,7 +9,9 @@
    live graph (play_session.py: md5 check, then `rosbag play`, whose progress line is shown);
 4. stops the recorder, runs the analyzer on the recorded run and prints its outcome table; the
    report (plots, camera montage, the run bag) is written to report/<UTC timestamp>/.
-Exit status 0 only if the analyzer judges the pick-and-place successful.
+Exit status 0 only if the analyzer judges the pick-and-place successful and within the limits
+(every command within qd_max / a_max from command to command, measured acceleration within its
+tolerance); otherwise the analyzer's exit status, with a line saying which.
 Usage: scripts/run_demo.sh [--session BAG] [--report DIR] [--rate R] [--no-cameras]
 """
 import argparse
@@ -53,6 +55,19 @@ def wait_for_cell(timeout):
             except rospy.ROSException:
                 continue
     return True
+
+
+def stop_recorder(run_bag, timeout=60.0):
+    """Shut the recorder down first and wait for it to close the bag: on a loaded machine writing
+    the index takes longer than roslaunch waits before its SIGKILL (the bag was left .active)."""
+    try:
+        subprocess.run(['rosnode', 'kill', '/run_recorder'], stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and os.path.exists(run_bag + '.active'):
+        time.sleep(0.2)
 
 
 def main():
@@ -102,6 +117,7 @@ def main():
         time.sleep(3.0)  # let the arm settle and the recorder catch the end
         ok = True
     finally:
+        stop_recorder(run_bag)
         os.killpg(launch.pid, signal.SIGINT)  # rosbag record closes its bag on SIGINT
         try:
             launch.wait(timeout=30)
@@ -113,6 +129,10 @@ def main():
     print(f'[demo] analysing the run -> {os.path.relpath(report, WS)}/')
     analysis = subprocess.run([sys.executable, os.path.join(TOOLS, 'analyze_session.py'), run_bag,
                                '--out', report])
+    if analysis.returncode == 3:
+        print('[demo] FAIL: the run broke the limits (see the "limits" row above)', file=sys.stderr)
+    elif analysis.returncode != 0:
+        print(f'[demo] FAIL: the analyzer judged the run a failure (exit {analysis.returncode})', file=sys.stderr)
     return analysis.returncode
 
 

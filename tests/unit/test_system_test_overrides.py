@@ -20,17 +20,19 @@ ALLOWED_PARAMS = {
     'ur5_sim/primary_port', 'ur5_sim/secondary_port', 'ur5_sim/realtime_port', 'ur5_sim/modbus_port',
     'ur_driver/primary_port', 'ur_driver/realtime_port', 'gripper_driver/gripper_port',
     'hand_teleop_bridge/port', 'console_node/port',
+    # addresses: the real-robot bringup test puts the simulated robot at its own loopback address
+    'ur5_sim/host',
     # the ground-truth instrument: /sim/* exists only in the simulator and no node under test reads
     # it; its rate is the tests' time resolution (8 ms samples at 125 Hz for the 50 ms stop bounds)
     'ur5_sim/truth_rate',
     # the scene the system acts on (the generated-session test moves canister and target)
     'ur5_sim/canister_xy', 'ur5_sim/canister_yaw', 'ur5_sim/place_target_xyz',
 }
-# Arguments a system test may pass to an included launch file: which components run, ports, the
+# Arguments a system test may pass to an included launch file: which components run, addresses and ports, the
 # scene file, roslaunch's required flag (kill tests), and extra_config (whose files are checked
 # like the others). Never a whole node config (regulator_config, sim_config, ...).
 ALLOWED_ARGS = {'sim', 'bridge', 'bridge_port', 'cameras', 'console', 'console_port', 'gripper_port',
-                'scene', 'required', 'extra_config'}
+                'robot_ip', 'gripper_ip', 'scene', 'required', 'extra_config'}
 
 
 def _resolve(path, here):
