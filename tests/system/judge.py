@@ -1,8 +1,8 @@
 """Verdicts of the system tests from the simulator's ground truth (pure: numpy only, no ROS).
 
-Inputs are time series recorded from /sim/* (times in s on the simulator's stamps, positions in
-base_link [m], joint speeds [rad/s] in the order shoulder_pan .. wrist_3). Each function returns
-plain numbers/dicts so a failing test can print what it saw.
+Inputs are time series recorded from /sim/* (times in s on the simulator's stamps, simulated time
+from /sim/time, positions in base_link [m], joint speeds [rad/s] in the order shoulder_pan ..
+wrist_3). Each function returns plain numbers/dicts so a failing test can print what it saw.
 """
 import math
 
@@ -81,20 +81,62 @@ def time_to_rest(t, qd, t_ref, threshold=0.01, hold=0.3):
     return None, v_ref
 
 
-def physics_time(t, t_ref, max_gap):
-    """Simulated (physics) time of the samples stamped t, and of the wall time t_ref. The simulator
-    stamps ground truth with the wall time each physics tick stands for and drops ticks it is more
-    than max_lag behind (a VM freeze stops the whole machine, the simulated controller included,
-    which a real UR controller does not do). A stamp gap longer than max_gap (= truth period +
-    max_lag) therefore holds time that was never simulated; it is counted as max_gap."""
+def simulated_times(t, sim_stamp, sim_time, period, tol=1e-6):
+    """Simulated (physics) time [s] of each truth sample stamped t, from the simulator's /sim/time
+    (sensor_msgs/TimeReference: header.stamp = the stamp of that tick's truth, time_ref = cell
+    ticks x dt since the simulator started). The stamps are the wall times the ticks stand for; they
+    run ahead of simulated time when the simulator is slower than real time or drops its backlog.
+
+    A sample is paired with the /sim/time of the identical stamp (within tol s). A sample whose
+    /sim/time was lost between two paired ones gets its exact time if no truth sample is missing
+    between them (the truth is published every `period` s of simulated time); otherwise ValueError.
+    Unpaired samples at the record's ends (one subscription connected first; the snapshot took a
+    sample whose /sim/time was still queued) are counted in wall time back from the first and on
+    from the last paired one: a stamp gap never holds less simulated time than its length, so
+    that can only over-count a time span, never under-count it."""
     t = np.asarray(t, dtype=float)
-    gaps = np.minimum(np.diff(t), max_gap)
-    tp = np.concatenate([[0.0], np.cumsum(gaps)]) + (t[0] if len(t) else 0.0)
+    ss = np.asarray(sim_stamp, dtype=float)
+    order = np.argsort(ss, kind='stable')
+    ss, st = ss[order], np.asarray(sim_time, dtype=float)[order]
+    out = np.full(len(t), np.nan)
+    if len(ss) and len(t):
+        k = np.searchsorted(ss, t)
+        lo, hi = np.clip(k - 1, 0, len(ss) - 1), np.clip(k, 0, len(ss) - 1)
+        k = np.where(np.abs(ss[lo] - t) <= np.abs(ss[hi] - t), lo, hi)
+        hit = np.abs(ss[k] - t) <= tol
+        out[hit] = st[k[hit]]
+    paired = np.nonzero(np.isfinite(out))[0]
+    if len(t) and not len(paired):
+        raise ValueError('no /sim/time for any of the %d truth samples (%d /sim/time received)'
+                         % (len(t), len(ss)))
+    for a, b in zip(paired[:-1], paired[1:]):
+        if b - a == 1:
+            continue
+        if abs(out[b] - out[a] - (b - a) * period) > tol:
+            raise ValueError('/sim/time lost for the truth samples stamped %.6f..%.6f and truth samples lost '
+                             'too (%.1f ms simulated between %d samples): their simulated time is unknown'
+                             % (t[a + 1], t[b - 1], 1e3 * (out[b] - out[a]), b - a))
+        out[a + 1:b] = out[a] + np.arange(1, b - a) * period
+    if len(paired):
+        f, la = paired[0], paired[-1]
+        out[:f] = out[f] - (t[f] - t[:f])
+        out[la + 1:] = out[la] + (t[la + 1:] - t[la])
+    return out
+
+
+def physics_time(t, t_ref, sim_stamp, sim_time, period):
+    """(simulated time of each truth sample stamped t, simulated time of the wall time t_ref) [s]
+    (see simulated_times). t_ref (a fault) maps to the simulated time of the last sample stamped
+    at or before it plus the wall time since that sample, at most one truth period (the stop tests
+    inject the fault while the newest sample is at most one period old; the next sample is one
+    period of simulated time later)."""
+    t = np.asarray(t, dtype=float)
+    tp = simulated_times(t, sim_stamp, sim_time, period)
     before = np.nonzero(t <= t_ref)[0]
     if not len(before):
-        return tp, float(t_ref)
+        return tp, float(tp[0] - (t[0] - t_ref)) if len(t) else float(t_ref)
     i = before[-1]
-    return tp, float(tp[i] + min(t_ref - t[i], max_gap))
+    return tp, float(tp[i] + min(t_ref - t[i], period))
 
 
 def finite_difference_acceleration(t, qd, min_dt=0.006):
@@ -112,17 +154,21 @@ def speed_violations(t, qd, qd_max, tol=0.05):
     return [(float(t[i]), int(j), float(qd[i, j])) for i, j in bad]
 
 
-def acceleration_violations(t, qd, a_max, tol=0.25, min_dt=0.016, exclude=()):
+def acceleration_violations(t, qd, a_max, tol=0.25, min_dt=0.016, exclude=(), t_sim=None):
     """Accelerations above a_max_j * (1 + tol) [rad/s^2], ignoring times inside the (start, end)
     windows of `exclude` (commanded emergency stops). Speeds are differenced over >= min_dt
-    (default 16 ms = two control periods): the simulator stamps its truth with the wall-clock
-    publish time, and after a stall it catches up in a burst of ticks whose stamps bunch up, which
-    would turn ordinary speed changes into huge apparent accelerations. A real jump (a step in
-    speed) still shows as step / min_dt. Returns (violations [(t, joint, |qdd|)],
-    peak |qdd| per joint outside the excluded windows)."""
-    tm, qdd = finite_difference_acceleration(t, qd, min_dt)
+    (default 16 ms = two control periods) of t_sim, the samples' simulated time (simulated_times;
+    default: the stamps t). On the stamps a slow simulator stretches the time between samples and
+    a catch-up burst bunches them. A real jump (a step in speed) still shows as step / min_dt.
+    Times (exclude, returned) are stamps. Returns (violations [(t, joint, |qdd|)], peak |qdd| per
+    joint outside the excluded windows)."""
+    t = np.asarray(t, dtype=float)
+    ts = t if t_sim is None else np.asarray(t_sim, dtype=float)
+    tm, qdd = finite_difference_acceleration(ts, qd, min_dt)
     if len(tm) == 0:
         return [], [0.0] * len(a_max)
+    if t_sim is not None:
+        tm = np.interp(tm, ts, t)
     keep = np.ones(len(tm), dtype=bool)
     for a, b in exclude:
         keep &= ~((tm >= a) & (tm <= b))
@@ -166,5 +212,5 @@ def max_step(t, x, window=None):
 
 
 __all__ = ['GRIPPER_POINTS_TOOL0', 'longest_true_run', 'pick_and_place', 'time_to_rest',
-           'physics_time', 'finite_difference_acceleration', 'speed_violations', 'acceleration_violations',
+           'simulated_times', 'physics_time', 'finite_difference_acceleration', 'speed_violations', 'acceleration_violations',
            'quat_matrix', 'lowest_gripper_z', 'max_step']

@@ -15,8 +15,8 @@ trigger and fault):
   --case kill_ur_driver   kill -9 of the UR driver (item d, 50 ms)
 
 and the arm must be at rest (every /sim/joint_states arm speed < --rest rad/s, and staying so for
-0.3 s) within --bound s of it, measured in simulated time (ground-truth stamps, with the time a VM
-freeze kept the simulated controller from running taken out: judge.physics_time). The limits
+0.3 s) within --bound s of it, measured in simulated time (the simulator's /sim/time of each
+ground-truth sample: judge.physics_time). The limits
 invariant is checked up to the fault (after it the stop may brake harder than a_max on purpose;
 docs/STOP_CHAIN.md).
 """
@@ -109,15 +109,18 @@ class StopOnFault(unittest.TestCase):
         truth.close()
         np.savez(os.path.join(tmp, 'truth.npz'), t_fault=t_fault, **d)
         wall_delay, v_ref = judge.time_to_rest(d['js_t'], d['js_qd'], t_fault, threshold=a.rest, hold=0.3)
-        # Judge on simulated time: a VM freeze stalls the simulated controller too (see judge).
-        max_gap = 1.0 / rospy.get_param('/ur5_sim/truth_rate') + rospy.get_param('/ur5_sim/max_lag')
-        t_phys, t_fault_phys = judge.physics_time(d['js_t'], t_fault, max_gap)
+        # Judge on simulated time (/sim/time): a slow or stalled simulator stalls its controller too.
+        t_phys, t_fault_phys = judge.physics_time(d['js_t'], t_fault, d['simtime_t'], d['simtime_ref'],
+                                                  sr.truth_period())
         delay, _ = judge.time_to_rest(t_phys, d['js_qd'], t_fault_phys, threshold=a.rest, hold=0.3)
+        near = d['js_t'] >= t_fault - 1.0          # real-time factor of the simulator around the fault
+        rtf = (t_phys[near][-1] - t_phys[near][0]) / max(d['js_t'][near][-1] - d['js_t'][near][0], 1e-9)
         fmt = lambda x: 'never' if x is None else '%.1f ms' % (1e3 * x)  # noqa: E731
         msg = ('%s: %s at %.3f (trigger sample at %+.1f ms) with the arm at %.3f rad/s; at rest (< %.3f rad/s) '
-               'after %s of simulated time (%s wall) (bound %.0f ms); truth in %s'
+               'after %s of simulated time (%s wall, simulator at %.2f x real time from 1 s before the fault) '
+               '(bound %.0f ms); truth in %s'
                % (a.case, what, t_fault, 1e3 * (hit[0] - t_fault), v_ref, a.rest, fmt(delay), fmt(wall_delay),
-                  1e3 * a.bound, tmp))
+                  rtf, 1e3 * a.bound, tmp))
         print(msg)
         rospy.loginfo(msg)
         self.assertGreaterEqual(v_ref, a.trigger * 0.5, 'not mid-motion at the fault: ' + msg)

@@ -2,7 +2,8 @@
 invariant checked on every run (imports rospy; the verdict arithmetic is in judge.py).
 
 Ground truth comes from the simulator only (/sim/joint_states, /sim/tcp_pose, /sim/canister_pose,
-/sim/place_target); times are the simulator's header stamps [s].
+/sim/place_target); times are the simulator's header stamps [s], and /sim/time maps them to
+simulated time (judge.simulated_times).
 """
 import os
 import signal
@@ -15,7 +16,7 @@ import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from hand_teleop_control import realtime
 from hand_teleop_msgs.msg import Human_Orion
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, TimeReference
 
 import judge
 
@@ -46,6 +47,7 @@ class TruthLog:
         self.tcp_t, self.tcp_p, self.tcp_q = [], [], []
         self.can_t, self.can_p = [], []
         self.target = None
+        self.simtime_t, self.simtime_ref = [], []   # /sim/time: truth stamp, simulated time [s]
         self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
         self._idx = None
         self._subs = [
@@ -53,6 +55,7 @@ class TruthLog:
             rospy.Subscriber('/sim/tcp_pose', PoseStamped, self._on_tcp, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/canister_pose', PoseStamped, self._on_can, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/place_target', PointStamped, self._on_target, queue_size=1),
+            rospy.Subscriber('/sim/time', TimeReference, self._on_time, queue_size=1000, tcp_nodelay=True),
             rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
         ]
 
@@ -79,6 +82,11 @@ class TruthLog:
             self.can_t.append(m.header.stamp.to_sec())
             self.can_p.append((p.x, p.y, p.z))
 
+    def _on_time(self, m):
+        with self.lock:
+            self.simtime_t.append(m.header.stamp.to_sec())
+            self.simtime_ref.append(m.time_ref.to_sec())
+
     def _on_target(self, m):
         self.target = (m.point.x, m.point.y, m.point.z)
 
@@ -88,12 +96,14 @@ class TruthLog:
             self.hand_t.append(t)
 
     def arrays(self):
-        """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p."""
+        """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p,
+        simtime_t, simtime_ref, hand_t."""
         with self.lock:
             d = dict(js_t=np.array(self.js_t), js_q=np.array(self.js_q).reshape(-1, 6),
                      js_qd=np.array(self.js_qd).reshape(-1, 6), tcp_t=np.array(self.tcp_t),
                      tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
                      can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
+                     simtime_t=np.array(self.simtime_t), simtime_ref=np.array(self.simtime_ref),
                      hand_t=np.array(self.hand_t))
         return d
 
@@ -210,6 +220,11 @@ def arm_limits():
     return np.max(qd, axis=0), np.max(a, axis=0)
 
 
+def truth_period():
+    """Simulated time between two ground-truth samples [s]."""
+    return 1.0 / rospy.get_param('/ur5_sim/truth_rate')
+
+
 def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, table_top_z=0.0):
     """The invariant of every system run, on the simulator's ground truth (unittest.TestCase tc):
     joint speeds never above the control nodes' qd_max, joint accelerations never above a_max
@@ -217,7 +232,8 @@ def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, tabl
     no gripper point below the table top (base_link z = table_top_z). Returns a summary dict."""
     qd_max, a_max = arm_limits()
     sv = judge.speed_violations(d['js_t'], d['js_qd'], qd_max, speed_tol)
-    av, peaks = judge.acceleration_violations(d['js_t'], d['js_qd'], a_max, acc_tol, exclude=exclude)
+    t_sim = judge.simulated_times(d['js_t'], d['simtime_t'], d['simtime_ref'], truth_period())
+    av, peaks = judge.acceleration_violations(d['js_t'], d['js_qd'], a_max, acc_tol, exclude=exclude, t_sim=t_sim)
     low = judge.lowest_gripper_z(d['tcp_p'], d['tcp_q']) if len(d['tcp_t']) else np.array([np.inf])
     summary = {'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
                'qd_max': list(qd_max), 'peak_acc': [round(x, 2) for x in peaks], 'a_max': list(a_max),
@@ -231,5 +247,5 @@ def check_limits_invariant(tc, d, exclude=(), speed_tol=0.05, acc_tol=0.25, tabl
     return summary
 
 
-__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits',
+__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits', 'truth_period',
            'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority']

@@ -167,10 +167,59 @@ def test_quat_matrix_is_rotation():
     assert np.allclose(R @ [0, 1, 0], [0, math.cos(0.6), math.sin(0.6)])
 
 
-def test_physics_time_takes_out_frozen_gaps():
-    t = np.array([0.0, 0.008, 0.016, 0.116, 0.124])   # a 100 ms freeze between samples 2 and 3
-    tp, t_ref = judge.physics_time(t, 0.010, max_gap=0.018)
-    assert np.allclose(tp, [0.0, 0.008, 0.016, 0.034, 0.042])
-    assert abs(t_ref - 0.010) < 1e-12
-    _, t_late = judge.physics_time(t, 0.2, max_gap=0.018)
-    assert abs(t_late - (0.042 + 0.018)) < 1e-12
+def test_physics_time_takes_out_a_dropped_backlog():
+    """A 100 ms freeze between samples 2 and 3: the simulator dropped it, 8 ms of physics passed."""
+    t = np.array([0.0, 0.008, 0.016, 0.116, 0.124])
+    sim = np.array([4.000, 4.008, 4.016, 4.024, 4.032])
+    tp, t_ref = judge.physics_time(t, 0.010, t, sim, 0.008)
+    assert np.allclose(tp, sim)
+    assert abs(t_ref - 4.010) < 1e-12
+    _, t_late = judge.physics_time(t, 0.2, t, sim, 0.008)      # at most one period after the last sample
+    assert abs(t_late - (4.032 + 0.008)) < 1e-12
+
+
+def test_stop_time_on_a_slow_simulator():
+    """27 % real time: samples 29.6 ms apart on the stamps, 8 ms of physics each. The arm brakes
+    from 0.3 rad/s at 40 rad/s^2 after 30 ms of physics: at rest after 30 + 7.25 ms (+ < 8 ms)."""
+    t_sim, qd = stop_record(t_fault=1.0)
+    stamps = 100.0 + t_sim * (0.0296 / 0.008)
+    t_fault = 100.0 + 1.0 * (0.0296 / 0.008) + 0.001     # 1 ms after the sample of t_sim = 1.0
+    tp, tf = judge.physics_time(stamps, t_fault, stamps[::-1], t_sim[::-1], 0.008)   # any order
+    assert tf == pytest.approx(1.001)
+    d, _ = judge.time_to_rest(tp, qd, tf)
+    assert 0.03 + 0.29 / 40.0 - 0.001 - 1e-9 <= d <= 0.03 + 0.29 / 40.0 + 0.008
+    wall, _ = judge.time_to_rest(stamps, qd, t_fault)
+    assert wall > 0.1                                        # the stamps would have failed it
+
+
+def test_simulated_times_lost_pairs():
+    t = np.arange(10) * 0.02 + 50.0                          # stamps (slow simulator)
+    sim = np.arange(10) * 0.008 + 3.0
+    keep = np.ones(10, bool)
+    keep[[0, 4, 5, 9]] = False                               # /sim/time of samples 0, 4, 5, 9 lost
+    out = judge.simulated_times(t, t[keep], sim[keep], 0.008)
+    assert np.allclose(out[1:9], sim[1:9])                   # recovered: no truth sample lost between 3 and 6
+    # ends: counted in wall time, which can only lengthen a span
+    assert out[0] == pytest.approx(sim[1] - 0.02) and out[9] == pytest.approx(sim[8] + 0.02)
+    assert np.all(np.diff(out) > 0)
+    # a truth sample lost too (samples 4 and 5 absent from the joint states): unknown -> loud failure
+    js = np.delete(np.arange(10), [5])
+    with pytest.raises(ValueError, match='lost'):
+        judge.simulated_times(t[js], t[keep], sim[keep], 0.008)
+    with pytest.raises(ValueError, match='no /sim/time'):
+        judge.simulated_times(t, [], [], 0.008)
+
+
+def test_acceleration_on_simulated_time():
+    """Speeds ramped at 2.5 rad/s^2 of simulated time: on the stamps of a 27 % real-time simulator
+    the ramp looks 3.7 x gentler; on simulated time a 3 rad/s^2 limit holds and 2 rad/s^2 fails."""
+    t_sim = np.arange(0, 1, 0.008)
+    qd = np.zeros((len(t_sim), 6))
+    qd[:, 0] = np.clip(t_sim * 2.5, 0, 1.0)
+    stamps = t_sim * 3.7
+    av, peaks = judge.acceleration_violations(stamps, qd, [2.0] * 6, tol=0.0)
+    assert av == [] and peaks[0] < 1.0
+    av, peaks = judge.acceleration_violations(stamps, qd, [3.0] * 6, tol=0.0, t_sim=t_sim)
+    assert av == [] and peaks[0] == pytest.approx(2.5, rel=0.01)
+    av, _ = judge.acceleration_violations(stamps, qd, [2.0] * 6, tol=0.0, t_sim=t_sim)
+    assert av and max(tm for tm, _, _ in av) <= 0.4 * 3.7 + 1e-9   # reported on the stamps

@@ -529,8 +529,7 @@ class ConsoleBrowser(unittest.TestCase):
         still_playing = self.state('replay') or {}
         hand_during = len(self.ros.hand_frames_since(t_stop))
         self.shot('04_stopped.png')
-        max_gap = 1.0 / float(rospy.get_param('/ur5_sim/truth_rate', 50.0)) + float(rospy.get_param('/ur5_sim/max_lag', 0.05))
-        tp, t_ref = judge.physics_time(d['js_t'], t_stop, max_gap)
+        tp, t_ref = judge.physics_time(d['js_t'], t_stop, d['simtime_t'], d['simtime_ref'], sr.truth_period())
         delay, v_ref = judge.time_to_rest(tp, d['js_qd'], t_ref, threshold=REST_SPEED, hold=0.3)
         after = d['js_t'] > t_stop
         after_rest = tp > t_ref + STOP_BOUND

@@ -9,6 +9,8 @@ Publishes:
   /sim/tcp_pose          geometry_msgs/PoseStamped tool0 in base_link
   /sim/canister_pose     geometry_msgs/PoseStamped canister centre in base_link
   /sim/place_target      geometry_msgs/PointStamped scene place target in base_link (latched)
+  /sim/time              sensor_msgs/TimeReference  per truth tick: header.stamp = that tick's truth stamp,
+                         time_ref = simulated time (ticks x dt since the node started; /sim/reset keeps it)
   /sim/real_time_factor  std_msgs/Float64          1 Hz
   /cameraN/image/compressed  sensor_msgs/CompressedImage (JPEG), /cameraN/camera_info
 Services: /sim/reset (std_srvs/Trigger): arm back to q0 at rest, gripper reset, canister re-placed.
@@ -21,7 +23,7 @@ import time
 import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped, TransformStamped
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, TimeReference
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
@@ -187,6 +189,9 @@ def main():
     tcp_pub = rospy.Publisher('/sim/tcp_pose', PoseStamped, queue_size=5)
     can_pub = rospy.Publisher('/sim/canister_pose', PoseStamped, queue_size=5)
     rtf_pub = rospy.Publisher('/sim/real_time_factor', Float64, queue_size=1)
+    # Deeper queue than the truth topics: a truth sample whose /sim/time is lost has no known
+    # simulated time (tests/system/judge.simulated_times).
+    time_pub = rospy.Publisher('/sim/time', TimeReference, queue_size=100)
     tgt_pub = rospy.Publisher('/sim/place_target', PointStamped, queue_size=1, latch=True)
     tgt = PointStamped()
     tgt.header.frame_id = 'base_link'
@@ -195,11 +200,17 @@ def main():
     T_bl_world = np.linalg.inv(world.T_world_baselink)
 
     # Stamp ground truth with the wall time the physics tick stands for, not the (possibly late,
-    # after a VM stall) time it was computed: stop times measured on these stamps are physical.
+    # after a VM stall) time it was computed. These stamps run ahead of simulated time when the
+    # simulator runs slower than real time or drops its backlog (max_lag): /sim/time pairs each
+    # stamp with the simulated time of its tick.
     clock_to_wall = time.time() - runtime.loop.clock()
 
     def publish_truth(rt):
         stamp = rospy.Time.from_sec(rt.loop.scheduled + clock_to_wall)
+        tr = TimeReference(source='ur5_sim')
+        tr.header.stamp = stamp
+        tr.time_ref = rospy.Time.from_sec(rt.cell.ticks * rt.cell.dt)
+        time_pub.publish(tr)
         q, qd, tau = world.arm_state()
         names, angles = world.gripper_joint_angles()
         js = JointState()
