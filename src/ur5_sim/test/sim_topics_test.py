@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest for ur5_sim_node: ground-truth topics, three JPEG camera streams with camera_info,
+"""rostest for ur5_sim_node: ground-truth topics and their /sim/time, three JPEG camera streams with camera_info,
 robot_description, TF from robot_state_publisher, the realtime port, and /sim/reset."""
 import socket
 import struct
@@ -9,7 +9,7 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, TimeReference
 from std_srvs.srv import Trigger
 
 
@@ -41,6 +41,23 @@ class SimTopics(unittest.TestCase):
             self.assertAlmostEqual(a, b, delta=0.01)
         rate = (len(msgs) - 1) / (msgs[-1].header.stamp - msgs[0].header.stamp).to_sec()
         self.assertGreater(rate, 20.0)
+
+    def test_sim_time_pairs_the_truth(self):
+        """Every truth tick's /sim/time carries its stamp; simulated time advances one truth period."""
+        times = []
+        sub = rospy.Subscriber('/sim/time', TimeReference, times.append, queue_size=100)
+        msgs = collect('/sim/joint_states', JointState, 20)
+        time.sleep(0.2)
+        sub.unregister()
+        ref = {m.header.stamp: m for m in times}
+        later = [m for m in msgs if times and m.header.stamp >= times[0].header.stamp]
+        self.assertGreaterEqual(len(later), 10)
+        for m in later:
+            self.assertIn(m.header.stamp, ref, 'no /sim/time for the truth stamped %s' % m.header.stamp)
+        period = 1.0 / rospy.get_param('/ur5_sim/truth_rate')
+        steps = [(b.time_ref - a.time_ref).to_sec() for a, b in zip(times, times[1:])]
+        self.assertTrue(all(abs(s - period) < 1e-6 for s in steps), steps)
+        self.assertEqual(times[-1].source, 'ur5_sim')
 
     def test_poses(self):
         tcp = collect('/sim/tcp_pose', PoseStamped, 3)
