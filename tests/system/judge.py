@@ -212,5 +212,6 @@ def max_step(t, x, window=None):
 
 
 __all__ = ['GRIPPER_POINTS_TOOL0', 'longest_true_run', 'pick_and_place', 'time_to_rest',
-           'simulated_times', 'physics_time', 'finite_difference_acceleration', 'speed_violations', 'acceleration_violations',
+           'simulated_times', 'physics_time', 'finite_difference_acceleration', 'speed_violations',
+           'acceleration_violations',
            'quat_matrix', 'lowest_gripper_z', 'max_step']

@@ -92,10 +92,11 @@ class ModeSwitch(unittest.TestCase):
         # shoulder): a bound for "no position jump", far below what a jump (a lost or doubled
         # command) produces in 8 ms.
         v_tcp_max = 1.0 * float(np.max(qd_max))
+        t_sim = judge.simulated_times(d['js_t'], d['simtime_t'], d['simtime_ref'], sr.truth_period())
         for t_sw, src, dst, node in switches:
             win = (t_sw - 0.1, t_sw + 0.4)
             sel = (d['js_t'] >= win[0]) & (d['js_t'] <= win[1])
-            av, peaks = judge.acceleration_violations(d['js_t'][sel], d['js_qd'][sel], a_max, 0.25)
+            av, peaks = judge.acceleration_violations(d['js_t'][sel], d['js_qd'][sel], a_max, 0.25, t_sim=t_sim[sel])
             tsel = (d['tcp_t'] >= win[0]) & (d['tcp_t'] <= win[1])
             tt, tp = d['tcp_t'][tsel], d['tcp_p'][tsel]
             steps = np.linalg.norm(np.diff(tp, axis=0), axis=1) / np.maximum(np.diff(tt), 1e-3)
