@@ -2,9 +2,10 @@
 invariant checked on every run (imports rospy; the verdict arithmetic is in judge.py).
 
 Ground truth comes from the simulator only (/sim/joint_states, /sim/tcp_pose, /sim/canister_pose,
-/sim/place_target); times are the simulator's header stamps [s]. The command streams
-(/joint_speed_temp, /joint_speed) are recorded on their command times (header.stamp +
-points[0].time_from_start) for the analyzer's limits judgement (run_analysis.judge_limits).
+/sim/place_target); times are the simulator's header stamps [s], and /sim/time maps them to
+simulated time (judge.simulated_times). The command streams (/joint_speed_temp, /joint_speed) are
+recorded on their command times (header.stamp + points[0].time_from_start) for the analyzer's limits
+judgement (run_analysis.judge_limits).
 """
 import os
 import signal
@@ -18,7 +19,7 @@ from geometry_msgs.msg import PointStamped, PoseStamped
 from hand_teleop_control import realtime
 from hand_teleop_control import run_analysis as ra
 from hand_teleop_msgs.msg import Human_Orion
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, TimeReference
 from trajectory_msgs.msg import JointTrajectory
 
 import judge
@@ -50,6 +51,7 @@ class TruthLog:
         self.tcp_t, self.tcp_p, self.tcp_q = [], [], []
         self.can_t, self.can_p = [], []
         self.target = None
+        self.simtime_t, self.simtime_ref = [], []   # /sim/time: truth stamp, simulated time [s]
         self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
         self.cmds = {'/joint_speed_temp': [], '/joint_speed': []}   # (t_cmd s, v, a, callerid, tfs ns)
         self._idx = None
@@ -58,6 +60,7 @@ class TruthLog:
             rospy.Subscriber('/sim/tcp_pose', PoseStamped, self._on_tcp, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/canister_pose', PoseStamped, self._on_can, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/place_target', PointStamped, self._on_target, queue_size=1),
+            rospy.Subscriber('/sim/time', TimeReference, self._on_time, queue_size=1000, tcp_nodelay=True),
             rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
         ] + [rospy.Subscriber(t, JointTrajectory, self._on_cmd, callback_args=t, queue_size=500, tcp_nodelay=True)
              for t in self.cmds]
@@ -95,6 +98,11 @@ class TruthLog:
             self.can_t.append(m.header.stamp.to_sec())
             self.can_p.append((p.x, p.y, p.z))
 
+    def _on_time(self, m):
+        with self.lock:
+            self.simtime_t.append(m.header.stamp.to_sec())
+            self.simtime_ref.append(m.time_ref.to_sec())
+
     def _on_target(self, m):
         self.target = (m.point.x, m.point.y, m.point.z)
 
@@ -104,12 +112,14 @@ class TruthLog:
             self.hand_t.append(t)
 
     def arrays(self):
-        """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p."""
+        """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p,
+        simtime_t, simtime_ref, hand_t."""
         with self.lock:
             d = dict(js_t=np.array(self.js_t), js_q=np.array(self.js_q).reshape(-1, 6),
                      js_qd=np.array(self.js_qd).reshape(-1, 6), tcp_t=np.array(self.tcp_t),
                      tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
                      can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
+                     simtime_t=np.array(self.simtime_t), simtime_ref=np.array(self.simtime_ref),
                      hand_t=np.array(self.hand_t))
             for topic, rows in self.cmds.items():
                 k = 'cmd_js' if topic == '/joint_speed' else 'cmd_temp'
@@ -233,6 +243,11 @@ def arm_limits():
     return np.max(qd, axis=0), np.max(a, axis=0)
 
 
+def truth_period():
+    """Simulated time between two ground-truth samples [s]."""
+    return 1.0 / rospy.get_param('/ur5_sim/truth_rate')
+
+
 def command_limits():
     """(qd_max [rad/s], a_max [rad/s^2]) per joint of the commanded speeds, from the running arm
     nodes' parameters (the larger of the two nodes' values)."""
@@ -256,6 +271,7 @@ def limits_judgement(d, until=None):
             run.temp_tfs = set(int(x) for x in d[k + '_tfs'][sel][:1000])
     sel = cut(d['js_t'])
     run.sim_js_t, run.sim_js_qd = d['js_t'][sel], d['js_qd'][sel]
+    run.sim_js_tsim = judge.simulated_times(run.sim_js_t, d['simtime_t'], d['simtime_ref'], truth_period())
     qd_max, a_max = command_limits()
     lim = ra.judge_limits(run, qd_max, a_max)
     return lim, ra.limits_line(lim)
@@ -288,4 +304,5 @@ def check_limits_invariant(tc, d, until=None, speed_tol=0.05, table_top_z=0.0):
 
 
 __all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits', 'command_limits',
-           'limits_judgement', 'check_limits_invariant', 'reference_session', 'workspace_root', 'realtime_priority']
+           'truth_period', 'limits_judgement', 'check_limits_invariant', 'reference_session', 'workspace_root',
+           'realtime_priority']

@@ -109,6 +109,7 @@ class RunData:
     place_xy: Optional[Tuple[float, float]] = None     # from /sim/place_target (latched), base_link
     sim_js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))        # /sim/joint_states stamps
     sim_js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # rad/s, arm joints
+    sim_js_tsim: np.ndarray = field(default_factory=lambda: np.zeros(0))     # their simulated time (/sim/time)
 
 
 JOINT_NAMES = kin.JOINT_NAMES
@@ -143,6 +144,7 @@ def load_run(path, typestore=None) -> RunData:
     want = [t for t in d.topics if t not in CAMERA_TOPICS and not t.endswith('/image_raw')]
     js_t, js_q, js_qd = [], [], []
     sim_t, sim_qd = [], []
+    simtime = []          # /sim/time: (truth stamp, simulated time) [s]
     for topic, t_ns, msg, src in session_bag.iter_bag(path, want, typestore, sources=True):
         t = t_ns * 1e-9
         try:
@@ -173,6 +175,9 @@ def load_run(path, typestore=None) -> RunData:
                 if len(vel) == len(names):
                     sim_t.append(session_bag.stamp_ns(msg.header) * 1e-9)
                     sim_qd.append(vel[idx])
+            elif topic == '/sim/time':
+                simtime.append((session_bag.stamp_ns(msg.header) * 1e-9,
+                                msg.time_ref.sec + 1e-9 * msg.time_ref.nanosec))
             elif topic in ('/joint_speed_temp', '/joint_speed'):
                 if not msg.points:
                     continue
@@ -217,6 +222,12 @@ def load_run(path, typestore=None) -> RunData:
     d.js_qd = np.array(js_qd).reshape(-1, 6)
     d.sim_js_t = np.array(sim_t)
     d.sim_js_qd = np.array(sim_qd).reshape(-1, 6)
+    if len(simtime) > 1 and len(sim_t):
+        ss, st = np.array(simtime).T
+        try:   # the truth period is the step of /sim/time
+            d.sim_js_tsim = simulated_times(d.sim_js_t, ss, st, float(np.median(np.diff(np.sort(st)))))
+        except ValueError:
+            d.sim_js_tsim = np.zeros(0)   # pairs lost: judged on the stamps (labelled so)
     from rosbags.rosbag1 import Reader
     with Reader(str(path)) as r:
         conns = [c for c in r.connections if c.topic in CAMERA_TOPICS]
@@ -376,12 +387,61 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
     return out
 
 
-def measured_acceleration(t, qd, a_max, stop_times=(), tol=MEASURED_ACCEL_TOL) -> dict:
-    """Joint accelerations of a measured speed series (the simulator's truth, stamped with the
-    physics time each sample stands for), differenced over >= ACCEL_SPAN, against a_max (1 + tol),
-    leaving out the STOP_BRAKE_WINDOW after each stop command (braking at the stop's own `a`)."""
+def simulated_times(t, sim_stamp, sim_time, period, tol=1e-6):
+    """Simulated (physics) time [s] of each truth sample stamped t, from the simulator's /sim/time
+    (sensor_msgs/TimeReference: header.stamp = the stamp of that tick's truth, time_ref = cell
+    ticks x dt since the simulator started). The stamps are the wall times the ticks stand for; they
+    run ahead of simulated time when the simulator is slower than real time or drops its backlog.
+
+    A sample is paired with the /sim/time of the identical stamp (within tol s). A sample whose
+    /sim/time was lost between two paired ones gets its exact time if no truth sample is missing
+    between them (the truth is published every `period` s of simulated time); otherwise ValueError.
+    Unpaired samples at the record's ends (one subscription connected first; the snapshot took a
+    sample whose /sim/time was still queued) are counted in wall time back from the first and on
+    from the last paired one: a stamp gap never holds less simulated time than its length, so
+    that can only over-count a time span, never under-count it."""
+    t = np.asarray(t, dtype=float)
+    ss = np.asarray(sim_stamp, dtype=float)
+    order = np.argsort(ss, kind='stable')
+    ss, st = ss[order], np.asarray(sim_time, dtype=float)[order]
+    out = np.full(len(t), np.nan)
+    if len(ss) and len(t):
+        k = np.searchsorted(ss, t)
+        lo, hi = np.clip(k - 1, 0, len(ss) - 1), np.clip(k, 0, len(ss) - 1)
+        k = np.where(np.abs(ss[lo] - t) <= np.abs(ss[hi] - t), lo, hi)
+        hit = np.abs(ss[k] - t) <= tol
+        out[hit] = st[k[hit]]
+    paired = np.nonzero(np.isfinite(out))[0]
+    if len(t) and not len(paired):
+        raise ValueError('no /sim/time for any of the %d truth samples (%d /sim/time received)'
+                         % (len(t), len(ss)))
+    for a, b in zip(paired[:-1], paired[1:]):
+        if b - a == 1:
+            continue
+        if abs(out[b] - out[a] - (b - a) * period) > tol:
+            raise ValueError('/sim/time lost for the truth samples stamped %.6f..%.6f and truth samples lost '
+                             'too (%.1f ms simulated between %d samples): their simulated time is unknown'
+                             % (t[a + 1], t[b - 1], 1e3 * (out[b] - out[a]), b - a))
+        out[a + 1:b] = out[a] + np.arange(1, b - a) * period
+    if len(paired):
+        f, la = paired[0], paired[-1]
+        out[:f] = out[f] - (t[f] - t[:f])
+        out[la + 1:] = out[la] + (t[la + 1:] - t[la])
+    return out
+
+
+def measured_acceleration(t, qd, a_max, stop_times=(), tol=MEASURED_ACCEL_TOL, t_sim=None) -> dict:
+    """Joint accelerations of a measured speed series (the simulator's truth, stamped t with the
+    wall time each physics tick stands for), differenced over >= ACCEL_SPAN of t_sim (the samples'
+    simulated time, simulated_times; default t), against a_max (1 + tol), leaving out the
+    STOP_BRAKE_WINDOW after each stop command (braking at the stop's own `a`; stop_times and the
+    returned t_max are stamps)."""
     a_max = np.asarray(a_max, dtype=float)
-    tm, acc = difference_over(t, qd, ACCEL_SPAN)
+    t = np.asarray(t, dtype=float)
+    ts = t if t_sim is None else np.asarray(t_sim, dtype=float)
+    tm, acc = difference_over(ts, qd, ACCEL_SPAN)
+    if t_sim is not None and len(tm):
+        tm = np.interp(tm, ts, t)
     keep = np.ones(len(tm), dtype=bool)
     for ts in stop_times:
         keep &= ~((tm >= ts - ACCEL_SPAN) & (tm <= ts + STOP_BRAKE_WINDOW))
@@ -546,8 +606,11 @@ def judge_limits(d: RunData, qd_max, a_max) -> dict:
     # tick each sample stands for), else on /joint_states record times (stalls of the recorder or
     # the driver bunch those up: an upper bound, not a measurement, not judged).
     if len(d.sim_js_t) > 1:
-        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times])
-        out['measured_accel_source'] = '/sim/joint_states stamps'
+        exact = len(d.sim_js_tsim) == len(d.sim_js_t)
+        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times],
+                                  t_sim=d.sim_js_tsim if exact else None)
+        out['measured_accel_source'] = ('/sim/joint_states on /sim/time (simulated time)' if exact else
+                                        '/sim/joint_states stamps (no /sim/time: a slow simulator reads low)')
         out['measured_accel_ratio_max'] = m['ratio_max']
         out['measured_accel_over'] = m['over']
         out['measured_accel_tolerance'] = m['tolerance']

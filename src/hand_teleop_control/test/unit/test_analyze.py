@@ -213,3 +213,22 @@ def test_bag_without_command_times_is_not_judged():
     lim = ra.judge_limits(d, (1.0,) * 6, (3.0,) * 6)
     assert not lim['command_time_base'] and not lim['ok']
     assert 'no command time base' in ra.limits_line(lim)
+
+
+def test_measured_acceleration_on_simulated_time():
+    # A 3 rad/s^2 ramp in simulated time; the simulator ran at half real time, so its stamps
+    # (wall times the ticks stand for) are twice as far apart: on the stamps the ramp reads 1.5.
+    t_sim = np.arange(200) * 0.008
+    stamps = 100.0 + 2.0 * t_sim
+    qd = np.zeros((200, 6))
+    qd[:, 1] = 3.0 * t_sim
+    on_sim = ra.measured_acceleration(stamps, qd, [3.0] * 6, t_sim=t_sim)
+    on_stamps = ra.measured_acceleration(stamps, qd, [3.0] * 6)
+    assert on_sim['ratio_max'] == pytest.approx(1.0, rel=1e-6) and on_sim['over'] == 0
+    assert on_stamps['ratio_max'] == pytest.approx(0.5, rel=1e-6)
+    assert 100.0 <= on_sim['t_max'] <= stamps[-1]        # reported on the stamps
+    # a stop at stamp 101.0 excludes its braking window (on the stamps)
+    qd[130:, 1] = 0.0
+    braked = ra.measured_acceleration(stamps, qd, [3.0] * 6, stop_times=[stamps[130]], t_sim=t_sim)
+    assert braked['over'] == 0
+    assert ra.measured_acceleration(stamps, qd, [3.0] * 6, t_sim=t_sim)['over'] > 0
