@@ -25,7 +25,7 @@ max_frame_interval: 0.1   # [s] frames further apart are not differenced (re-anc
 max_hand_step: 0.05   # [m] larger palm jump between two frames = tracking glitch, ignored (re-anchor)
 qd_max: [1.0, 1.0, 1.5, 2.0, 2.0, 2.0]   # [rad/s] joint speed limits (whole vector scaled)
 a_max: [3.0, 3.0, 3.0, 3.0, 3.0, 3.0]   # [rad/s^2] joint acceleration limits of the commanded joint speeds
-speedj_acceleration: 15.0    # [rad/s^2] speedj `a` sent with every command: ramp to each new speed, and braking when a command expires (the larger of this and max(a_max) is sent). Controller-side: the commanded speeds still change by at most a_max per second; 15 (ur_modern_driver's max_vel_change) brakes a dead UR driver's last command in t + v/15 (stop bound 50 ms, docs/STOP_CHAIN.md; 3 = a_max took 73 ms from 0.16 rad/s)
+speedj_acceleration: 3.0    # [rad/s^2] speedj `a` sent with every command: how fast the controller ramps to each new speed (the larger of this and max(a_max) is sent). = a_max: the commanded speeds change by at most a_max per second, so the arm follows them exactly and a late command is not turned into a jerk (15 gave measured accelerations of 1.44 x a_max from command-delivery jitter). A dead driver or cut link does not brake at this `a`: each speedj program ends in stopj(ur_driver stop_acceleration) (docs/STOP_CHAIN.md)
 q_min: [-6.283185, -6.283185, -3.141593, -6.283185, -6.283185, -6.283185]   # [rad] joint lower limits
 q_max: [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # [rad] joint upper limits
 q_margin: 0.1   # [rad] band inside the joint limits never commanded into

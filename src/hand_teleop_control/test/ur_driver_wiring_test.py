@@ -91,6 +91,7 @@ SPEEDJ = re.compile(r'^speedj\(\[([^\]]*)\],([^,]*),([^,]*)\)$')
 
 
 def parse_speedj(line):
+    line = line.strip()      # the driver sends speedj inside a program (speedj, then stopj)
     m = SPEEDJ.match(line)
     return ([float(x) for x in m.group(1).split(',')], float(m.group(2)), float(m.group(3))) if m else None
 
@@ -160,7 +161,7 @@ class URDriverWiring(unittest.TestCase):
     def test_2_speedj_semantics(self):
         t0 = time.monotonic()
         self.pub.publish(traj([0.1, -0.2, 0.3, 0, 0, 0.05], [1.0, 3.0]))
-        hits = self.wait_lines(t0, lambda l: l.startswith('speedj'))
+        hits = self.wait_lines(t0, lambda l: l.strip().startswith('speedj'))
         self.assertTrue(hits, 'no speedj reached the controller')
         qd, a, t = parse_speedj(hits[0])
         self.assertEqual(qd, [0.1, -0.2, 0.3, 0.0, 0.0, 0.05])
@@ -169,7 +170,7 @@ class URDriverWiring(unittest.TestCase):
         # No accelerations -> default_acceleration.
         t1 = time.monotonic()
         self.pub.publish(traj([0.2] * 6))
-        hits = self.wait_lines(t1, lambda l: l.startswith('speedj([0.200000'))
+        hits = self.wait_lines(t1, lambda l: l.strip().startswith('speedj([0.200000'))
         self.assertTrue(hits)
         self.assertEqual(parse_speedj(hits[0])[1], 10.0)
 
@@ -190,7 +191,7 @@ class URDriverWiring(unittest.TestCase):
         hits = self.wait_lines(t0, lambda l: l.startswith('stopj'), timeout=2.0)
         self.assertEqual(hits[:1], ['stopj(%f)' % rospy.get_param('/ur_driver/stop_acceleration')])
         lines = self.ctl.lines_since(t0)
-        n_speedj = len([l for l in lines if l.startswith('speedj([0.300000')])
+        n_speedj = len([l for l in lines if l.strip().startswith('speedj([0.300000')])
         self.assertGreater(n_speedj, 5)
         # After the stop nothing is sent any more.
         t1 = time.monotonic()

@@ -70,9 +70,9 @@ def arm_param_specs(law):
               length=6, min=1e-3, max=math.pi),
         Param('a_max', list, [3.0] * 6, 'rad/s^2', 'joint acceleration limits of the commanded joint speeds',
               length=6, min=0.01, max=40.0),
-        Param('speedj_acceleration', float, 15.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
-              '`a`): how fast the controller reaches each new speed and how hard it brakes when a command '
-              'expires (dead driver); the larger of this and max(a_max) is sent', min=0.01, max=40.0),
+        Param('speedj_acceleration', float, 3.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
+              '`a`): how fast the controller ramps to each new speed; the larger of this and max(a_max) is '
+              'sent (a command that expires brakes at the UR driver\'s stop_acceleration)', min=0.01, max=40.0),
         Param('q_min', list, [-TWO_PI, -TWO_PI, -math.pi, -TWO_PI, -TWO_PI, -TWO_PI], 'rad', 'joint lower limits',
               length=6, min=-TWO_PI, max=TWO_PI),
         Param('q_max', list, [TWO_PI, TWO_PI, math.pi, TWO_PI, TWO_PI, TWO_PI], 'rad', 'joint upper limits',

@@ -514,6 +514,13 @@ def format_speedj(qd, a, t):
                                        _non_negative(t, 'speedj t'))
 
 
+def format_speedj_program(qd, a, t, stop_a):
+    """A program `speedj(qd, a, t)` then `stopj(stop_a)`: a newer program replaces it while it runs
+    (the 125 Hz stream), and if none comes within t the controller itself brakes at stop_a
+    (a dead driver or a cut link stops the arm at the stop deceleration, not at the tracking `a`)."""
+    return 'def teleop_speedj():\n  %s  %send\n' % (format_speedj(qd, a, t), format_stopj(stop_a))
+
+
 def format_stopj(a):
     """`stopj(a)\\n`: decelerate all joints to rest with leading-axis deceleration a [rad/s^2]."""
     return 'stopj(%.6f)\n' % _positive(a, 'stopj a')
@@ -561,6 +568,6 @@ __all__ = [
     'TOOL_DATA_SIZE', 'MASTERBOARD_DATA_SIZE', 'CARTESIAN_INFO_SIZE', 'STATE_MESSAGE_SIZE',
     'ROBOT_MODE_DATA_RUNNING', 'pack_state_message', 'unpack_state_message',
     'pack_version_message', 'unpack_robot_message', 'unpack_primary_message',
-    'PrimaryStreamDecoder', 'format_speedj', 'format_stopj', 'format_servoj', 'format_movej',
+    'PrimaryStreamDecoder', 'format_speedj', 'format_speedj_program', 'format_stopj', 'format_servoj', 'format_movej',
     'format_program',
 ]

@@ -71,7 +71,9 @@ def command_from_point(velocities, accelerations, limits: SpeedLimits) -> SpeedC
 class SpeedjScheduler:
     """Decides which URScript line to send and when.
 
-    - A new command is sent at once (poll() right after new_command()).
+    - A new command is sent at once (poll() right after new_command()), as the program
+      speedj(qd, a, speedj_time) then stopj(stop_acceleration) (ur_protocol.format_speedj_program):
+      if no newer program replaces it within speedj_time, the controller brakes at stop_acceleration.
     - While the newest command is younger than `command_timeout`, it is re-sent whenever nothing
       was sent for `period`, so the short speedj t never runs out while input is alive.
     - Once the newest command is older than `command_timeout` the arm is braked with one
@@ -125,17 +127,20 @@ class SpeedjScheduler:
                 and not self._stopped:
             self._grace_used = True
             self._last_send = now
-            return up.format_speedj(self._cmd.qd, self._cmd.a, self.speedj_time)
+            return self._speedj()
         if self._pending or (fresh and now - self._last_send >= self.period):
             self._pending = False
             if not fresh:        # a new command that is already old (clock jump): treat as stale
                 return self._stop_line(now)
             self._last_send = now
             self._stopped = self._cmd.is_zero
-            return up.format_speedj(self._cmd.qd, self._cmd.a, self.speedj_time)
+            return self._speedj()
         if not fresh:
             return self._stop_line(now)
         return None
+
+    def _speedj(self):
+        return up.format_speedj_program(self._cmd.qd, self._cmd.a, self.speedj_time, self.stop_acceleration)
 
     def _stop_line(self, now):
         if self._stopped:

@@ -41,7 +41,10 @@ def test_new_command_sent_at_once_then_repeated_each_period():
     s.new_command(cmd(), 1.0)
     assert s.next_deadline(1.0) == 1.0
     line = s.poll(1.0)
-    assert line == 'speedj([0.100000,0.000000,0.000000,0.000000,0.000000,0.000000],2.000000,0.020000)\n'
+    assert line == ('def teleop_speedj():\n'
+                    '  speedj([0.100000,0.000000,0.000000,0.000000,0.000000,0.000000],2.000000,0.020000)\n'
+                    '  stopj(4.000000)\n'
+                    'end\n')
     assert s.poll(1.004) is None                     # sent 4 ms ago
     assert s.next_deadline(1.004) == pytest.approx(1.008)
     assert s.poll(1.008) == line                     # repeat while fresh
@@ -61,7 +64,7 @@ def test_stale_input_sends_one_stopj():
             lines.append((round(t, 3), line))
     stops = [x for x in lines if x[1].startswith('stopj')]
     assert stops == [(0.104, 'stopj(4.000000)\n')]
-    assert all(x[0] <= 0.1 for x in lines if x[1].startswith('speedj'))
+    assert all(x[0] <= 0.1 for x in lines if x[1].startswith('def teleop_speedj'))
     assert s.next_deadline(0.3) == pytest.approx(0.4)    # idle: no busy loop
 
 
@@ -69,9 +72,9 @@ def test_oversleep_into_stale_resends_once_then_stops():
     s = SpeedjScheduler(period=0.008, speedj_time=0.02, command_timeout=0.05, stop_acceleration=4.0)
     s.new_command(cmd(), 0.0)
     s.poll(0.0)
-    assert s.poll(0.008).startswith('speedj')
+    assert s.poll(0.008).startswith('def teleop_speedj')
     # The VM freezes 80 ms: the command went stale while this driver slept too.
-    assert s.poll(0.088).startswith('speedj')        # grace: one re-send
+    assert s.poll(0.088).startswith('def teleop_speedj')        # grace: one re-send
     assert s.poll(0.096) == 'stopj(4.000000)\n'      # nothing came: stop
     # Fresh input re-arms the grace; without an oversleep a stale command stops at once.
     s.new_command(cmd(), 0.2)
@@ -82,7 +85,7 @@ def test_oversleep_into_stale_resends_once_then_stops():
 def test_zero_command_needs_no_stopj():
     s = SpeedjScheduler(period=0.008, speedj_time=0.02, command_timeout=0.05)
     s.new_command(cmd(0.0), 0.0)
-    assert s.poll(0.0).startswith('speedj')
+    assert s.poll(0.0).startswith('def teleop_speedj')
     assert [s.poll(t / 1000.0) for t in range(60, 200, 8)] == [None] * len(range(60, 200, 8))
 
 
