@@ -15,4 +15,13 @@
   <exec_depend>publishing_regulator</exec_depend>
   <exec_depend>ur5_sim</exec_depend>
   <exec_depend>hand_teleop_bridge</exec_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>rosgraph</test_depend>
+  <test_depend>rosbag</test_depend>
+  <test_depend>std_msgs</test_depend>
+  <test_depend>sensor_msgs</test_depend>
+  <test_depend>geometry_msgs</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-yaml</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

@@ -24,4 +24,10 @@
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>std_srvs</test_depend>
+  <exec_depend>python3-websockets</exec_depend>
+  <exec_depend>python3-cbor2</exec_depend>
+  <exec_depend>python3-bson</exec_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-roslibpy</test_depend>
+  <test_depend>nodejs</test_depend>          <!-- roslibjs suite (npm ci of test/js at bootstrap) -->
 </package>

@@ -20,4 +20,12 @@
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>rosbag</exec_depend>           <!-- play_session.py runs `rosbag play` -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>

@@ -20,4 +20,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>python3-pybullet</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>
