@@ -45,7 +45,9 @@ grep -E '^(\[ROSTEST\]|\[ RUN|\[  FAILED|\[       OK|-- run_tests|SUMMARY|\s+\* 
   "$WS/.bootstrap/build.log" | tail -n 80 || true
 
 echo "== [3/4] catkin_lint"
-if catkin_lint --rosdistro debian -W1 --quiet src/ >"$RESULTS/catkin_lint.txt" 2>&1; then
+# With the workspace's rosdep cache (bootstrap.sh), so every package.xml key is checked against it.
+if ROS_HOME="$WS/.bootstrap/ros_home" catkin_lint --rosdistro debian -W1 --quiet src/ \
+    >"$RESULTS/catkin_lint.txt" 2>&1; then
   lint_ok=1
 else
   lint_ok=0; status=1; cat "$RESULTS/catkin_lint.txt"
