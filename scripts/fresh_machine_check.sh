@@ -12,7 +12,8 @@
 # JUnit case per stage) and copies the inner suite's results to RESULTS_DIR/fresh_root/. Downloads
 # (.debs, wheels, npm tarballs) are cached in $FRESH_CHECK_CACHE (default /var/cache/hand_teleop_ci).
 # Needs root (chroot, mounts). Inside the root HAND_TELEOP_IN_FRESH_ROOT=1 stops run_tests.sh from
-# starting another check. Mounts and the root are removed on exit, also on failure or interrupt.
+# starting another check. Mounts and the root are removed on exit, also on failure or interrupt
+# (FRESH_CHECK_KEEP=1 keeps the root, unmounted, for a look inside: its path is printed).
 set -uo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 RESULTS="$(mkdir -p "${1:-$WS/build/test_results}" && cd "${1:-$WS/build/test_results}" && pwd)"
@@ -59,6 +60,8 @@ cleanup() {
   findmnt -rn -o TARGET | grep -F "$ROOT/" | sort -r | while read -r m; do umount -l "$m"; done
   if findmnt -rn -o TARGET | grep -qF "$ROOT/"; then
     echo "[fresh] mounts left under $ROOT: not deleting it" >&2
+  elif [ "${FRESH_CHECK_KEEP:-0}" = 1 ]; then
+    echo "[fresh] kept the root: $ROOT" >&2
   else
     rm -rf --one-file-system "$ROOT"
   fi
@@ -110,7 +113,8 @@ cp /etc/resolv.conf "$ROOT/etc/resolv.conf"      # name resolution for the regis
 printf '127.0.0.1 localhost\n::1 localhost ip6-localhost\n127.0.1.1 %s\n' "$(hostname)" >"$ROOT/etc/hosts"
 envs=(HOME=/root LANG=C.UTF-8 PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
       HAND_TELEOP_IN_FRESH_ROOT=1)
-while IFS= read -r v; do envs+=("$v"); done < <(env | grep -E \
+# PIP_FIND_LINKS names a directory of this host, which the root does not have.
+while IFS= read -r v; do envs+=("$v"); done < <(env | grep -v '^PIP_FIND_LINKS=' | grep -E \
   '^(PIP_[A-Z_]*|SSL_CERT_(FILE|DIR)|REQUESTS_CA_BUNDLE|CURL_CA_BUNDLE|NODE_EXTRA_CA_CERTS|GIT_SSL_CAINFO|(https?|no)_proxy|(HTTPS?|NO)_PROXY|npm_config_[a-z_]*|CI)=')
 
 # Kernel file systems, the download caches, and this workspace's commit as a git source.
@@ -144,6 +148,9 @@ if run_stage "inner demo (run_demo.sh --no-cameras)" $T_DEMO "$LOGS/demo.log" \
 else
   record inner_demo 0 "$STAGE_SECONDS" "no SUCCESS line: $(grep -v '^\s*$' "$LOGS/demo.log" | tail -n 3 | tr '\n' ' ')"
   ok=0
+  mkdir -p "$LOGS/demo_logs"       # roslaunch's output and the nodes' logs, for the diagnosis
+  cp "$ROOT"/root/ws/report/*/*.log "$LOGS/demo_logs/" 2>/dev/null
+  cp -rL "$ROOT/root/.ros/log/latest" "$LOGS/demo_logs/ros_log" 2>/dev/null
 fi
 [ "$SCOPE" = demo ] && { [ $ok = 1 ]; exit $?; }
 run_stage "inner tests (run_tests.sh, scope $SCOPE)" $T_TESTS "$LOGS/tests.log" \
