@@ -24,6 +24,7 @@
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>std_srvs</test_depend>
+  <test_depend>rosbash</test_depend>          <!-- ros_sharp_client.py runs `rosrun` -->
   <exec_depend>python3-websockets</exec_depend>
   <exec_depend>python3-cbor2</exec_depend>
   <exec_depend>python3-bson</exec_depend>
