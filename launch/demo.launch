@@ -16,7 +16,7 @@
         args="-O $(arg record_bag) --lz4
               /leap_motion_input /system_mode /joint_states /joint_speed /joint_speed_temp
               /SModelRobotOutput /SModelRobotInput /sim/canister_pose /sim/tcp_pose /sim/joint_states
-              /sim/place_target /sim/time /reaching_node/status /manipulating_node/status /grasping_node/status
+              /sim/place_target /sim/time /sim/controller_stop /reaching_node/status /manipulating_node/status /grasping_node/status
               /gesture_mode_node/status
               /camera1/image/compressed /camera2/image/compressed /camera3/image/compressed"/>
 </launch>

@@ -52,6 +52,7 @@ class TruthLog:
         self.can_t, self.can_p = [], []
         self.target = None
         self.simtime_t, self.simtime_ref = [], []   # /sim/time: truth stamp, simulated time [s]
+        self.ctrl_stop_t = []       # /sim/controller_stop stamps [s]
         self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
         self.cmds = {'/joint_speed_temp': [], '/joint_speed': []}   # (t_cmd s, v, a, callerid, tfs ns)
         self._idx = None
@@ -61,6 +62,7 @@ class TruthLog:
             rospy.Subscriber('/sim/canister_pose', PoseStamped, self._on_can, queue_size=200, tcp_nodelay=True),
             rospy.Subscriber('/sim/place_target', PointStamped, self._on_target, queue_size=1),
             rospy.Subscriber('/sim/time', TimeReference, self._on_time, queue_size=1000, tcp_nodelay=True),
+            rospy.Subscriber('/sim/controller_stop', TimeReference, self._on_ctrl_stop, queue_size=100),
             rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
         ] + [rospy.Subscriber(t, JointTrajectory, self._on_cmd, callback_args=t, queue_size=500, tcp_nodelay=True)
              for t in self.cmds]
@@ -103,6 +105,10 @@ class TruthLog:
             self.simtime_t.append(m.header.stamp.to_sec())
             self.simtime_ref.append(m.time_ref.to_sec())
 
+    def _on_ctrl_stop(self, m):
+        with self.lock:
+            self.ctrl_stop_t.append(m.header.stamp.to_sec())
+
     def _on_target(self, m):
         self.target = (m.point.x, m.point.y, m.point.z)
 
@@ -120,6 +126,7 @@ class TruthLog:
                      tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
                      can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
                      simtime_t=np.array(self.simtime_t), simtime_ref=np.array(self.simtime_ref),
+                     ctrl_stop_t=np.array(self.ctrl_stop_t),
                      hand_t=np.array(self.hand_t))
             for topic, rows in self.cmds.items():
                 k = 'cmd_js' if topic == '/joint_speed' else 'cmd_temp'
@@ -272,6 +279,7 @@ def limits_judgement(d, until=None):
     sel = cut(d['js_t'])
     run.sim_js_t, run.sim_js_qd = d['js_t'][sel], d['js_qd'][sel]
     run.sim_js_tsim = judge.simulated_times(run.sim_js_t, d['simtime_t'], d['simtime_ref'], truth_period())
+    run.controller_stops = [float(t) for t in d.get('ctrl_stop_t', ()) if until is None or t <= until]
     qd_max, a_max = command_limits()
     lim = ra.judge_limits(run, qd_max, a_max)
     return lim, ra.limits_line(lim)

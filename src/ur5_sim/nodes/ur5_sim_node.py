@@ -11,6 +11,9 @@ Publishes:
   /sim/place_target      geometry_msgs/PointStamped scene place target in base_link (latched)
   /sim/time              sensor_msgs/TimeReference  per truth tick: header.stamp = that tick's truth stamp,
                          time_ref = simulated time (ticks x dt since the node started; /sim/reset keeps it)
+  /sim/controller_stop   sensor_msgs/TimeReference  at the first truth tick after the simulated controller
+                         began braking a moving arm by itself (stopj, or a program that ended: a late
+                         or lost command stream); stamp and time_ref as /sim/time
   /sim/real_time_factor  std_msgs/Float64          1 Hz
   /cameraN/image/compressed  sensor_msgs/CompressedImage (JPEG), /cameraN/camera_info
 Services: /sim/reset (std_srvs/Trigger): arm back to q0 at rest, gripper reset, canister re-placed.
@@ -192,6 +195,8 @@ def main():
     # Deeper queue than the truth topics: a truth sample whose /sim/time is lost has no known
     # simulated time (tests/system/judge.simulated_times).
     time_pub = rospy.Publisher('/sim/time', TimeReference, queue_size=100)
+    stop_pub = rospy.Publisher('/sim/controller_stop', TimeReference, queue_size=100)
+    stops_seen = [runtime.cell.script.moving_stops]
     tgt_pub = rospy.Publisher('/sim/place_target', PointStamped, queue_size=1, latch=True)
     tgt = PointStamped()
     tgt.header.frame_id = 'base_link'
@@ -211,6 +216,9 @@ def main():
         tr.header.stamp = stamp
         tr.time_ref = rospy.Time.from_sec(rt.cell.ticks * rt.cell.dt)
         time_pub.publish(tr)
+        if rt.cell.script.moving_stops != stops_seen[0]:
+            stops_seen[0] = rt.cell.script.moving_stops
+            stop_pub.publish(TimeReference(header=tr.header, time_ref=tr.time_ref, source='controller stop'))
         q, qd, tau = world.arm_state()
         names, angles = world.gripper_joint_angles()
         js = JointState()

@@ -110,6 +110,7 @@ class RunData:
     sim_js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))        # /sim/joint_states stamps
     sim_js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # rad/s, arm joints
     sim_js_tsim: np.ndarray = field(default_factory=lambda: np.zeros(0))     # their simulated time (/sim/time)
+    controller_stops: List[float] = field(default_factory=list)   # /sim/controller_stop stamps [s]
 
 
 JOINT_NAMES = kin.JOINT_NAMES
@@ -175,6 +176,8 @@ def load_run(path, typestore=None) -> RunData:
                 if len(vel) == len(names):
                     sim_t.append(session_bag.stamp_ns(msg.header) * 1e-9)
                     sim_qd.append(vel[idx])
+            elif topic == '/sim/controller_stop':
+                d.controller_stops.append(session_bag.stamp_ns(msg.header) * 1e-9)
             elif topic == '/sim/time':
                 simtime.append((session_bag.stamp_ns(msg.header) * 1e-9,
                                 msg.time_ref.sec + 1e-9 * msg.time_ref.nanosec))
@@ -282,6 +285,7 @@ ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two c
 # up to 1.10 x. Above 1.15 x, the arm did something the commands did not ask for.
 MEASURED_ACCEL_TOL = 0.15
 STOP_BRAKE_WINDOW = 0.3   # s after a stop command in which the arm may brake at the stop's own `a`
+CONTROLLER_STOP_LEAD = 0.02   # s, a /sim/controller_stop is stamped <= one truth period (50 Hz) late
 CMD_SLACK = 1e-5          # rad/s, round-off of speeds and command times (ns stamps, float64)
 CONTROL_PERIOD = 0.008    # s, the arm nodes' control period (rate 125 Hz): their largest limiter step
 
@@ -607,8 +611,12 @@ def judge_limits(d: RunData, qd_max, a_max) -> dict:
     # the driver bunch those up: an upper bound, not a measurement, not judged).
     if len(d.sim_js_t) > 1:
         exact = len(d.sim_js_tsim) == len(d.sim_js_t)
-        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times],
+        # braking the controller began by itself (stopj, a speedj program that ran out: the stream came
+        # late) is a stop too; its event is stamped up to one truth period after braking began
+        ctrl_stops = [t - CONTROLLER_STOP_LEAD for t in d.controller_stops]
+        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times] + ctrl_stops,
                                   t_sim=d.sim_js_tsim if exact else None)
+        out['controller_stops'] = len(d.controller_stops)
         out['measured_accel_source'] = ('/sim/joint_states on /sim/time (simulated time)' if exact else
                                         '/sim/joint_states stamps (no /sim/time: a slow simulator reads low)')
         out['measured_accel_ratio_max'] = m['ratio_max']
@@ -732,7 +740,7 @@ def limits_line(M: dict) -> str:
     meas = f"measured accel max {_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit"
     if 'measured_accel_over' in M:
         meas += (f" (tolerance {M['measured_accel_tolerance'] * 100:.0f} %, {M['measured_accel_over']} samples over, "
-                 f"{M['measured_accel_source']})")
+                 f"{M['measured_accel_source']}; {M.get('controller_stops', 0)} controller-side stops apart)")
     else:
         meas += f" ({M.get('measured_accel_source', 'n/a')})"
     return cmd + '; ' + meas

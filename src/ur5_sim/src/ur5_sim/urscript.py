@@ -292,6 +292,7 @@ class ScriptExecutor:
         self.programs_rejected = 0
         self.last_error = None
         self.last_command_time = None   # controller time when the last program was started
+        self.moving_stops = 0           # stops (stopj, program end) begun while the arm was moving
 
     @property
     def running(self):
@@ -327,6 +328,7 @@ class ScriptExecutor:
         while self.program is not None:
             if self.pc >= len(self.program):
                 self.program = None
+                self._count_stop()
                 self.ctrl.stop(self._brake_a)     # program ended: brake to rest
                 break
             name, args = self.program[self.pc]
@@ -347,6 +349,7 @@ class ScriptExecutor:
             c.speed(np.array(a['qd']), a['a'])
             self._brake_a = a['a']
         elif name == 'stopj':
+            self._count_stop()
             c.stop(a['a'])
             self._brake_a = a['a']
         elif name == 'servoj':
@@ -355,6 +358,10 @@ class ScriptExecutor:
         elif name == 'movej':
             c.move(np.array(a['q']), a['a'], a['v'], a['t'])
             self._brake_a = a['a']
+
+    def _count_stop(self):
+        if not self.ctrl.at_rest and np.any(np.abs(self.ctrl.qd) > 1e-3):
+            self.moving_stops += 1
 
     def _finished(self, name, a):
         eps = 1e-9
