@@ -17,8 +17,9 @@ session_replay_node): it refuses a bag whose topic types have md5 sums that diff
 installed definitions, naming the topic. `read_raw()` gives the undecoded messages to publish.
 
 The reference session src/hand_teleop_control/sessions/reference_session.bag (seed 1, the
-simulator's scene, the control nodes' hand mapping and hands, bz2 chunks) is regenerated,
-byte for byte, with:
+simulator's scene, the control nodes' hand mapping and hands, bz2 chunks) is regenerated with the
+command below (byte for byte on the machine that made it; elsewhere libm/SIMD rounding may differ in
+the last bits of a float, so its test compares decoded values within a tolerance):
 
     source scripts/env.sh
     src/hand_teleop_control/scripts/generate_session.py --seed 1 \

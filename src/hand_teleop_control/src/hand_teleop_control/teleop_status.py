@@ -28,7 +28,7 @@ ARM_LAWS = (REACHING, MANIPULATING)
 # Event names of the arm nodes (control_laws.ArmController) by TeleopStatus total.
 LIMIT_EVENTS = frozenset(('velocity_limit', 'joint_limit', 'workspace', 'tracking_limit', 'rejected'))
 SINGULARITY_EVENTS = frozenset(('singularity',))
-STALE_EVENTS = frozenset(('stale_hand', 'stale_joint_states', 'bad_joint_states'))
+STALE_EVENTS = frozenset(('stale_hand', 'hand_stop', 'stale_joint_states', 'bad_joint_states'))
 
 
 def param_specs():
