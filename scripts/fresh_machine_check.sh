@@ -6,8 +6,10 @@
 #   2. inside it: git clones this workspace's HEAD and runs scripts/bootstrap.sh (the only stage with
 #      network: it reaches the package registries),
 #   3. in its own network namespace (loopback only): ./scripts/run_demo.sh --no-cameras, which must
-#      end with the demo's SUCCESS line, then ./scripts/run_tests.sh (FRESH_CHECK_SCOPE=full, the
-#      default) or only its unit + console stages (=quick), with 0 failed.
+#      end with the demo's SUCCESS line, then ./scripts/run_tests.sh with 0 failed: only its unit +
+#      console stages (FRESH_CHECK_SCOPE=quick, the default in CI: the host's run of the same commit
+#      runs every rostest, and the root adds to that the install, the demo and the browser tests) or
+#      the whole suite (=full, ~11 min more).
 # Usage: scripts/fresh_machine_check.sh [RESULTS_DIR]. Writes RESULTS_DIR/fresh_machine_check.xml (one
 # JUnit case per stage) and copies the inner suite's results to RESULTS_DIR/fresh_root/. Downloads
 # (.debs, wheels, npm tarballs) are cached in $FRESH_CHECK_CACHE (default /var/cache/hand_teleop_ci).
@@ -18,7 +20,7 @@ set -uo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 RESULTS="$(mkdir -p "${1:-$WS/build/test_results}" && cd "${1:-$WS/build/test_results}" && pwd)"
 CACHE="${FRESH_CHECK_CACHE:-/var/cache/hand_teleop_ci}"
-SCOPE="${FRESH_CHECK_SCOPE:-full}"
+SCOPE="${FRESH_CHECK_SCOPE:-quick}"
 # Stage time limits (s): a stage that exceeds its limit fails (a hung stage must not hang CI).
 T_ROOT=900 T_BOOTSTRAP=1800 T_DEMO=900 T_TESTS=2400
 SUITE="$RESULTS/fresh_machine_check.xml"

@@ -22,6 +22,8 @@
   <test_depend>ur5_sim</test_depend>          <!-- finger joint map the 3-D view must match -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>rosgraph</test_depend>
+  <test_depend>rosnode</test_depend>          <!-- console_browser_test finds node pids (pause/kill tests) -->
   <test_depend>rospack</test_depend>         <!-- test_install_space.py runs `rospack find` -->
   <test_depend>python3-rospkg</test_depend>
   <test_depend>std_msgs</test_depend>
