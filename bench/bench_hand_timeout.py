@@ -29,7 +29,7 @@ import yaml
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from bench_tracking import REACHING, MANIPULATING, evaluate, hand_message, start_q  # noqa: E402
+from bench_tracking import REACHING, MANIPULATING, circle_step, evaluate, hand_message, start_q  # noqa: E402
 from benchlib import print_table  # noqa: E402
 
 
@@ -75,11 +75,8 @@ def run(law, speed, hand_timeout, hand_stop_timeout, drop_rate, stop_at=None, ra
         if t_frame <= t_tick:
             q, qd = advance(q, qd, t_frame - t)
             t = t_frame
-            el = t - rest
-            kk = 0.0 if el < 0 else min(1.0, el / ramp, max(0.0, (total - 0.5 - rest - el) / ramp))
-            phase += w * kk / rate
-            off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])
-            yaw = yaw_amp * math.sin(phase) if law == MANIPULATING else 0.0
+            phase, off, yaw = circle_step(phase, t, rest, ramp, total, w, rate, radius,
+                                          yaw_amp if law == MANIPULATING else 0.0)
             k += 1
             log.append((t, off, yaw))
             t_frame += 1.0 / rate
@@ -100,7 +97,7 @@ def run(law, speed, hand_timeout, hand_stop_timeout, drop_rate, stop_at=None, ra
         cmd = ctrl.step(t, law, q, t, qd)
         if cmd is not None and ctrl.last_frame_arrival is not None and np.any(cmd.velocities) and \
                 t - ctrl.last_frame_arrival > hand_stop_timeout:
-            cmd = ctrl.emergency_stop(t, 'hand_stop')
+            cmd = ctrl.hard_stop(t)
             hard_on, hard = True, hard + 1
         acc = ns.stop_acceleration if hard_on else ns.speedj_acceleration
         if cmd is not None:

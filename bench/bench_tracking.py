@@ -48,6 +48,17 @@ from hand_teleop_control import so3  # noqa: E402
 REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
 
 
+def circle_step(phase, t, rest, ramp, total, w, rate, radius, yaw_amp):
+    """One hand frame of the test circle at time t [s]: (new phase [rad], palm offset [m], yaw
+    [rad]). At rest for `rest` s, angular speed w [rad/s] ramped in and out over `ramp` s, ending
+    0.5 s before `total`; frames at `rate` Hz."""
+    el = t - rest
+    kk = 0.0 if el < 0 else min(1.0, el / ramp, max(0.0, (total - 0.5 - rest - el) / ramp))
+    phase += w * kk / rate
+    off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])
+    return phase, off, yaw_amp * math.sin(phase)
+
+
 def rot_z(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -176,11 +187,8 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
         if t_frame <= t_tick:
             q = q + qd * (t_frame - t)
             t = t_frame
-            el = t - rest
-            kk = 0.0 if el < 0 else min(1.0, el / ramp, max(0.0, (total - 0.5 - rest - el) / ramp))
-            phase += w * kk / rate
-            off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])
-            yaw = yaw_amp * math.sin(phase) if law == MANIPULATING else 0.0
+            phase, off, yaw = circle_step(phase, t, rest, ramp, total, w, rate, radius,
+                                          yaw_amp if law == MANIPULATING else 0.0)
             k += 1
             seen = off + rng.normal(0.0, noise, 3) if noise > 0.0 else off
             msg = hand_message(Human_Orion, M, mapping.scale, home, seen, yaw, 1.0, rospy.Time.from_sec(1000.0 + t),
