@@ -203,3 +203,21 @@ def test_a_step_in_the_stream_is_caught():
     # and so is continuing the command before the stop (within a_max over the 46 ms gap)
     s[-1] = (0.046, v * 1.4, 3.0, 'n')
     assert ra.judge_command_stream(s, lim.qd_max, lim.a_max)['frames_over'] == 0
+
+
+def test_hard_stop_then_resume():
+    """The arm node's hard stop (hand input older than hand_stop_timeout): zero speed at once, sent
+    with the stop acceleration (a stop, counted apart); when frames come again the motion restarts
+    from rest within a_max."""
+    c = moving_cell()
+    node = c.nodes[c.mode]
+    c.move(c.cfg.dt)                 # the next control cycle: the hard stop replaces its command
+    cmd = node.hard_stop(c.t)
+    assert not np.any(cmd.velocities) and cmd.events == ['hand_stop']
+    c.send(c.mode, cmd.velocities, 40.0)        # published by the node itself
+    for _ in range(6):               # no input: the controller brakes at 40 rad/s^2 to rest
+        c.move(c.cfg.dt)
+    assert not np.any(c.v)
+    c.run(0.5)                       # frames again
+    assert np.max(np.abs(c.v)) > 0.1, 'the arm should move again'
+    assert c.judge()['stop_commands'] == 1
