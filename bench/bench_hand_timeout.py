@@ -40,7 +40,7 @@ def run(law, speed, hand_timeout, hand_stop_timeout, drop_rate, stop_at=None, ra
     import rospy
     from hand_teleop_msgs.msg import Human_Orion
     from hand_teleop_control import control_params as cp
-    from hand_teleop_control import ur5_kinematics as kin
+    from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.control_laws import ArmController
     from hand_teleop_control.hand_pipeline import HandPipeline
     with open(os.path.join(WS, 'src', 'hand_teleop_control', 'config',

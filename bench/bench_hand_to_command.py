@@ -84,7 +84,7 @@ class Bench:
                     self.node_parts.append((parts['wake'], parts['compute'], parts['publish']))
 
     def _arm(self):
-        from hand_teleop_control.ur5_kinematics import JOINT_NAMES
+        from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES
         last = time.monotonic()
         while True:
             time.sleep(0.008)

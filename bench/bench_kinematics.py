@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Bench: UR5 analytic IK/FK (hand_teleop_control.ur5_kinematics) beside pybullet's numeric IK.
+"""Bench: UR5 analytic IK/FK (hand_teleop_kinematics.ur5_kinematics) beside pybullet's numeric IK.
 
 Poses: random joint vectors in (-pi, pi]^6 -> FK target; the seed/reference is the generating
 joints plus N(0, 0.05 rad) noise (a teleop-like warm start). pybullet solves the same targets on a
@@ -20,9 +20,7 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src',
-                                'hand_teleop_control', 'src'))
-from hand_teleop_control import ur5_kinematics as K  # noqa: E402
+from hand_teleop_kinematics import ur5_kinematics as K
 
 PI = math.pi
 

@@ -3,7 +3,7 @@
 simulator, driven by a synthetic hand, judged on the simulator's ground truth (/sim/tcp_pose,
 /sim/joint_states).
 
-Graph: tests/system/launch/bringup_under_test.launch (the bringup with sim:=true, no bridge, no
+Graph: src/hand_teleop_system_tests/system/launch/bringup_under_test.launch (the bringup with sim:=true, no bridge, no
 cameras) on a private roscore, ground truth at --truth-rate Hz; the graph nodes and this bench run
 under SCHED_FIFO --fifo, as in the main job and the system tests.
 
@@ -41,9 +41,9 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(WS, 'tests', 'system'))
+sys.path.insert(0, os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system'))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
-from hand_teleop_control import so3  # noqa: E402
+from hand_teleop_kinematics import so3  # noqa: E402
 
 REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
 
@@ -159,7 +159,7 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
     import yaml
     from hand_teleop_msgs.msg import Human_Orion
     from hand_teleop_control import control_params as cp
-    from hand_teleop_control import ur5_kinematics as kin
+    from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.arm_node import HandPipeline
     from hand_teleop_control.control_laws import ArmController
     cfg_file = os.path.join(WS, 'src', 'hand_teleop_control', 'config',
@@ -221,7 +221,7 @@ def start_q(lift):
     """Joints with tool0 `lift` m above its q0 position (same orientation): at q0 the finger-tip
     point is only 6 cm above the control nodes' workspace floor, whose braking cap would limit
     horizontal motion too."""
-    from hand_teleop_control import ur5_kinematics as kin
+    from hand_teleop_kinematics import ur5_kinematics as kin
     B = kin.forward(np.array(Q0))
     B[2, 3] += lift
     r = kin.inverse_nearest(B, np.array(Q0))
@@ -515,7 +515,7 @@ def main():
             events = EventCounter(rospy)
             time.sleep(3.0)            # nodes connect, gripper activates
             if a.fifo > 0:
-                from hand_teleop_control import realtime
+                from hand_teleop_common import realtime
                 fifo = realtime.prioritise_graph(rospy.get_name(), a.fifo)
                 missing = set(realtime.GRAPH_NODES) - {n.rsplit('/', 1)[-1] for n in fifo}
                 if missing:

@@ -3,7 +3,7 @@
 
   client mode (no ROS):  python3 bench/ur_driver_bench.py client [--seconds 5]
       In-process fake controller streaming 1060-byte packets at 125 Hz on loopback, read by
-      hand_teleop_control.ur_client.RealtimeClient: packet rate, inter-arrival jitter, and the
+      hand_teleop_ur_driver.ur_client.RealtimeClient: packet rate, inter-arrival jitter, and the
       send_script -> controller-socket latency of speedj lines.
   ros mode (a running driver, e.g. against ur5_sim):
       python3 bench/ur_driver_bench.py ros [--seconds 5] [--move]
@@ -31,8 +31,8 @@ def table(rows):
 
 
 def client_bench(seconds):
-    from hand_teleop_control import ur_protocol as up
-    from hand_teleop_control.ur_client import RealtimeClient
+    from hand_teleop_ur_driver import ur_protocol as up
+    from hand_teleop_ur_driver.ur_client import RealtimeClient
 
     srv = socket.socket()
     srv.bind(('127.0.0.1', 0))

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The main job: simulated pick-and-place driven by the recorded reference hand session.
 
-1. roslaunch launch/demo.launch (its own roscore on a free port): ur5_sim, UR + gripper drivers,
+1. roslaunch hand_teleop_bringup demo.launch (its own roscore on a free port): ur5_sim, UR + gripper drivers,
    publishing regulator, control nodes, rosbridge endpoint, and a rosbag recorder;
 2. waits until the cell is up (/joint_states from the UR driver, gripper status from its driver);
 3. puts the control graph and the player under SCHED_FIFO (as a robot PC runs its control stack;
@@ -27,9 +27,9 @@ import traceback
 import xmlrpc.client
 
 WS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TOOLS = os.path.join(WS, 'src', 'hand_teleop_control', 'scripts')
+TOOLS = os.path.join(WS, 'src', 'hand_teleop_sessions', 'scripts')
 FIFO_PRIORITY = 10   # SCHED_FIFO priority of the control graph and the player during the run
-DEFAULT_SESSION = os.path.join(WS, 'src', 'hand_teleop_control', 'sessions', 'reference_session.bag')
+DEFAULT_SESSION = os.path.join(WS, 'src', 'hand_teleop_sessions', 'sessions', 'reference_session.bag')
 
 
 def free_port():
@@ -159,7 +159,7 @@ def main():
     ap.add_argument('--no-cameras', action='store_true', help='do not render the three cameras')
     ap.add_argument('--startup-timeout', type=float, default=60.0,
                     help='s to wait for the master and the cell (roslaunch dying ends the wait at once)')
-    ap.add_argument('--launch', default=os.path.join(WS, 'launch', 'demo.launch'), help=argparse.SUPPRESS)
+    ap.add_argument('--launch', default=os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'demo.launch'), help=argparse.SUPPRESS)
     args = ap.parse_args()
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%dT%H%M%SZ')
@@ -184,7 +184,7 @@ def main():
             print(f'[demo] the end of the roslaunch log:\n{log_tail(log.name)}', file=sys.stderr)
             return 2
         import rospy
-        from hand_teleop_control import realtime
+        from hand_teleop_common import realtime
         time.sleep(1.0)  # recorder subscriptions settle
         fifo = realtime.prioritise_graph(rospy.get_name(), FIFO_PRIORITY)
         print(f'[demo] SCHED_FIFO {FIFO_PRIORITY} for the control graph: '

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: bootstrap, then bring up the whole graph on the simulator (launch/demo.launch:
+# The main job: bootstrap, then bring up the whole graph on the simulator (src/hand_teleop_bringup/launch/demo.launch:
 # roscore, ur5_sim, drivers, regulator, control nodes, bridge), play the reference hand session
 # into it, record the run and print the outcome table; the report goes to report/<date>/.
 set -uo pipefail

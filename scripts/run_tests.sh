@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of the workspace after bootstrapping it:
-#   1. pytest unit tests of the pure modules (no roscore): src/*/test/unit, tests/unit
+#   1. pytest unit tests of the pure modules (no roscore): src/*/test/unit, src/hand_teleop_system_tests/unit
 #   2. catkin run_tests: gtest (regulator policy) and every package's rostests, including the
 #      system rostests of tests/ (package hand_teleop_system_tests)
 #   3. catkin_lint of all packages
@@ -33,7 +33,7 @@ case "$SCOPE" in
 esac
 
 echo "== [1/4] unit tests (pytest, no roscore)"
-mapfile -t unit_dirs < <(ls -d src/*/test/unit tests/unit 2>/dev/null)
+mapfile -t unit_dirs < <(ls -d src/*/test/unit src/hand_teleop_system_tests/unit 2>/dev/null)
 python3 -m pytest -q -p no:cacheprovider "${unit_dirs[@]}" --junitxml="$RESULTS/pytest/unit.xml" \
   || status=1
 

@@ -15,7 +15,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>hand_teleop_msgs</exec_depend>
-  <exec_depend>hand_teleop_control</exec_depend>
+  <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>rosservice</exec_depend>
   <exec_depend>roslib</exec_depend>
   <exec_depend>genpy</exec_depend>

@@ -12,21 +12,18 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>hand_teleop_control</exec_depend>
+  <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>hand_teleop_bridge</exec_depend>
   <exec_depend>hand_teleop_msgs</exec_depend>
   <exec_depend>nodejs</exec_depend>        <!-- npm ci of web/ deps at bootstrap -->
   <test_depend>rostest</test_depend>
-  <test_depend>hand_teleop_system_tests</test_depend>
-  <test_depend>chromium</test_depend>
   <test_depend>ur5_sim</test_depend>          <!-- finger joint map the 3-D view must match -->
+  <test_depend>hand_teleop_description</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
-  <test_depend>rosgraph</test_depend>
-  <test_depend>rosnode</test_depend>          <!-- console_browser_test finds node pids (pause/kill tests) -->
   <test_depend>rospack</test_depend>         <!-- test_install_space.py runs `rospack find` -->
   <test_depend>python3-rospkg</test_depend>
-  <test_depend>std_msgs</test_depend>
-  <test_depend>sensor_msgs</test_depend>
-  <test_depend>python3-numpy</test_depend>
+  <export>
+    <architecture_independent/>
+  </export>
 </package>

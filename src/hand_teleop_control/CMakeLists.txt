@@ -8,18 +8,11 @@ catkin_package()
 catkin_install_python(PROGRAMS
   nodes/gesture_mode_node.py
   nodes/grasping_node.py
-  nodes/gripper_driver_node.py
   nodes/manipulating_node.py
   nodes/reaching_node.py
-  nodes/session_replay_node.py
   nodes/teleop_status_node.py
-  nodes/ur_driver_node.py
-  scripts/analyze_session.py
-  scripts/generate_session.py
-  scripts/physics_check_session.py
-  scripts/play_session.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY config launch sessions DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -6,10 +6,9 @@ catkin_python_setup()
 catkin_package()
 
 catkin_install_python(PROGRAMS
-  nodes/generate_cell_urdf.py
   nodes/ur5_sim_node.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

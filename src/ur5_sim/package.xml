@@ -14,15 +14,20 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>hand_teleop_control</exec_depend>
-  <exec_depend>robot_state_publisher</exec_depend>  <!-- launch/description.launch -->
+  <exec_depend>hand_teleop_common</exec_depend>
+  <exec_depend>hand_teleop_kinematics</exec_depend>
+  <exec_depend>hand_teleop_ur_driver</exec_depend>   <!-- URScript / realtime codec -->
+  <exec_depend>hand_teleop_gripper</exec_depend>     <!-- Modbus codec + 3F register map -->
+  <exec_depend>hand_teleop_description</exec_depend>
   <exec_depend>tf2_ros</exec_depend>                <!-- the cameras' static TF -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-pybullet</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <export>
+    <architecture_independent/>
+  </export>
 </package>

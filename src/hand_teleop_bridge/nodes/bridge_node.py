@@ -16,8 +16,8 @@ from hand_teleop_bridge.ros_backend import RosBackend
 from hand_teleop_bridge.session import ClientSession, SessionConfig
 from hand_teleop_bridge.type_registry import TypeRegistry
 from hand_teleop_bridge.ws_server import BridgeServer
-from hand_teleop_control import node_runner
-from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_common import node_runner
+from hand_teleop_common.ros_params import load_private_params
 
 
 def _log(level, text):

@@ -13,8 +13,8 @@ import rospy
 
 from hand_teleop_console import console_params
 from hand_teleop_console.http_server import ConsoleServer, missing_vendor_files
-from hand_teleop_control import node_runner
-from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_common import node_runner
+from hand_teleop_common.ros_params import load_private_params
 
 # nodes/ in the source package, <prefix>/lib/hand_teleop_console when installed.
 NODE_DIR = os.path.dirname(os.path.realpath(__file__))

@@ -12,7 +12,7 @@ import { state, reportError, reportWarning, guard } from './state.js';
 import { gripperJointValues } from './gripper_joints.js';
 
 const MIN_RENDER_INTERVAL_MS = 66;                 // <= 15 renders/s
-const CANISTER = { radius: 0.033, height: 0.115 };   // ur5_sim/config/scene.yaml defaults
+const CANISTER = { radius: 0.033, height: 0.115 };   // hand_teleop_description/config/scene.yaml defaults
 
 function webglAvailable() {
   try {

@@ -17,10 +17,10 @@ from hand_teleop_msgs.msg import Human_Orion
 from std_msgs.msg import String
 
 from hand_teleop_control import control_params as cp
-from hand_teleop_control import node_runner
+from hand_teleop_common import node_runner
 from hand_teleop_control.gestures import GestureClassifier
 from hand_teleop_control.hand_mapping import from_msg, hand_of, map_hand
-from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_common.ros_params import load_private_params
 
 
 class GestureModeNode:

@@ -31,11 +31,11 @@ from hand_teleop_msgs.msg import Human_Orion, SModel_robot_output
 from std_msgs.msg import Bool, String
 
 from hand_teleop_control import control_params as cp
-from hand_teleop_control import node_runner
+from hand_teleop_common import node_runner
 from hand_teleop_control.control_laws import MANIPULATING, GraspController
 from hand_teleop_control.hand_mapping import hand_of
-from hand_teleop_control.robotiq_registers import COMMAND_FIELDS
-from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_gripper.robotiq_registers import COMMAND_FIELDS
+from hand_teleop_common.ros_params import load_private_params
 
 GRIPPER_COMMANDS = ('activate', 'open', 'close', 'reset')
 

@@ -17,9 +17,9 @@ from hand_teleop_msgs.msg import SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from hand_teleop_control import node_runner
-from hand_teleop_control.robotiq_registers import STATUS_FIELDS
-from hand_teleop_control.ros_params import load_private_params
+from hand_teleop_common import node_runner
+from hand_teleop_gripper.robotiq_registers import STATUS_FIELDS
+from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_control.teleop_status import StatusConfig, TeleopStatusAggregator, param_specs
 
 ARM_NODES = ('/reaching_node', '/manipulating_node')

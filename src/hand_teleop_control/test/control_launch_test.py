@@ -8,7 +8,7 @@ import numpy as np
 import rosgraph
 import rospy
 import rostest
-from teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, fist, hand_publisher, mode_publisher, set_mode,
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, fist, hand_publisher, mode_publisher, set_mode,
                                speed_steps, stream, wait_connected, wait_for)
 
 

@@ -9,7 +9,7 @@ import rospy
 import rostest
 from std_msgs.msg import String
 
-from teleop_test_utils import Recorder, hand_publisher, human, stream, wait_connected, wait_for
+from hand_teleop_testing.teleop_test_utils import Recorder, hand_publisher, human, stream, wait_connected, wait_for
 
 
 def right(grab, roll_deg, pinch=0.0):

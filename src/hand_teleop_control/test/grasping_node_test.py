@@ -9,7 +9,7 @@ import rospy
 import rostest
 from hand_teleop_msgs.msg import SModel_robot_output
 
-from teleop_test_utils import (MANIP, REACHING, Recorder, hand_publisher, human, left_hand, mode_publisher, set_mode,
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, Recorder, hand_publisher, human, left_hand, mode_publisher, set_mode,
                                stream, wait_connected)
 
 

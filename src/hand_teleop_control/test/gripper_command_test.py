@@ -12,7 +12,7 @@ import rostest
 from hand_teleop_msgs.msg import SModel_robot_output
 from std_msgs.msg import Bool, String
 
-from teleop_test_utils import (MANIP, Recorder, hand_publisher, left_hand, mode_publisher, set_mode, status_of,
+from hand_teleop_testing.teleop_test_utils import (MANIP, Recorder, hand_publisher, left_hand, mode_publisher, set_mode, status_of,
                                stream, wait_connected, wait_for)
 
 POSITION_MAX, FORCE, COMMAND_SPEED = 255, 100, 128      # config/grasping.yaml

@@ -11,7 +11,7 @@ import rospy
 import rostest
 from std_msgs.msg import String
 
-from teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, hand_publisher, human, left_hand,
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, hand_publisher, human, left_hand,
                                mode_publisher, rotvec_between, set_mode, status_of, stream, wait_connected)
 
 

@@ -10,7 +10,7 @@ import rospy
 import rostest
 from std_msgs.msg import String
 
-from teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, fist, hand_publisher,
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, fist, hand_publisher,
                                mode_publisher, set_mode, speed_steps, status_of, stream, wait_connected, wait_for)
 
 QD_MAX = np.array([1.0, 1.0, 1.5, 2.0, 2.0, 2.0])

@@ -13,7 +13,7 @@ import rostest
 from hand_teleop_msgs.msg import SModel_robot_output, TeleopStatus
 from std_msgs.msg import Bool, String
 
-from teleop_test_utils import (A_MAX, MANIP, REACHING, STEP_MAX, FakeArm, Recorder, fist, hand_publisher,
+from hand_teleop_testing.teleop_test_utils import (A_MAX, MANIP, REACHING, STEP_MAX, FakeArm, Recorder, fist, hand_publisher,
                                mode_publisher, set_mode, status_of, stream, wait_connected, wait_for)
 
 

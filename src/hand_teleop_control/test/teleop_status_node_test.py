@@ -15,7 +15,7 @@ from hand_teleop_msgs.msg import SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
+from hand_teleop_testing.teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
 
 GRIP = dict(gACT=1, gIMC=3, gGTO=1, gSTA=0, gPOA=10, gPOB=11, gPOC=12)
 

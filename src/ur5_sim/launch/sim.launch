@@ -4,7 +4,7 @@
        robot it sets no robot_description and publishes no arm TF: the bringup's description.launch
        does that on the drivers' /joint_states, sim or real. To look at the simulator alone:
        roslaunch ur5_sim description.launch joint_states:=/sim/joint_states. -->
-  <arg name="scene" default="$(find ur5_sim)/config/scene.yaml"/>
+  <arg name="scene" default="$(find hand_teleop_description)/config/scene.yaml"/>
   <arg name="sim_config" default="$(find ur5_sim)/config/sim.yaml"/>
   <arg name="gripper_port" default="1502"/>   <!-- Modbus TCP port of the simulated gripper -->
   <arg name="cameras" default="true"/>

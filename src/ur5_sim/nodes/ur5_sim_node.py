@@ -30,10 +30,11 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, TimeReferen
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
-from hand_teleop_control.ros_params import load_private_params
-from ur5_sim import ur5_model
+from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_kinematics import ur5_model
 from ur5_sim.cameras import CameraProcess, default_cameras, snapshot
-from ur5_sim.sim_params import SCENE_PARAMS, SIM_PARAMS, cell_config
+from hand_teleop_description.scene_params import SCENE_PARAMS
+from ur5_sim.sim_params import SIM_PARAMS, cell_config
 from ur5_sim.sim_runtime import SimRuntime
 
 
@@ -193,7 +194,7 @@ def main():
     can_pub = rospy.Publisher('/sim/canister_pose', PoseStamped, queue_size=5)
     rtf_pub = rospy.Publisher('/sim/real_time_factor', Float64, queue_size=1)
     # Deeper queue than the truth topics: a truth sample whose /sim/time is lost has no known
-    # simulated time (tests/system/judge.simulated_times).
+    # simulated time (src/hand_teleop_system_tests/system/judge.simulated_times).
     time_pub = rospy.Publisher('/sim/time', TimeReference, queue_size=100)
     stop_pub = rospy.Publisher('/sim/controller_stop', TimeReference, queue_size=100)
     stops_seen = [runtime.cell.script.moving_stops]

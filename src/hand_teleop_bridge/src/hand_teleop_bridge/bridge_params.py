@@ -1,5 +1,5 @@
 """Declared parameters of the bridge node (config/bridge.yaml documents each one; no ROS import)."""
-from hand_teleop_control.params import Param, validate
+from hand_teleop_common.params import Param, validate
 
 from hand_teleop_bridge import wire
 from hand_teleop_bridge.allow_list import AllowList

@@ -11,7 +11,7 @@ from hand_teleop_bridge.errors import ConversionError, ProtocolError
 from hand_teleop_bridge.fragments import FragmentAssembler
 from hand_teleop_bridge.send_queue import StreamQueue
 from hand_teleop_bridge.type_registry import TypeRegistry, normalise
-from hand_teleop_control.params import ParamError
+from hand_teleop_common.params import ParamError
 
 REG = TypeRegistry()
 
@@ -215,7 +215,7 @@ def test_auth_check():
 # ---------------------------------------------------------------- params
 def test_bridge_yaml_is_complete_and_valid():
     import os
-    from hand_teleop_control.params import load_yaml
+    from hand_teleop_common.params import load_yaml
     path = os.path.join(os.path.dirname(__file__), '..', '..', 'config', 'bridge.yaml')
     raw = load_yaml(path)
     assert set(raw) == {p.name for p in bridge_params.SPECS}

@@ -2,7 +2,7 @@
 and the page configuration (/config.json) built from them."""
 import re
 
-from hand_teleop_control.params import Param, validate
+from hand_teleop_common.params import Param, validate
 
 DEFAULT_CAMERAS = ['/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed']
 _TOPIC = re.compile(r'^/[A-Za-z][A-Za-z0-9_/]*$')

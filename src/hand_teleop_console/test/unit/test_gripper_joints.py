@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from ur5_sim import urdf_gen, world
+from hand_teleop_description import urdf_gen
+from ur5_sim import world
 
 WEB = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'web')
 COUNTS = list(range(0, 256)) + [-5, 300, 139.5, 140.5]

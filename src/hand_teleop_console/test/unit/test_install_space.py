@@ -79,8 +79,8 @@ def test_files_installed(install):
     missing = [v for v in VENDOR_FILES.values() if not os.path.isfile(os.path.join(share, 'node_modules', v))]
     assert not missing, 'npm files the console serves, not installed (CMakeLists.txt install rules): %s' % missing
     argv, env = in_install(prefix, tmp, 'rospack find hand_teleop_console && python3 -c '
-                                        '"import hand_teleop_console, hand_teleop_control; '
-                                        'print(hand_teleop_console.__file__); print(hand_teleop_control.__file__)"')
+                                        '"import hand_teleop_console, hand_teleop_common; '
+                                        'print(hand_teleop_console.__file__); print(hand_teleop_common.__file__)"')
     out = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split()

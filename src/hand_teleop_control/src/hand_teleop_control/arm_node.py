@@ -44,11 +44,11 @@ from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hand_teleop_control import control_params as cp
-from hand_teleop_control import node_runner, realtime
+from hand_teleop_common import node_runner, realtime
 from hand_teleop_control.control_laws import REACHING, ArmController
 from hand_teleop_control.hand_pipeline import HandPipeline
-from hand_teleop_control.ros_params import load_private_params
-from hand_teleop_control.ur5_kinematics import JOINT_NAMES
+from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES
 
 
 def set_fifo_priority(priority):

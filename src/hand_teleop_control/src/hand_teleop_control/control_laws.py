@@ -79,8 +79,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from hand_teleop_control import safety, so3
-from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control import safety
+from hand_teleop_kinematics import so3
+from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.hand_mapping import MappedHand
 
 REACHING = 'reaching'

@@ -1,14 +1,13 @@
-"""Declared parameters of the control nodes (and, for the docs, of teleop_status_node and
-session_replay_node) and builders from a validated namespace to the
-pure configs (no ROS import). README tables: `python3 -m hand_teleop_control.control_params`."""
+"""Declared parameters of the control nodes (reaching, manipulating, grasping, gesture mode, teleop
+status) and builders from a validated namespace to the pure configs (no ROS import). README tables: `python3 -m hand_teleop_control.control_params`."""
 import math
 
-from hand_teleop_control import safety, session_replay, teleop_status
+from hand_teleop_control import safety, teleop_status
 from hand_teleop_control.control_laws import ArmConfig, GraspConfig, MANIPULATING, REACHING
 from hand_teleop_control.filters import OneEuroParams
 from hand_teleop_control.gestures import GestureConfig
 from hand_teleop_control.hand_mapping import UNITY2ROS, HandMapping, check_unity_to_base
-from hand_teleop_control.params import Param
+from hand_teleop_common.params import Param
 
 TWO_PI = 2.0 * math.pi
 
@@ -228,11 +227,10 @@ NODE_SPECS = {
     'grasping_node': grasp_param_specs,
     'gesture_mode_node': gesture_param_specs,
     'teleop_status_node': teleop_status.param_specs,
-    'session_replay_node': session_replay.param_specs,
 }
 
 if __name__ == '__main__':
-    from hand_teleop_control.params import describe
+    from hand_teleop_common.params import describe
     for node, specs in NODE_SPECS.items():
         print(f'\n### {node}\n')
         print(describe(specs()))

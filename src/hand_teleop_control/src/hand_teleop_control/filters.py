@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hand_teleop_control import so3
+from hand_teleop_kinematics import so3
 
 
 @dataclass(frozen=True)

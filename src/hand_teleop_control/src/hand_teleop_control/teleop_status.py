@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Optional, Sequence
 
-from hand_teleop_control.params import Param
+from hand_teleop_common.params import Param
 
 REACHING = 'reaching'
 MANIPULATING = 'manipulating/grasping'

@@ -2,7 +2,7 @@
 an ArmController with hand frames and 125 Hz ticks interleaved on a simulated clock."""
 import numpy as np
 
-from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.hand_mapping import HandMapping, HandSample, map_hand
 

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from hand_teleop_control import safety, so3
-from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control import safety
+from hand_teleop_kinematics import so3
+from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import (MANIPULATING, REACHING, ArmConfig, GraspConfig,
                                               GraspController, f_P, f_S, hand_rotation_change, joint_speed,
                                               manipulating_target, reaching_target)

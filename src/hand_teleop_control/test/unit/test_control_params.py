@@ -6,7 +6,7 @@ import pytest
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import MANIPULATING, REACHING
-from hand_teleop_control.params import ParamError, load_yaml, validate
+from hand_teleop_common.params import ParamError, load_yaml, validate
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
 FILES = {'reaching_node': 'reaching.yaml', 'manipulating_node': 'manipulating.yaml',

@@ -124,7 +124,7 @@ def test_ideal_arm_correction_is_idle():
 
 
 def test_manipulating_rotation_shortfall_is_made_up():
-    from hand_teleop_control import so3
+    from hand_teleop_kinematics import so3
 
     def fn(t):
         a = 0.5 * min(t, 0.6)                               # 0.3 rad about Unity up

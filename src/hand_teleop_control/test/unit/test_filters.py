@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from hand_teleop_control import so3
+from hand_teleop_kinematics import so3
 from hand_teleop_control.filters import OneEuroParams, OneEuroPosition, OneEuroRotation, smoothing_factor
 
 RATE = 100.0     # Hz, Leap-like frame rate

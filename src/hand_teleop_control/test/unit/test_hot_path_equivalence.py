@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from hand_teleop_control import so3
-from hand_teleop_control import ur5_kinematics as K
+from hand_teleop_kinematics import so3
+from hand_teleop_kinematics import ur5_kinematics as K
 from hand_teleop_control.filters import OneEuroParams, OneEuroRotation, smoothing_factor
 
 

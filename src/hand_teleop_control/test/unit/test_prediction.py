@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from hand_teleop_control import control_params as cp
-from hand_teleop_control import safety, so3
-from hand_teleop_control import ur5_kinematics as kin
+from hand_teleop_control import safety
+from hand_teleop_kinematics import so3
+from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmConfig
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import MappedHand

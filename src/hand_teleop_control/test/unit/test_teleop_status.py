@@ -2,7 +2,7 @@
 detection and event totals (episodes, not cycles)."""
 import json
 
-from hand_teleop_control.params import validate
+from hand_teleop_common.params import validate
 from hand_teleop_control.teleop_status import (StatusConfig, TeleopStatusAggregator, gripper_activated,
                                                object_detected, param_specs)
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ur5_sim import ur5_model
+from hand_teleop_kinematics import ur5_model
 from ur5_sim.gripper_model import GripperModel
 from ur5_sim.joint_controller import JointController
 from ur5_sim.urscript import ScriptExecutor
@@ -93,7 +93,7 @@ class SimCell:
 
     # ----- state for the servers
     def realtime_values(self):
-        """Field dict for hand_teleop_control.ur_protocol.pack_realtime (3.4 layout)."""
+        """Field dict for hand_teleop_ur_driver.ur_protocol.pack_realtime (3.4 layout)."""
         q, qd, tau = self.world.arm_state()
         T = self.world.tool0_base()
         tv = ur5_model.tool_vector(T)

@@ -3,7 +3,7 @@
 Inputs are the robot-output registers as a dict (rACT, rMOD, rGTO, rATR, rGLV, rICF, rICS, rPRA,
 rSPA, rFRA, rPRB, ..., rFRS); outputs are the robot-input registers as a dict (gACT, gMOD, gGTO,
 gIMC, gSTA, gDTA..gDTS, gFLT, gPRA, gPOA, gCUA, ...). The byte packing lives in
-hand_teleop_control.robotiq_registers. Behaviour figures (leap_and_robotiq.md §4.2-4.5):
+hand_teleop_gripper.robotiq_registers. Behaviour figures (leap_and_robotiq.md §4.2-4.5):
 
 * activation: rACT 0->1 starts an activation motion (gIMC=1, fingers open) lasting
   `activation_time`, then gIMC=3; rACT=0 resets (gIMC=0, faults cleared, fingers unpowered:

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ur5_sim import ur5_model
+from hand_teleop_kinematics import ur5_model
 
 
 def _sync_ramp(qd, qd_goal, a, dt):

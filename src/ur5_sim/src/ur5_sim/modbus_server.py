@@ -6,10 +6,10 @@ from address 0 (a partial write updates only the registers written); every reply
 request's transaction and unit id (the gripper does not filter on unit id). Malformed requests
 get Modbus exception responses (illegal function / data address / data value); a header that
 cannot be Modbus TCP (protocol id != 0, absurd length) closes the connection because the stream
-cannot be resynchronised. Codecs: hand_teleop_control.modbus_tcp and robotiq_registers.
+cannot be resynchronised. Codecs: hand_teleop_gripper.modbus_tcp and robotiq_registers.
 """
-from hand_teleop_control import modbus_tcp as mb
-from hand_teleop_control import robotiq_registers as rr
+from hand_teleop_gripper import modbus_tcp as mb
+from hand_teleop_gripper import robotiq_registers as rr
 
 from ur5_sim.io_hub import Connection, listen
 

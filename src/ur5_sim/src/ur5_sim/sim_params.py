@@ -1,10 +1,9 @@
-"""Declared parameters of the ur5_sim node (pure, no ROS): config/sim.yaml (servers, rates,
-cameras) and config/scene.yaml (cell layout), validated with hand_teleop_control.params."""
+"""Declared parameters of the ur5_sim node (pure, no ROS): config/sim.yaml (servers, rates, cameras),
+validated with hand_teleop_common.params. The cell layout (scene.yaml) is declared in
+hand_teleop_description.scene_params."""
 import math
 
-from hand_teleop_control.params import Param
-
-from ur5_sim import ur5_model
+from hand_teleop_common.params import Param
 
 
 def _rate_multiple_of_125(v):
@@ -37,19 +36,6 @@ SIM_PARAMS = (
     Param('jpeg_quality', int, 80, '', 'JPEG quality 1..95', min=1, max=95),
 )
 
-SCENE_PARAMS = (
-    Param('table_height', float, 0.75, 'm', 'table top above the floor (robot base_link is bolted to it)',
-          min=0.3, max=1.5),
-    Param('q0', list, list(ur5_model.Q0), 'rad', 'initial joints shoulder_pan..wrist_3', length=6),
-    Param('canister_xy', list, [0.60, 0.25], 'm', 'canister centre (x, y) in base_link', length=2),
-    Param('canister_yaw', float, 0.0, 'rad', 'canister rotation about z', min=-math.pi, max=math.pi),
-    Param('canister_radius', float, 0.033, 'm', 'canister radius', min=0.01, max=0.1),
-    Param('canister_height', float, 0.115, 'm', 'canister height', min=0.02, max=0.4),
-    Param('canister_mass', float, 0.02, 'kg', 'canister mass (empty aluminium can)', min=0.001, max=2.0),
-    Param('canister_friction', float, 0.8, '', 'canister Coulomb friction coefficient', min=0.05, max=3.0),
-    Param('place_target_xyz', list, [0.50, -0.20, 0.0575], 'm',
-          'where the canister should be put down (centre, base_link)', length=3),
-)
 
 
 def cell_config(p):
@@ -64,4 +50,4 @@ def cell_config(p):
                       gripper_mode_change_time=p.gripper_mode_change_time)
 
 
-__all__ = ['SIM_PARAMS', 'SCENE_PARAMS', 'cell_config']
+__all__ = ['SIM_PARAMS', 'cell_config']

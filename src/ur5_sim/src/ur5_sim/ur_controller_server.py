@@ -5,10 +5,10 @@ state at 10 Hz), 30002 secondary (robot state at 10 Hz), 30003 realtime (1060-by
 packets at 125 Hz). Every port also accepts URScript: the byte stream is split into programs
 (ScriptFramer) and each program replaces the running one (ScriptExecutor); rejected programs are
 counted and reported through `on_log`, nothing moves. Packets are built with the shared codec
-hand_teleop_control.ur_protocol and sent with one send() each, TCP_NODELAY, on the controller
+hand_teleop_ur_driver.ur_protocol and sent with one send() each, TCP_NODELAY, on the controller
 clock (a realtime packet every 0.008 s of simulated time, a state message every 0.1 s).
 """
-from hand_teleop_control import ur_protocol
+from hand_teleop_ur_driver import ur_protocol
 
 from ur5_sim.io_hub import Connection, listen
 from ur5_sim.urscript import ScriptFramer

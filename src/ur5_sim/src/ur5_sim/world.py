@@ -17,7 +17,8 @@ import tempfile
 import numpy as np
 import pybullet as pb
 
-from ur5_sim import ur5_model, urdf_gen
+from hand_teleop_description import urdf_gen
+from hand_teleop_kinematics import ur5_model
 
 DEG = math.pi / 180.0
 J1_LOWER, J1_UPPER = 0.0495, 1.2218

@@ -3,7 +3,7 @@ force ranges, object detection, modes, and the status bytes of the manual's work
 (leap_and_robotiq.md §4.3) through the shared register codec."""
 import pytest
 
-from hand_teleop_control import robotiq_registers as rr
+from hand_teleop_gripper import robotiq_registers as rr
 from ur5_sim.gripper_model import (FINGERS, GripperModel, force_newton, speed_counts_per_s,
                                    STROKE_MM)
 

@@ -4,11 +4,13 @@ import os
 
 import pytest
 
-from hand_teleop_control.params import ParamError, load_yaml, validate
+from hand_teleop_common.params import ParamError, load_yaml, validate
 from ur5_sim.realtime_loop import RealTimeLoop
-from ur5_sim.sim_params import SCENE_PARAMS, SIM_PARAMS, cell_config
+from hand_teleop_description.scene_params import SCENE_PARAMS
+from ur5_sim.sim_params import SIM_PARAMS, cell_config
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
+SCENE_CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'hand_teleop_description', 'config')
 
 
 class FakeClock:
@@ -73,9 +75,9 @@ def _commented(path):
             assert '#' in s, '%s: key without a comment: %s' % (path, s)
 
 
-@pytest.mark.parametrize('name, specs', [('sim.yaml', SIM_PARAMS), ('scene.yaml', SCENE_PARAMS)])
-def test_config_files_valid_and_commented(name, specs):
-    path = os.path.join(CONFIG, name)
+@pytest.mark.parametrize('path, specs', [(os.path.join(CONFIG, 'sim.yaml'), SIM_PARAMS),
+                                          (os.path.join(SCENE_CONFIG, 'scene.yaml'), SCENE_PARAMS)])
+def test_config_files_valid_and_commented(path, specs):
     raw = load_yaml(path)
     assert set(raw) == {p.name for p in specs}        # every declared key present
     validate(specs, raw)

@@ -9,10 +9,10 @@ import time
 import numpy as np
 import pytest
 
-from hand_teleop_control import modbus_tcp as mb
-from hand_teleop_control import robotiq_registers as rr
-from hand_teleop_control import ur_protocol as up
-from ur5_sim import ur5_model
+from hand_teleop_gripper import modbus_tcp as mb
+from hand_teleop_gripper import robotiq_registers as rr
+from hand_teleop_ur_driver import ur_protocol as up
+from hand_teleop_kinematics import ur5_model
 from ur5_sim.sim_runtime import SimRuntime
 
 

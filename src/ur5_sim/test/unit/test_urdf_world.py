@@ -7,11 +7,12 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from ur5_sim import ur5_model, urdf_gen
+from hand_teleop_description import urdf_gen
+from hand_teleop_kinematics import ur5_model
 from ur5_sim.cell import CellConfig, SimCell
 from ur5_sim.world import World, finger_angles, finger_position, scissor_angle, scissor_position
 
-URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf')
+URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'hand_teleop_description', 'urdf')
 
 
 @pytest.fixture(scope='module')
