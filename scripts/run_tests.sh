@@ -7,7 +7,7 @@
 #   4. the fresh-machine check (scripts/fresh_machine_check.sh: the README's two commands in a new
 #      Debian 12 root; its stages and its inner suite's results are counted here too). Not run inside
 #      that root (HAND_TELEOP_IN_FRESH_ROOT=1); HAND_TELEOP_FRESH_CHECK=0 skips it, which counts as a skip.
-# HAND_TELEOP_TEST_SCOPE=quick runs only the unit tests and the console package's rostests in step 2.
+# HAND_TELEOP_TEST_SCOPE=quick runs only the unit tests and the browser console system test in step 2.
 # Results (JUnit XML) go to build/test_results; the script ends with one summary line
 # "N passed, N failed" and exits non-zero if anything failed, errored, was skipped or did not run.
 set -uo pipefail
@@ -28,7 +28,7 @@ status=0
 SCOPE="${HAND_TELEOP_TEST_SCOPE:-full}"
 case "$SCOPE" in
   full) run_tests_target=run_tests ;;
-  quick) run_tests_target=run_tests_hand_teleop_console ;;
+  quick) run_tests_target=run_tests_hand_teleop_system_tests_rostest_system_console_browser.test ;;
   *) echo "HAND_TELEOP_TEST_SCOPE must be full or quick, not '$SCOPE'" >&2; exit 2 ;;
 esac
 
