@@ -10,12 +10,10 @@
  */
 import { state, guard, setText, bytes } from './state.js';
 import { ageText } from './freshness.js';
+import { ALARM_EVENTS } from './vocabulary.js';   // recent_events names that are limits/faults
 
 const PENDING_TIMEOUT_MS = 5000;
 export const RELEASE_HOLD_MS = 1000;
-// recent_events names that are limits/faults (teleop_status.py categories); others are informative.
-const ALARM_EVENTS = new Set(['velocity_limit', 'joint_limit', 'workspace', 'tracking_limit', 'rejected', 'singularity',
-  'stale_hand', 'stale_joint_states', 'bad_joint_states', 'gripper_command_ignored']);
 const STOP_TEXT = { released: 'released: the arm follows the hand', stopping: 'STOP engaged, arm braking',
   stopped: 'STOPPED: arm at rest' };
 
