@@ -25,7 +25,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchlib import ProcessStallDetector, StallDetector  # noqa: E402
 from hand_teleop_control import control_params as cp
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
+from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import HandSample, map_hand
 from hand_teleop_common.params import validate

@@ -43,9 +43,8 @@ WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system'))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
 from hand_teleop_kinematics import so3  # noqa: E402
-
-REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
 
 
 def circle_step(phase, t, rest, ramp, total, w, rate, radius, yaw_amp):

@@ -12,6 +12,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>hand_teleop_msgs</exec_depend>
+  <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>hand_teleop_kinematics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <export>

@@ -18,6 +18,7 @@ from std_msgs.msg import String
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner
+from hand_teleop_common.vocabulary import HAND_TOPIC, SYSTEM_MODE_TOPIC
 from hand_teleop_control.gestures import GestureClassifier
 from hand_teleop_control.hand_mapping import from_msg, hand_of, map_hand
 from hand_teleop_common.ros_params import load_private_params
@@ -38,9 +39,9 @@ class GestureModeNode:
         self.wake = threading.Event()
         self._hand = None
         self.last_reject = ''
-        self.pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+        self.pub = rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
         self.status_pub = rospy.Publisher('~status', String, queue_size=1)
-        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(HAND_TOPIC, Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
 
     def _on_hand(self, msg):
         with self.lock:

@@ -32,7 +32,8 @@ from std_msgs.msg import Bool, String
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner
-from hand_teleop_control.control_laws import MANIPULATING, GraspController
+from hand_teleop_common.vocabulary import HAND_TOPIC, MANIPULATING, SOFTWARE_STOP_TOPIC, SYSTEM_MODE_TOPIC
+from hand_teleop_control.control_laws import GraspController
 from hand_teleop_control.hand_mapping import hand_of
 from hand_teleop_gripper.robotiq_registers import COMMAND_FIELDS
 from hand_teleop_common.ros_params import load_private_params
@@ -62,9 +63,9 @@ class GraspingNode:
         self.counts = {}
         self.pub = rospy.Publisher('/SModelRobotOutput', SModel_robot_output, queue_size=1, tcp_nodelay=True)
         self.status_pub = rospy.Publisher('~status', String, queue_size=1)
-        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber('/teleop/software_stop', Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(HAND_TOPIC, Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(SYSTEM_MODE_TOPIC, String, self._on_mode, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(SOFTWARE_STOP_TOPIC, Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/teleop/gripper_command', String, self._on_command, queue_size=10)
 
     def _on_hand(self, msg):

@@ -3,7 +3,7 @@
 closed (grab_strength >= c1), the UR5 tool0 position follows the palm displacement with the
 orientation held; publishes /joint_speed_temp. See hand_teleop_control.arm_node."""
 from hand_teleop_control.arm_node import main
-from hand_teleop_control.control_laws import REACHING
+from hand_teleop_common.vocabulary import REACHING
 
 if __name__ == '__main__':
     main(REACHING, 'reaching_node')

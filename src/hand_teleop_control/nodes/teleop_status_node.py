@@ -18,6 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from hand_teleop_common import node_runner
+from hand_teleop_common.vocabulary import JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
 from hand_teleop_gripper.robotiq_registers import STATUS_FIELDS
 from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_control.teleop_status import StatusConfig, TeleopStatusAggregator, param_specs
@@ -36,8 +37,8 @@ class TeleopStatusNode:
             rospy.Subscriber(node + '/status', String, self._on_arm, callback_args=node, queue_size=5)
         rospy.Subscriber('/grasping_node/status', String, self._on_grasp, queue_size=5)
         rospy.Subscriber('/SModelRobotInput', SModel_robot_input, self._on_gripper, queue_size=5)
-        rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=5)
-        rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=5)
+        rospy.Subscriber(JOINT_STATES_TOPIC, JointState, self._on_joints, queue_size=5)
+        rospy.Subscriber(SYSTEM_MODE_TOPIC, String, self._on_mode, queue_size=5)
 
     def _feed(self, fn, *args):
         try:

@@ -48,6 +48,7 @@ import rosgraph
 import rosnode
 import rospkg
 import rospy
+from hand_teleop_common.vocabulary import IDLE, MANIPULATING, REACHING
 from hand_teleop_msgs.msg import Human_Orion, SModel_robot_input
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
@@ -60,8 +61,7 @@ from ur5_sim import world  # noqa: E402
 # The console's Playwright driver lives beside the console's node_modules (playwright-core).
 CONSOLE_TEST = os.path.join(rospkg.RosPack().get_path('hand_teleop_console'), 'test')
 CAMERAS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
-MODE_BUTTONS = (('#btn-mode-manipulating', 'manipulating/grasping'), ('#btn-mode-reaching', 'reaching'),
-                ('#btn-mode-idle', 'idle'))
+MODE_BUTTONS = (('#btn-mode-manipulating', MANIPULATING), ('#btn-mode-reaching', REACHING), ('#btn-mode-idle', IDLE))
 ARM_JOINTS = sr.ARM_JOINTS
 FINGERS = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}   # register finger -> URDF prefix
 FINGER_JOINTS = [FINGERS[f] + 'joint_%d' % k for f in 'ABC' for k in (1, 2, 3)]
@@ -636,7 +636,7 @@ class ConsoleBrowser(unittest.TestCase):
         b.call('set_range', selector='#vhand-grab', value=0)
         t0 = self.ros.now()
         b.call('click', selector='#btn-mode-reaching')
-        sr.wait_for(lambda: 'reaching' in self.ros.modes_since(t0), 10.0, '/system_mode reaching on ROS')
+        sr.wait_for(lambda: REACHING in self.ros.modes_since(t0), 10.0, '/system_mode reaching on ROS')
         b.wait('document.querySelector("#btn-mode-reaching").dataset.confirmed === "true"', 10,
                'reaching button confirmed')
         sr.wait_for(lambda: len(self.ros.hand_frames_since(t_en)) > 30, 10.0,

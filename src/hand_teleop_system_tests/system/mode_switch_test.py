@@ -25,8 +25,7 @@ from std_msgs.msg import String
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
-
-REACHING, MANIPULATING = 'reaching', 'manipulating/grasping'
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
 
 
 def angular_speeds(t, quats):

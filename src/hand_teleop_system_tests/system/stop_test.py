@@ -31,6 +31,7 @@ import unittest
 import numpy as np
 import rospy
 from hand_teleop_common import realtime
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
 from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -38,7 +39,7 @@ import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
 
 VICTIMS = {'kill_regulator': '/publishing_regulator', 'kill_ur_driver': '/ur_driver'}
-CONTROL_NODE = {'reaching': '/reaching_node', 'manipulating/grasping': '/manipulating_node'}
+CONTROL_NODE = {REACHING: '/reaching_node', MANIPULATING: '/manipulating_node'}
 
 
 def victim_pids():

@@ -17,6 +17,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from hand_teleop_common import realtime
+from hand_teleop_common.vocabulary import JOINT_NAMES
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState, TimeReference
@@ -24,8 +25,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 import judge
 
-ARM_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-              'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+ARM_JOINTS = JOINT_NAMES
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 

@@ -11,12 +11,11 @@ import pytest
 from roslaunch.config import ROSLaunchConfig
 from roslaunch.xmlloader import XmlLoader
 
+from hand_teleop_common.vocabulary import JOINT_NAMES as ARM_JOINTS
 from hand_teleop_description import urdf_gen
 
 WS = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 BRINGUP = os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'bringup.launch')
-ARM_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-              'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 
 
 class _CountingConfig(ROSLaunchConfig):

@@ -16,11 +16,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from hand_teleop_common.vocabulary import JOINT_NAMES
 from hand_teleop_ur_driver import ur_protocol as up
 
 PORT = 25003
-JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-          'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
+JOINTS = list(JOINT_NAMES)
 
 
 class FakeController:

@@ -45,10 +45,11 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner, realtime
-from hand_teleop_control.control_laws import REACHING, ArmController
+from hand_teleop_common.vocabulary import (HAND_TOPIC, JOINT_NAMES, JOINT_STATES_TOPIC, REACHING, SOFTWARE_STOP_TOPIC,
+                                           SYSTEM_MODE_TOPIC)
+from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.hand_pipeline import HandPipeline
 from hand_teleop_common.ros_params import load_private_params
-from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES
 
 
 def set_fifo_priority(priority):
@@ -117,11 +118,11 @@ class ArmNode:
         self.events = {}
         self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=1, tcp_nodelay=True)
         self.status_pub = rospy.Publisher('~status', String, queue_size=1)
-        rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=HAND_QUEUE,
+        rospy.Subscriber(HAND_TOPIC, Human_Orion, self._on_hand, queue_size=HAND_QUEUE,
                          tcp_nodelay=True)
-        rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber('/teleop/software_stop', Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(SYSTEM_MODE_TOPIC, String, self._on_mode, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(JOINT_STATES_TOPIC, JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(SOFTWARE_STOP_TOPIC, Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber('/joint_speed', JointTrajectory, self._on_command, queue_size=64, tcp_nodelay=True)
         rospy.loginfo('%s: %s control on the %s hand, %.0f Hz tick', rospy.get_name(), law, ns.hand, ns.rate)
 

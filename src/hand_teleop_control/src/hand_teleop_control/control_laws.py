@@ -79,14 +79,12 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from hand_teleop_common.vocabulary import ARM_MODES, MANIPULATING, REACHING
 from hand_teleop_control import safety
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.hand_mapping import MappedHand
 
-REACHING = 'reaching'
-MANIPULATING = 'manipulating/grasping'
-ARM_MODES = (REACHING, MANIPULATING)
 REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
 REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
 PREDICTION_SPEED_FLOOR = 0.02  # m/s, hand speeds well below this get (almost) no prediction lead

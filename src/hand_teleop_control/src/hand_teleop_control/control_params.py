@@ -3,7 +3,8 @@ status) and builders from a validated namespace to the pure configs (no ROS impo
 import math
 
 from hand_teleop_control import safety, teleop_status
-from hand_teleop_control.control_laws import ArmConfig, GraspConfig, MANIPULATING, REACHING
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
+from hand_teleop_control.control_laws import ArmConfig, GraspConfig
 from hand_teleop_control.filters import OneEuroParams
 from hand_teleop_control.gestures import GestureConfig
 from hand_teleop_control.hand_mapping import UNITY2ROS, HandMapping, check_unity_to_base

@@ -31,7 +31,7 @@ from typing import Optional
 
 import numpy as np
 
-from hand_teleop_control.control_laws import MANIPULATING, REACHING
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
 from hand_teleop_control.hand_mapping import MappedHand
 
 THUMBS_UP = 'thumbs_up'

@@ -20,15 +20,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional, Sequence
 
 from hand_teleop_common.params import Param
-
-REACHING = 'reaching'
-MANIPULATING = 'manipulating/grasping'
-ARM_LAWS = (REACHING, MANIPULATING)
-
-# Event names of the arm nodes (control_laws.ArmController) by TeleopStatus total.
-LIMIT_EVENTS = frozenset(('velocity_limit', 'joint_limit', 'workspace', 'tracking_limit', 'rejected'))
-SINGULARITY_EVENTS = frozenset(('singularity',))
-STALE_EVENTS = frozenset(('stale_hand', 'hand_stop', 'stale_joint_states', 'bad_joint_states'))
+from hand_teleop_common.vocabulary import ARM_MODES, LIMIT_EVENTS, SINGULARITY_EVENTS, STALE_EVENTS
 
 
 def param_specs():
@@ -218,7 +210,7 @@ class TeleopStatusAggregator:
         stop = self.software_stop(t)
         present = any(d.get('hand_present') is True for d in arms.values())
         clutch = False
-        if not stop and self.mode in ARM_LAWS:
+        if not stop and self.mode in ARM_MODES:
             for d in arms.values():
                 if d.get('law') == self.mode and d.get('clutch_engaged') is True:
                     clutch = True
@@ -244,5 +236,4 @@ class TeleopStatusAggregator:
         )
 
 
-__all__ = ['param_specs', 'StatusConfig', 'TeleopStatusAggregator', 'object_detected', 'gripper_activated',
-           'LIMIT_EVENTS', 'SINGULARITY_EVENTS', 'STALE_EVENTS']
+__all__ = ['param_specs', 'StatusConfig', 'TeleopStatusAggregator', 'object_detected', 'gripper_activated']

@@ -40,16 +40,14 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
+from hand_teleop_common.vocabulary import JOINT_NAMES, MANIPULATING, REACHING
+from hand_teleop_common.vocabulary import REPORT_LIMIT_EVENTS as LIMIT_EVENTS
 from hand_teleop_kinematics import so3
 from hand_teleop_sessions import session_bag
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.hand_mapping import HandMapping, HandSample as MapSample, InvalidHand, map_hand
 
-REACHING = 'reaching'
-MANIPULATING = 'manipulating/grasping'
 CAMERA_TOPICS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
-LIMIT_EVENTS = ('velocity_limit', 'joint_limit', 'workspace', 'singularity', 'rejected',
-                'acceleration_limit')
 # 3F palm box corners and the gripper TCP in tool0 [m] (src/hand_teleop_description/urdf: palm 0.12 x 0.09 x 0.11
 # centred 0.045 m along tool0 z; gripper_tcp 0.1525 m along z)
 GRIPPER_POINTS = np.array([[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045]
@@ -112,9 +110,6 @@ class RunData:
     sim_js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # rad/s, arm joints
     sim_js_tsim: np.ndarray = field(default_factory=lambda: np.zeros(0))     # their simulated time (/sim/time)
     controller_stops: List[float] = field(default_factory=list)   # /sim/controller_stop stamps [s]
-
-
-JOINT_NAMES = kin.JOINT_NAMES
 
 
 def _pos(msg):

@@ -13,10 +13,11 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
+from hand_teleop_common.vocabulary import JOINT_NAMES, MANIPULATING, REACHING  # noqa: E402
 from hand_teleop_sessions import run_analysis as ra  # noqa: E402
 from hand_teleop_sessions import session_bag  # noqa: E402
 
-MODE_COLORS = {ra.REACHING: '#4c72b0', ra.MANIPULATING: '#dd8452'}
+MODE_COLORS = {REACHING: '#4c72b0', MANIPULATING: '#dd8452'}
 
 
 def _save(fig, out_dir, name, written):
@@ -83,7 +84,7 @@ def plot_joint_speeds(d: ra.RunData, cfg: ra.RunConfig, out_dir, written, notes)
             ax.plot(d.js_t - t0, d.js_qd[:, j], lw=0.8, alpha=0.8, label='/joint_states velocity')
         for s in (-1, 1):
             ax.axhline(s * cfg.qd_max[j], color='tab:red', ls='--', lw=0.8)
-        ax.set_ylabel(f'{ra.JOINT_NAMES[j].replace("_joint", "")}\n[rad/s]', fontsize=8)
+        ax.set_ylabel(f'{JOINT_NAMES[j].replace("_joint", "")}\n[rad/s]', fontsize=8)
     axs[0].legend(fontsize=7, loc='upper right')
     axs[0].set_title('joint speeds (red: control-node limits)')
     axs[-1].set_xlabel('t [s]')

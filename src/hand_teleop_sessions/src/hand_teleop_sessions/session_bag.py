@@ -36,8 +36,10 @@ import numpy as np
 from rosbags.rosbag1 import Reader, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-LEAP_TOPIC = '/leap_motion_input'
-MODE_TOPIC = '/system_mode'
+from hand_teleop_common.vocabulary import HAND_TOPIC, SYSTEM_MODE_TOPIC
+
+LEAP_TOPIC = HAND_TOPIC
+MODE_TOPIC = SYSTEM_MODE_TOPIC
 HUMAN_TYPE = 'hand_teleop_msgs/msg/Human_Orion'
 HAND_TYPE = 'hand_teleop_msgs/msg/Hand_Orion'
 STRING_TYPE = 'std_msgs/msg/String'

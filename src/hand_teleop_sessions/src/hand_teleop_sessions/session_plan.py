@@ -59,11 +59,9 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
 from hand_teleop_kinematics import so3
 from hand_teleop_control.hand_mapping import HandMapping
-
-REACHING = 'reaching'
-MANIPULATING = 'manipulating/grasping'
 CLUTCH_GRAB = 0.9          # c1 of Algorithm 1
 GRIP_GRAB = 0.1            # c2 of Algorithm 3 (f_P = 0 below)
 

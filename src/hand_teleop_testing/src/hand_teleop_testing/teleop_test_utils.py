@@ -10,10 +10,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
+from hand_teleop_common.vocabulary import HAND_TOPIC, JOINT_NAMES, JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP, REACHING  # noqa: F401 (the rostests import them from here)
 from hand_teleop_kinematics import ur5_kinematics as kin
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
-REACHING, MANIP = 'reaching', 'manipulating/grasping'
 A_MAX, DT = 3.0, 0.008              # config/reaching.yaml, manipulating.yaml: a_max, 1 / rate
 STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
 
@@ -71,7 +72,7 @@ class FakeArm:
         #  header.stamp s: ROS time at which the hand frame behind the command reached the node)
         self.commands = []
         self.publishing = True
-        self.pub = rospy.Publisher('/joint_states', JointState, queue_size=5)
+        self.pub = rospy.Publisher(JOINT_STATES_TOPIC, JointState, queue_size=5)
         self.sub = rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True)
         self._stop = False
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -96,7 +97,7 @@ class FakeArm:
                 q, qd = self.q.copy(), self.qd.copy()
             t_prev = now
             if self.publishing:
-                byname = dict(zip(kin.JOINT_NAMES, zip(q, qd)))
+                byname = dict(zip(JOINT_NAMES, zip(q, qd)))
                 byname['finger_1_joint_1'] = (0.0, 0.0)
                 js = JointState(name=self.NAMES)
                 js.header.stamp = rospy.Time.now()
@@ -194,11 +195,11 @@ def status_of(recorder, t0):
 
 def hand_publisher():
     """/leap_motion_input, as Unity publishes it."""
-    return rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=10, tcp_nodelay=True)
+    return rospy.Publisher(HAND_TOPIC, Human_Orion, queue_size=10, tcp_nodelay=True)
 
 
 def mode_publisher():
-    return rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+    return rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
 
 
 def set_mode(pub, mode, settle=0.0):
