@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as K
 
 PI = math.pi
@@ -69,23 +70,6 @@ def ur5_urdf() -> str:
                '<child link="tool0"/><origin xyz="0 0.0823 0" rpy="%s"/></joint>' % _f((-PI / 2, 0, 0)))
     out.append('</robot>')
     return '\n'.join(out)
-
-
-def rot_to_quat_xyzw(R):
-    """Rotation matrix -> unit quaternion (x, y, z, w)."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax([R[0, 0], R[1, 1], R[2, 2]]))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k]) * 2
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (R[j, i] + R[i, j]) / s
-    q[k] = (R[k, i] + R[i, k]) / s
-    q[3] = (R[k, j] - R[j, k]) / s
-    return tuple(q)
 
 
 # ---- numpy-vectorised closed form (bench comparison only) --------------------------------------
@@ -221,7 +205,7 @@ def main():
                   len(ok), len(qs)))
 
         npb = min(args.pybullet_poses, len(qs))
-        targets = [(T[:3, 3].tolist(), rot_to_quat_xyzw(T[:3, :3])) for T in Ts[:npb]]
+        targets = [(T[:3, 3].tolist(), so3.quaternion_from_matrix(T[:3, :3])) for T in Ts[:npb]]
         for label, iters, thr in (('pybullet calculateInverseKinematics (default)', 20, 1e-4),
                                   ('pybullet calculateInverseKinematics (200 it)', 200, 1e-10)):
             def solve(pos, quat, seed, iters=iters, thr=thr):

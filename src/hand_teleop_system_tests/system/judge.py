@@ -143,14 +143,11 @@ def acceleration_violations(t, qd, a_max, tol=0.25, min_dt=0.016, exclude=(), t_
             [float(x) for x in qdd.max(axis=0)])
 
 
-quat_matrix = so3.matrix_from_quaternion
-
-
 def lowest_gripper_z(tcp_xyz, tcp_quat, points=GRIPPER_POINTS_TOOL0):
     """Per sample, the lowest base_link z [m] of the gripper points (tool0 pose series)."""
     out = np.empty(len(tcp_xyz))
     for k, (p, q) in enumerate(zip(tcp_xyz, tcp_quat)):
-        out[k] = float(np.min((quat_matrix(q) @ points.T)[2] + p[2]))
+        out[k] = float(np.min((so3.matrix_from_quaternion(q) @ points.T)[2] + p[2]))
     return out
 
 
@@ -175,4 +172,4 @@ def max_step(t, x, window=None):
 __all__ = ['GRIPPER_POINTS_TOOL0', 'longest_true_run', 'pick_and_place', 'time_to_rest',
            'simulated_times', 'physics_time', 'finite_difference_acceleration', 'speed_violations',
            'acceleration_violations',
-           'quat_matrix', 'lowest_gripper_z', 'max_step']
+           'lowest_gripper_z', 'max_step']

@@ -26,17 +26,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
 from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
+from hand_teleop_kinematics import so3  # noqa: E402
 
 
 def angular_speeds(t, quats):
     """|omega| [rad/s] between consecutive orientation samples (quaternions x, y, z, w)."""
-    out = []
-    for k in range(1, len(t)):
-        q0, q1 = np.asarray(quats[k - 1]), np.asarray(quats[k])
-        c = min(1.0, abs(float(np.dot(q0, q1))) / (np.linalg.norm(q0) * np.linalg.norm(q1)))
-        dt = max(t[k] - t[k - 1], 1e-6)
-        out.append(2.0 * np.arccos(c) / dt)
-    return np.array(out)
+    return np.array([so3.quaternion_angle(quats[k - 1], quats[k]) / max(t[k] - t[k - 1], 1e-6)
+                     for k in range(1, len(t))])
 
 
 class ModeSwitch(unittest.TestCase):

@@ -25,6 +25,7 @@ import rosgraph
 import rospy
 import rostest
 import tf2_ros
+from hand_teleop_kinematics import so3
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -50,12 +51,6 @@ MOVE_LAG = 0.025            # s
 MOVE_SPEED = 0.3            # rad/s, peak joint speed of MOTION
 MOTION = np.array([1.0, -0.6, 0.8, -1.0, 1.0, 1.0])   # joint speed directions of the motion
 MOTION_TIME = 3.0           # s: sin^2 speed ramp up and down (zero speed at both ends)
-
-
-def _rot_angle(qa, qb):
-    """Angle [rad] between two unit quaternions (x, y, z, w)."""
-    d = abs(float(np.dot(qa, qb)))
-    return 2.0 * math.acos(min(1.0, d))
 
 
 class FramePublishers:
@@ -140,7 +135,7 @@ class RobotModel(unittest.TestCase):
         d = self.truth.arrays()
         p_tf, q_tf = self._tf(rospy.Time(0))
         dp = float(np.linalg.norm(p_tf - d['tcp_p'][-1]))
-        dr = _rot_angle(q_tf, d['tcp_q'][-1])
+        dr = so3.quaternion_angle(q_tf, d['tcp_q'][-1])
         print('%s: TF - truth %.4f mm, %.4f mrad' % (what, dp * 1e3, dr * 1e3))
         self.assertLess(dp, REST_POS_TOL, '%s: TF tool0 %.3f mm from the truth' % (what, dp * 1e3))
         self.assertLess(dr, REST_ROT_TOL, '%s: TF tool0 %.3f mrad from the truth' % (what, dr * 1e3))

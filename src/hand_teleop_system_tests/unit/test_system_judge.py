@@ -1,6 +1,5 @@
 """Unit tests of the system tests' verdict arithmetic (src/hand_teleop_system_tests/system/judge.py), no ROS: each verdict
 must pass on a good synthetic record and fail on a bad one."""
-import math
 import os
 import sys
 
@@ -158,13 +157,6 @@ def test_max_step():
     assert step == pytest.approx(0.06) and at == pytest.approx(0.5)
     step, _ = judge.max_step(t, x, window=(0.6, 0.9))
     assert step == pytest.approx(0.01)
-
-
-def test_quat_matrix_is_rotation():
-    q = (math.sin(0.3), 0.0, 0.0, math.cos(0.3))
-    R = judge.quat_matrix(q)
-    assert np.allclose(R @ R.T, np.eye(3)) and np.isclose(np.linalg.det(R), 1.0)
-    assert np.allclose(R @ [0, 1, 0], [0, math.cos(0.6), math.sin(0.6)])
 
 
 def test_physics_time_takes_out_a_dropped_backlog():

@@ -21,8 +21,8 @@ from hand_teleop_ur_driver import ur_protocol as up
 from hand_teleop_common.params import Param
 from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_ur_driver.ur_client import RealtimeClient, read_controller_version
-from hand_teleop_ur_driver.ur_speed_command import (JOINT_NAMES, SpeedCommandError, SpeedjScheduler,
-                                                  SpeedLimits, command_from_point)
+from hand_teleop_common.vocabulary import JOINT_NAMES
+from hand_teleop_ur_driver.ur_speed_command import SpeedCommandError, SpeedjScheduler, SpeedLimits, command_from_point
 
 
 def _nonempty(v):

@@ -31,7 +31,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
 from hand_teleop_common.ros_params import load_private_params
-from hand_teleop_kinematics import ur5_model
+from hand_teleop_kinematics import so3, ur5_model
 from ur5_sim.cameras import CameraProcess, default_cameras, snapshot
 from hand_teleop_description.scene_params import SCENE_PARAMS
 from ur5_sim.sim_params import SIM_PARAMS, cell_config
@@ -46,26 +46,9 @@ def _pose_msg(stamp, frame, T):
     m = PoseStamped()
     m.header.stamp, m.header.frame_id = stamp, frame
     m.pose.position.x, m.pose.position.y, m.pose.position.z = map(float, T[:3, 3])
-    q = _quat(T[:3, :3])
+    q = so3.quaternion_from_matrix(T[:3, :3])
     m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = q
     return m
-
-
-def _quat(R):
-    """(x, y, z, w) of a rotation matrix."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax([R[0, 0], R[1, 1], R[2, 2]]))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (R[j, i] + R[i, j]) / s
-    q[k] = (R[k, i] + R[i, k]) / s
-    q[3] = (R[k, j] - R[j, k]) / s
-    return tuple(q)
 
 
 class CameraPublisher:
@@ -118,7 +101,7 @@ class CameraPublisher:
             t.child_frame_id = c.name + '_optical_frame'
             t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = map(float, eye)
             (t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
-             t.transform.rotation.w) = _quat(R)
+             t.transform.rotation.w) = so3.quaternion_from_matrix(R)
             msgs.append(t)
         self._tf.sendTransform(msgs)
 
@@ -232,7 +215,7 @@ def main():
         tcp_pub.publish(_pose_msg(stamp, 'base_link', T_bl_world @ world.tool0_world()))
         pos, quat = world.canister_pose()
         Tc = np.eye(4)
-        Tc[:3, :3] = ur5_model.matrix_from_quaternion(quat)
+        Tc[:3, :3] = so3.matrix_from_quaternion(quat)
         Tc[:3, 3] = pos
         can_pub.publish(_pose_msg(stamp, 'base_link', T_bl_world @ Tc))
 

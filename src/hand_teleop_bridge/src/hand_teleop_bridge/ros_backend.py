@@ -178,10 +178,6 @@ class RosBackend:
             del self._pubs[topic]
         pub.publisher.unregister()
 
-    def publisher_count(self):
-        with self._lock:
-            return len(self._pubs)
-
     # ---------------------------------------------------------------- subscribing
     def subscribe(self, owner, topic, cls, sink):
         with self._lock:
@@ -226,10 +222,6 @@ class RosBackend:
                 return
             del self._subs[topic]
         sub.subscriber.unregister()
-
-    def subscriber_count(self):
-        with self._lock:
-            return len(self._subs)
 
     def _callback(self, msg, sub):
         t = rospy.get_rostime()

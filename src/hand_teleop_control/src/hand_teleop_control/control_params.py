@@ -13,10 +13,6 @@ from hand_teleop_common.params import Param
 TWO_PI = 2.0 * math.pi
 
 
-def _positive_list(v):
-    return None if all(x > 0 for x in v) else 'all elements must be > 0'
-
-
 def _hand_params(default_side):
     return [
         Param('hand', str, default_side, '', 'which Human_Orion hand drives this node', choices=('left', 'right')),

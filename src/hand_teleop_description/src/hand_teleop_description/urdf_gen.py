@@ -18,34 +18,38 @@ import math
 import os
 import sys
 
+from hand_teleop_kinematics import ur5_model
+
 PI = math.pi
+_D1, _A2, _A3, _D5 = ur5_model.DH_D[0], ur5_model.DH_A[1], ur5_model.DH_A[2], ur5_model.DH_D[4]
 
-# UR5 chain (URD-k): (joint, parent, child, xyz, rpy, axis, lower, upper, velocity, effort)
-UR5_JOINTS = (
-    ('shoulder_pan_joint', 'base_link', 'shoulder_link', (0, 0, 0.089159), (0, 0, 0), (0, 0, 1),
-     -2 * PI, 2 * PI, PI, 150.0),
-    ('shoulder_lift_joint', 'shoulder_link', 'upper_arm_link', (0, 0.13585, 0), (0, PI / 2, 0), (0, 1, 0),
-     -2 * PI, 2 * PI, PI, 150.0),
-    ('elbow_joint', 'upper_arm_link', 'forearm_link', (0, -0.1197, 0.425), (0, 0, 0), (0, 1, 0),
-     -PI, PI, PI, 150.0),
-    ('wrist_1_joint', 'forearm_link', 'wrist_1_link', (0, 0, 0.39225), (0, PI / 2, 0), (0, 1, 0),
-     -2 * PI, 2 * PI, PI, 28.0),
-    ('wrist_2_joint', 'wrist_1_link', 'wrist_2_link', (0, 0.093, 0), (0, 0, 0), (0, 0, 1),
-     -2 * PI, 2 * PI, PI, 28.0),
-    ('wrist_3_joint', 'wrist_2_link', 'wrist_3_link', (0, 0, 0.09465), (0, 0, 0), (0, 1, 0),
-     -2 * PI, 2 * PI, PI, 28.0),
+# UR5 chain (URD-k) in ur5_model.JOINT_NAMES order: (parent, child, xyz, rpy, axis). The offsets along
+# the arm are the DH lengths; the lateral ones (0.13585, -0.1197, 0.093) are not in the DH table.
+_UR5_LINKS = (
+    ('base_link', 'shoulder_link', (0, 0, _D1), (0, 0, 0), (0, 0, 1)),
+    ('shoulder_link', 'upper_arm_link', (0, 0.13585, 0), (0, PI / 2, 0), (0, 1, 0)),
+    ('upper_arm_link', 'forearm_link', (0, -0.1197, -_A2), (0, 0, 0), (0, 1, 0)),
+    ('forearm_link', 'wrist_1_link', (0, 0, -_A3), (0, PI / 2, 0), (0, 1, 0)),
+    ('wrist_1_link', 'wrist_2_link', (0, 0.093, 0), (0, 0, 0), (0, 0, 1)),
+    ('wrist_2_link', 'wrist_3_link', (0, 0, _D5), (0, 0, 0), (0, 1, 0)),
 )
+# (joint, parent, child, xyz, rpy, axis, lower, upper, velocity, effort), limits from ur5_model
+UR5_JOINTS = tuple((name,) + link + tuple(limits) for name, link, *limits in zip(
+    ur5_model.JOINT_NAMES, _UR5_LINKS, ur5_model.POSITION_LOWER, ur5_model.POSITION_UPPER,
+    ur5_model.SPEED_LIMIT, ur5_model.EFFORT_LIMIT))
 
-# Inertial (URD-k cylinder_inertial): link -> (mass kg, radius m, length m, origin xyz, origin rpy)
-UR5_INERTIA = {
-    'base_link': (4.0, 0.06, 0.05, (0, 0, 0), (0, 0, 0)),
-    'shoulder_link': (3.7, 0.06, 0.15, (0, 0, 0), (0, 0, 0)),
-    'upper_arm_link': (8.393, 0.06, 0.56, (0, 0, 0.28), (0, 0, 0)),
-    'forearm_link': (2.275, 0.06, 0.39225, (0, 0, 0.196125), (0, 0, 0)),
-    'wrist_1_link': (1.219, 0.06, 0.12, (0, 0.093, 0), (0, 0, 0)),
-    'wrist_2_link': (1.219, 0.06, 0.12, (0, 0, 0.09465), (0, 0, 0)),
-    'wrist_3_link': (0.1879, 0.0375, 0.0345, (0, 0.06505, 0), (PI / 2, 0, 0)),
+# Inertial (URD-k cylinder_inertial): link -> (radius m, length m, origin xyz, origin rpy); masses from ur5_model
+_UR5_CYLINDERS = {
+    'base_link': (0.06, 0.05, (0, 0, 0), (0, 0, 0)),
+    'shoulder_link': (0.06, 0.15, (0, 0, 0), (0, 0, 0)),
+    'upper_arm_link': (0.06, 0.56, (0, 0, 0.28), (0, 0, 0)),
+    'forearm_link': (0.06, 0.39225, (0, 0, 0.196125), (0, 0, 0)),
+    'wrist_1_link': (0.06, 0.12, (0, 0.093, 0), (0, 0, 0)),
+    'wrist_2_link': (0.06, 0.12, (0, 0, 0.09465), (0, 0, 0)),
+    'wrist_3_link': (0.0375, 0.0345, (0, 0.06505, 0), (PI / 2, 0, 0)),
 }
+# link -> (mass kg, radius m, length m, origin xyz, origin rpy)
+UR5_INERTIA = {link: (ur5_model.LINK_MASSES[link],) + c for link, c in _UR5_CYLINDERS.items()}
 
 # Visual/collision cylinders per link: (radius, length, xyz, rpy)
 UR5_SHAPES = {

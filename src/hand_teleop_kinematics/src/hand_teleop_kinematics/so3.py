@@ -1,5 +1,6 @@
-"""Small SO(3) helpers on 3x3 numpy rotation matrices (no ROS): rotation vector <-> matrix,
-re-orthonormalisation and the angle between two rotations. Frames are the caller's.
+"""The rotation helpers (no ROS) on 3x3 numpy rotation matrices: rotation vector <-> matrix,
+quaternion (x, y, z, w, ROS order) <-> matrix, re-orthonormalisation and the angle between two
+rotations. Frames are the caller's.
 
 exp/log/renormalize run several times per control cycle: they work on Python floats (one
 tolist() in, one array out), which is several times faster than numpy on 3x3 matrices. The
@@ -7,11 +8,6 @@ tolist() in, one array out), which is several times faster than numpy on 3x3 mat
 import math
 
 import numpy as np
-
-
-def hat(w):
-    """Skew-symmetric matrix of a 3-vector: hat(w) @ v == cross(w, v)."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def exp(rv):
@@ -28,7 +24,7 @@ def exp_rows(rv):
     else:
         th = math.sqrt(th2)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    # R = I + a K + b K^2 with K = hat(rv); K^2 = rv rv^T - th2 I.
+    # R = I + a K + b K^2 with K the cross-product matrix of rv; K^2 = rv rv^T - th2 I.
     return ((1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y),
             (b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x),
             (b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)))
@@ -77,14 +73,6 @@ def angle_between(Ra, Rb):
     return float(np.linalg.norm(log(Ra.T @ Rb)))
 
 
-def orthonormalize(R):
-    """Nearest rotation matrix (polar decomposition via SVD), det +1."""
-    U, _, Vt = np.linalg.svd(np.asarray(R, dtype=float))
-    D = np.eye(3)
-    D[2, 2] = np.sign(np.linalg.det(U @ Vt))
-    return U @ D @ Vt
-
-
 def renormalize(R):
     """Cheap re-orthonormalisation of a rotation matrix that has drifted by round-off
     (Gram-Schmidt on the first two columns, third = cross product)."""
@@ -114,3 +102,28 @@ def matrix_from_quaternion(xyzw):
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def quaternion_from_matrix(R):
+    """Unit quaternion (x, y, z, w) of a 3x3 rotation matrix (Shepperd: the largest of w, x, y, z first)."""
+    R = np.asarray(R, dtype=float)
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s)
+    i = int(np.argmax([R[0, 0], R[1, 1], R[2, 2]]))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = 0.25 * s
+    q[j] = (R[j, i] + R[i, j]) / s
+    q[k] = (R[k, i] + R[i, k]) / s
+    q[3] = (R[k, j] - R[j, k]) / s
+    return tuple(q)
+
+
+def quaternion_angle(qa, qb):
+    """Angle (rad, in [0, pi]) of the rotation between two quaternions (x, y, z, w), any norm."""
+    qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
+    c = min(1.0, abs(float(np.dot(qa, qb))) / (np.linalg.norm(qa) * np.linalg.norm(qb)))
+    return 2.0 * math.acos(c)

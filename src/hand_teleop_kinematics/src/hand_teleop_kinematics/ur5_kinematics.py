@@ -23,19 +23,10 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
-JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+from hand_teleop_kinematics.ur5_model import DH_A, DH_D, JOINT_NAMES, dh_link
 
-# UR5 DH parameters [m] (alpha = pi/2, 0, 0, pi/2, -pi/2, 0).
-D1 = 0.089159
-A2 = -0.42500
-A3 = -0.39225
-D4 = 0.10915
-D5 = 0.09465
-D6 = 0.0823
-DH_A = (0.0, A2, A3, 0.0, 0.0, 0.0)
-DH_D = (D1, 0.0, 0.0, D4, D5, D6)
-DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+# The non-zero UR5 DH lengths [m] by name (ur5_model holds the table; alpha = pi/2, 0, 0, pi/2, -pi/2, 0).
+D1, A2, A3, D4, D5, D6 = DH_D[0], DH_A[1], DH_A[2], DH_D[3], DH_D[4], DH_D[5]
 
 TWO_PI = 2.0 * math.pi
 PI = math.pi
@@ -423,13 +414,7 @@ def _frames_base(q):
     for i in range(6):
         zs.append(T[:3, 2].copy())
         os_.append(T[:3, 3].copy())
-        ct, st = math.cos(q[i]), math.sin(q[i])
-        ca, sa = math.cos(DH_ALPHA[i]), math.sin(DH_ALPHA[i])
-        A = np.array([[ct, -st * ca, st * sa, DH_A[i] * ct],
-                      [st, ct * ca, -ct * sa, DH_A[i] * st],
-                      [0.0, sa, ca, DH_D[i]],
-                      [0.0, 0.0, 0.0, 1.0]])
-        T = T @ A
+        T = T @ dh_link(i, q[i])
     return np.array(zs), np.array(os_), T
 
 

@@ -1,5 +1,6 @@
-"""UR5 (CB3) model facts used by the simulator: joint names, limits, DH parameters, forward
-kinematics in the controller's Base frame, and rotation-vector helpers (pure numpy, no ROS).
+"""The one UR5 (CB3) model (pure numpy, no ROS): joint names, DH parameters, joint limits, link
+masses, the initial joints, and the generic DH forward kinematics in the controller's Base frame.
+ur5_kinematics (closed-form FK/IK), the URDF generator and the simulator read it.
 
 Frames: `base_link` is REP-103 aligned (X forward, Z up); the controller's `base` frame (in which
 tool_vector_actual / CartesianInfo are expressed) is base_link rotated pi about Z. With an
@@ -9,10 +10,8 @@ import math
 
 import numpy as np
 
+from hand_teleop_common.vocabulary import JOINT_NAMES
 from hand_teleop_kinematics import so3
-
-JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 
 # Standard DH (urcontrol.conf via ur_description): a [m], d [m], alpha [rad].
 DH_A = (0.0, -0.425, -0.39225, 0.0, 0.0, 0.0)
@@ -38,45 +37,29 @@ Q0 = (-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324)
 R_BASELINK_BASE = np.array([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
 
 
+def dh_link(i, qi):
+    """4x4 standard-DH transform of link i (0..5) at joint angle qi (rad): frame i -> frame i+1."""
+    ct, st = math.cos(qi), math.sin(qi)
+    ca, sa = math.cos(DH_ALPHA[i]), math.sin(DH_ALPHA[i])
+    return np.array([[ct, -st * ca, st * sa, DH_A[i] * ct],
+                     [st, ct * ca, -ct * sa, DH_A[i] * st],
+                     [0.0, sa, ca, DH_D[i]],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
 def dh_forward(q):
     """4x4 transform controller Base -> flange (tool0) for joint angles q (rad), standard DH."""
     T = np.eye(4)
     for i in range(6):
-        ct, st = math.cos(q[i]), math.sin(q[i])
-        ca, sa = math.cos(DH_ALPHA[i]), math.sin(DH_ALPHA[i])
-        A = np.array([[ct, -st * ca, st * sa, DH_A[i] * ct],
-                      [st, ct * ca, -ct * sa, DH_A[i] * st],
-                      [0.0, sa, ca, DH_D[i]],
-                      [0.0, 0.0, 0.0, 1.0]])
-        T = T @ A
+        T = T @ dh_link(i, q[i])
     return T
-
-
-def rotvec_from_matrix(R):
-    """Axis-angle rotation vector (rad) of a 3x3 rotation matrix, angle in [0, pi]."""
-    R = np.asarray(R, dtype=float)
-    cos_a = max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0))
-    angle = math.acos(cos_a)
-    if angle < 1e-9:
-        return np.zeros(3)
-    if math.pi - angle < 1e-6:
-        # Near pi: axis from the diagonal of (R + I) / 2 = n n^T.
-        M = (R + np.eye(3)) / 2.0
-        k = int(np.argmax(np.diag(M)))
-        n = M[:, k] / math.sqrt(max(M[k, k], 1e-12))
-        return n / np.linalg.norm(n) * angle
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return w / (2.0 * math.sin(angle)) * angle
-
-
-matrix_from_quaternion = so3.matrix_from_quaternion  # 3x3 rotation from (x, y, z, w)
 
 
 def tool_vector(T_base_tool):
     """[x, y, z, rx, ry, rz] (m, rad rotation vector) from a 4x4 Base->TCP transform."""
-    return np.concatenate([T_base_tool[:3, 3], rotvec_from_matrix(T_base_tool[:3, :3])])
+    return np.concatenate([T_base_tool[:3, 3], so3.log(T_base_tool[:3, :3])])
 
 
 __all__ = ['JOINT_NAMES', 'DH_A', 'DH_D', 'DH_ALPHA', 'POSITION_LOWER', 'POSITION_UPPER',
-           'SPEED_LIMIT', 'EFFORT_LIMIT', 'LINK_MASSES', 'Q0', 'R_BASELINK_BASE', 'dh_forward',
-           'rotvec_from_matrix', 'matrix_from_quaternion', 'tool_vector']
+           'SPEED_LIMIT', 'EFFORT_LIMIT', 'LINK_MASSES', 'Q0', 'R_BASELINK_BASE', 'dh_link',
+           'dh_forward', 'tool_vector']

@@ -79,12 +79,6 @@ class RunConfig:
 
 
 @dataclass
-class Series:
-    t: np.ndarray
-    v: np.ndarray
-
-
-@dataclass
 class RunData:
     hands: List[dict] = field(default_factory=list)          # t, stamp_ns, left, right
     modes: List[Tuple[float, str]] = field(default_factory=list)

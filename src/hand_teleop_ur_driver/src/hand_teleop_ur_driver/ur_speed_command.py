@@ -15,9 +15,6 @@ from typing import Optional, Tuple
 
 from hand_teleop_ur_driver import ur_protocol as up
 
-JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
-
 
 class SpeedCommandError(ValueError):
     """The /joint_speed message must be ignored; the text says why."""
@@ -32,7 +29,7 @@ class SpeedLimits:
 
 @dataclass(frozen=True)
 class SpeedCommand:
-    qd: Tuple[float, ...]     # rad/s, joint order JOINT_NAMES
+    qd: Tuple[float, ...]     # rad/s, joint order hand_teleop_common.vocabulary.JOINT_NAMES
     a: float                  # rad/s^2, leading-axis acceleration
     scaled: bool = False      # True if qd was scaled down to max_joint_speed
     clamped: bool = False     # True if a was clamped to max_acceleration
@@ -154,12 +151,6 @@ class SpeedjScheduler:
         self._cmd, self._pending, self._stopped = None, False, True
         return up.format_stopj(self.stop_acceleration)
 
-    def forget(self):
-        """Drop the current command without sending anything (e.g. after a reconnect the stale
-        command must not be resumed)."""
-        self._cmd, self._pending = None, False
-        self._stopped = True
 
-
-__all__ = ['JOINT_NAMES', 'SpeedCommandError', 'SpeedLimits', 'SpeedCommand', 'command_from_point',
+__all__ = ['SpeedCommandError', 'SpeedLimits', 'SpeedCommand', 'command_from_point',
            'SpeedjScheduler']

@@ -125,9 +125,6 @@ class GripperModel:
         self.fault = 0
         self._apply_goals()
 
-    def go_to_without_activation(self):
-        return self.cmd['rGTO'] and not self.cmd['rACT']
-
     def _mode_scissor(self):
         return {MODE_BASIC: BASIC_SCISSOR, MODE_PINCH: PINCH_SCISSOR,
                 MODE_WIDE: WIDE_SCISSOR, MODE_SCISSOR: WIDE_SCISSOR}.get(self.mode, BASIC_SCISSOR)

@@ -18,7 +18,7 @@ import numpy as np
 import pybullet as pb
 
 from hand_teleop_description import urdf_gen
-from hand_teleop_kinematics import ur5_model
+from hand_teleop_kinematics import so3, ur5_model
 
 DEG = math.pi / 180.0
 J1_LOWER, J1_UPPER = 0.0495, 1.2218
@@ -103,7 +103,7 @@ def _quiet_stdout():
 
 def _transform(pos, quat):
     T = np.eye(4)
-    T[:3, :3] = ur5_model.matrix_from_quaternion(quat)
+    T[:3, :3] = so3.matrix_from_quaternion(quat)
     T[:3, 3] = pos
     return T
 
