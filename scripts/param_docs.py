@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Generate docs/PARAMETERS.md from the parameter declarations of every Python node, and list
-which config YAML belongs to which declaration (src/hand_teleop_system_tests/unit/test_config_files.py checks both:
-every shipped YAML validates, and the document is current).
+"""Generate docs/PARAMETERS.md from the parameter declarations of every Python node (imported from the
+packages' declaration modules, which need no ROS), and list which config YAML belongs to which
+declaration (src/hand_teleop_system_tests/unit/test_config_files.py checks both: every shipped YAML
+validates, and the document is current).
 Usage: scripts/param_docs.py [--check]   (--check: exit 1 if docs/PARAMETERS.md is out of date)
 """
-import importlib.util
 import os
 import sys
 
@@ -12,27 +12,22 @@ WS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOC = os.path.join(WS, 'docs', 'PARAMETERS.md')
 
 
-def _load_node_module(path):
-    spec = importlib.util.spec_from_file_location(os.path.basename(path)[:-3], path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def declarations():
     """(node name, yaml path relative to WS, list of Param) for every declared node config."""
     from hand_teleop_bridge import bridge_params
     from hand_teleop_control.control_params import NODE_SPECS
     from hand_teleop_description import scene_params
+    from hand_teleop_gripper import gripper_params
     from hand_teleop_sessions import session_replay
+    from hand_teleop_ur_driver import driver_params
     from ur5_sim import sim_params
     ctl = 'src/hand_teleop_control'
     out = [(node, f'{ctl}/config/{node.replace("_node", "")}.yaml', list(specs()))
            for node, specs in NODE_SPECS.items()]
     out.append(('session_replay_node', 'src/hand_teleop_sessions/config/session_replay.yaml',
                 list(session_replay.param_specs())))
-    for pkg, node in (('hand_teleop_ur_driver', 'ur_driver'), ('hand_teleop_gripper', 'gripper_driver')):
-        mod = _load_node_module(os.path.join(WS, 'src', pkg, 'nodes', f'{node}_node.py'))
+    for pkg, node, mod in (('hand_teleop_ur_driver', 'ur_driver', driver_params),
+                           ('hand_teleop_gripper', 'gripper_driver', gripper_params)):
         out.append((node, f'src/{pkg}/config/{node}.yaml', list(mod.PARAMS)))
     out.append(('ur5_sim (sim.yaml)', 'src/ur5_sim/config/sim.yaml', list(sim_params.SIM_PARAMS)))
     out.append(('cell scene (scene.yaml)', 'src/hand_teleop_description/config/scene.yaml',

@@ -1,6 +1,6 @@
 """Session replay timeline for the console (no ROS import): which recorded messages are due when,
 under play / pause / seek / rate / stop, plus the bag listing and the command parser of
-session_replay_node.
+session_replay_node, and what the node does with a parsed command and reports as its state.
 
 Messages are published as recorded (header stamps untouched, like `rosbag play` behind
 play_session.py). Seeking makes the hand stream jump in time and place; the arm nodes only treat
@@ -209,4 +209,40 @@ class ReplayTimeline:
         return max(self._wall0, self._wall0 + (self.times[self._idx] - self._pos0) / self.rate)
 
 
-__all__ = ['OPS', 'MIN_RATE', 'MAX_RATE', 'param_specs', 'list_bags', 'parse_command', 'ReplayTimeline']
+def apply_command(timeline: Optional[ReplayTimeline], cmd: dict, rate: float, now: float) -> float:
+    """Apply a parsed rate / play / pause / seek / stop command to the loaded timeline (None: no
+    bag loaded); returns the playback rate in effect after it. Raises ValueError when the command
+    needs a bag and none is loaded. "load" reads a bag: the node's job, refused here."""
+    op = cmd['op']
+    if op == 'load':
+        raise ValueError('load is handled by the node')
+    if op == 'rate':
+        if timeline is not None:
+            timeline.set_rate(cmd['rate'], now)
+        return cmd['rate']
+    if timeline is None:
+        raise ValueError(f'{op}: no bag loaded')
+    if op == 'play':
+        timeline.play(now)
+    elif op == 'pause':
+        timeline.pause(now)
+    elif op == 'seek':
+        timeline.seek(cmd['t'], now)
+    elif op == 'stop':
+        timeline.stop(now)
+    return rate
+
+
+def replay_state(bags: Sequence[str], bag: Optional[str], timeline: Optional[ReplayTimeline], now: float,
+                 rate: float, error: Optional[str], last_id) -> dict:
+    """The /teleop/replay/state document."""
+    tl = timeline
+    return {'bags': sorted(bags), 'bag': bag,
+            'duration': round(tl.duration, 3) if tl else 0.0,
+            'position': round(tl.position(now), 3) if tl else 0.0,
+            'playing': bool(tl and tl.playing), 'rate': rate, 'error': error,
+            'last_id': last_id}
+
+
+__all__ = ['OPS', 'MIN_RATE', 'MAX_RATE', 'param_specs', 'list_bags', 'command_id', 'parse_command', 'ReplayTimeline',
+           'apply_command', 'replay_state']

@@ -68,6 +68,20 @@ def command_from_point(velocities, accelerations, limits: SpeedLimits) -> SpeedC
     return SpeedCommand(tuple(float(x) for x in v), float(a), scaled, clamped)
 
 
+def names_ignored(joint_names, prefixed_names) -> bool:
+    """True if a /joint_speed message names its joints other than JOINT_NAMES (with or without the
+    driver's joint_prefix): the names are ignored, velocities are taken in JOINT_NAMES order."""
+    names = list(joint_names)
+    return bool(names) and names != list(prefixed_names) and names != list(JOINT_NAMES)
+
+
+def command_from_trajectory(points, limits: SpeedLimits) -> SpeedCommand:
+    """SpeedCommand from the points of a /joint_speed JointTrajectory (only points[0] counts)."""
+    if not points:
+        raise SpeedCommandError('JointTrajectory without points')
+    return command_from_point(points[0].velocities, points[0].accelerations, limits)
+
+
 class SpeedjScheduler:
     """Decides which URScript line to send and when.
 
@@ -162,4 +176,4 @@ class SpeedjScheduler:
 
 
 __all__ = ['JOINT_NAMES', 'SpeedCommandError', 'SpeedLimits', 'SpeedCommand', 'command_from_point',
-           'SpeedjScheduler']
+           'command_from_trajectory', 'names_ignored', 'SpeedjScheduler']
