@@ -19,11 +19,10 @@
   <exec_depend>rosservice</exec_depend>
   <exec_depend>roslib</exec_depend>
   <exec_depend>genpy</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>std_srvs</test_depend>
+  <test_depend>sensor_msgs</test_depend>
   <test_depend>rosbash</test_depend>          <!-- ros_sharp_client.py runs `rosrun` -->
   <exec_depend>python3-websockets</exec_depend>
   <exec_depend>python3-cbor2</exec_depend>

@@ -10,7 +10,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <test_depend>python3-pytest</test_depend>
+  <exec_depend>python3-rospkg</exec_depend>   <!-- paths.package_dir outside a source checkout -->
   <export>
     <architecture_independent/>
   </export>

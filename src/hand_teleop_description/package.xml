@@ -10,9 +10,6 @@
   <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>hand_teleop_kinematics</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <test_depend>python3-pytest</test_depend>
-  <test_depend>liburdfdom-tools</test_depend>
   <export>
     <architecture_independent/>
   </export>

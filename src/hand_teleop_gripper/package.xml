@@ -12,7 +12,6 @@
   <exec_depend>hand_teleop_common</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-hypothesis</test_depend>
   <test_depend>hand_teleop_testing</test_depend>
   <export>
     <architecture_independent/>

@@ -9,7 +9,6 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-hypothesis</test_depend>
   <export>
     <architecture_independent/>
   </export>

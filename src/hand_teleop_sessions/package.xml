@@ -8,10 +8,9 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>rosbag</exec_depend>
-  <exec_depend>roslaunch</exec_depend>
-  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>rosbag</exec_depend>           <!-- play_session.py runs `rosbag play` -->
   <exec_depend>std_msgs</exec_depend>
+  <!-- the md5 gate imports the genpy class of each bag topic type by name (session_bag._genpy_class) -->
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
@@ -19,7 +18,7 @@
   <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>hand_teleop_kinematics</exec_depend>
   <exec_depend>hand_teleop_control</exec_depend>
-  <exec_depend>hand_teleop_description</exec_depend>
+  <exec_depend>hand_teleop_description</exec_depend>   <!-- config/scene.yaml, read by the planner scripts -->
   <exec_depend>ur5_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
@@ -29,7 +28,6 @@
   <exec_depend>python3-pil</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-hypothesis</test_depend>
   <test_depend>hand_teleop_testing</test_depend>
   <export>
     <architecture_independent/>

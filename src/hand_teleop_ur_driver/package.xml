@@ -11,13 +11,11 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>hand_teleop_common</exec_depend>
-  <exec_depend>hand_teleop_kinematics</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-hypothesis</test_depend>
   <test_depend>hand_teleop_testing</test_depend>
-  <test_depend>geometry_msgs</test_depend>
   <export>
     <architecture_independent/>
   </export>

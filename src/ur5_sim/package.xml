@@ -21,12 +21,12 @@
   <exec_depend>hand_teleop_description</exec_depend>
   <exec_depend>tf2_ros</exec_depend>                <!-- the cameras' static TF -->
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <exec_depend>python3-pybullet</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>robot_state_publisher</test_depend>   <!-- test/sim.test -->
   <export>
     <architecture_independent/>
   </export>

@@ -11,15 +11,21 @@ from collections import deque
 import numpy as np
 import pytest
 
-from arm_sim import Q0, left_hand
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmConfig, ArmController
-from hand_teleop_control.hand_mapping import HandMapping, map_hand
+from hand_teleop_control.hand_mapping import HandMapping, HandSample, map_hand
 
 DT = 0.008
 STALE = 0.1            # s, the regulator's stale_timeout
 STOP_A = 10.0          # rad/s^2, the regulator's stop_acceleration
 JS_LAG = 2             # control periods: age of /joint_states (driver + transport)
+Q0 = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])   # as hand_teleop_control's test/unit/arm_sim.py
+
+
+def left_hand(pos, grab=1.0, stamp=0.0):
+    """Unity-frame sample: palm down, fingers forward (arm_sim.left_hand of the control tests)."""
+    return HandSample('left', True, grab, 0.0, np.asarray(pos, float), np.array([0.0, -1.0, 0.0]),
+                      np.array([0.0, 0.0, 1.0]), stamp=stamp)
 
 
 class Cell:
