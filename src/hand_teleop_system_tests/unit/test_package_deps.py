@@ -5,6 +5,7 @@ msgs). Code outside test/ may use only build/exec dependencies; test code may al
 import ast
 import os
 import re
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
@@ -146,3 +147,11 @@ def test_workspace_imports_point_one_way(name):
     upward = sorted(f'{rel}: {key}' for rel, _, key in uses(name)
                     if key in forbidden and CROSS_CHECKS.get((name, rel), (None,))[0] != key)
     assert not upward, f'{name} must not use {sorted(forbidden)}: {upward}'
+
+
+def test_parameter_declarations_load_without_rospy():
+    """scripts/param_docs.py and the config tests read every node's declarations without ROS."""
+    code = ('import sys; sys.path.insert(0, "scripts"); import param_docs; param_docs.declarations(); '
+            'sys.exit(sorted(m for m in sys.modules if m.split(".")[0] == "rospy") or None)')
+    r = subprocess.run([sys.executable, '-c', code], cwd=WS, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
