@@ -17,8 +17,6 @@
   <exec_depend>hand_teleop_msgs</exec_depend>
   <exec_depend>nodejs</exec_depend>        <!-- npm ci of web/ deps at bootstrap -->
   <test_depend>rostest</test_depend>
-  <test_depend>ur5_sim</test_depend>          <!-- finger joint map the 3-D view must match -->
-  <test_depend>hand_teleop_description</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rospack</test_depend>         <!-- test_install_space.py runs `rospack find` -->

@@ -25,7 +25,6 @@
   <test_depend>hand_teleop_bringup</test_depend>
   <test_depend>ur5_sim</test_depend>
   <test_depend>rospy</test_depend>
-  <test_depend>rosgraph</test_depend>
   <test_depend>rosbag</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>

@@ -36,11 +36,6 @@ FORBIDDEN = {
     'hand_teleop_console': {'hand_teleop_control', 'hand_teleop_ur_driver', 'hand_teleop_gripper',
                             'hand_teleop_sessions', 'ur5_sim'},
 }
-# (package, file): workspace package its test may import against FORBIDDEN, and why.
-CROSS_CHECKS = {
-    ('hand_teleop_console', 'test/unit/test_gripper_joints.py'): ('ur5_sim', 'checks web/gripper_joints.js against '
-                                                                  'the simulator finger map'),
-}
 
 
 def _packages():
@@ -144,8 +139,7 @@ def test_workspace_imports_point_one_way(name):
     forbidden = FORBIDDEN.get(name, set())
     if name in ('hand_teleop_common', 'hand_teleop_kinematics'):
         forbidden = set(PACKAGES) - BOTTOM - {name}
-    upward = sorted(f'{rel}: {key}' for rel, _, key in uses(name)
-                    if key in forbidden and CROSS_CHECKS.get((name, rel), (None,))[0] != key)
+    upward = sorted(f'{rel}: {key}' for rel, _, key in uses(name) if key in forbidden)
     assert not upward, f'{name} must not use {sorted(forbidden)}: {upward}'
 
 

@@ -7,10 +7,11 @@ import subprocess
 
 import pytest
 
+from hand_teleop_common.paths import package_dir
 from hand_teleop_description import urdf_gen
 from ur5_sim import world
 
-WEB = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'web')
+WEB = str(package_dir('hand_teleop_console') / 'web')
 COUNTS = list(range(0, 256)) + [-5, 300, 139.5, 140.5]
 PREFIX = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}
 
