@@ -36,6 +36,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
+from hand_teleop_common.vocabulary import HAND_TOPIC, REACHING, SYSTEM_MODE_TOPIC  # noqa: E402
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 from hand_teleop_control.arm_node import set_fifo_priority  # noqa: E402
 
 PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src', 'hand_teleop_control')
@@ -62,9 +64,9 @@ class Bench:
         self.Human_Orion, self.JointState, self.String = Human_Orion, JointState, String
         rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True, queue_size=100)
         rospy.Subscriber('/reaching_node/status', String, self._on_status)
-        self.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=None if sync_publish else 100,
+        self.hand_pub = rospy.Publisher(HAND_TOPIC, Human_Orion, queue_size=None if sync_publish else 100,
                                         tcp_nodelay=True)
-        self.mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+        self.mode_pub = rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
         self.js_pub = rospy.Publisher('/joint_states', JointState, queue_size=10, tcp_nodelay=True)
         threading.Thread(target=self._arm, daemon=True).start()
 
@@ -84,7 +86,6 @@ class Bench:
                     self.node_parts.append((parts['wake'], parts['compute'], parts['publish']))
 
     def _arm(self):
-        from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES
         last = time.monotonic()
         while True:
             time.sleep(0.008)
@@ -111,7 +112,7 @@ class Bench:
                 if time.monotonic() > deadline or node.poll() is not None:
                     raise RuntimeError('reaching_node did not come up')
                 time.sleep(0.05)
-            self.mode_pub.publish(self.String(data='reaching'))
+            self.mode_pub.publish(self.String(data=REACHING))
             time.sleep(1.0)
             set_fifo_priority(fifo) if fifo else set_normal_priority()
             with self.lock:

@@ -43,7 +43,8 @@ WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system'))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
-from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
+from hand_teleop_common.vocabulary import HAND_TOPIC, MANIPULATING, REACHING, SYSTEM_MODE_TOPIC  # noqa: E402
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 from hand_teleop_kinematics import so3  # noqa: E402
 
 
@@ -87,9 +88,7 @@ class Truth:
 
     def _on_js(self, m):
         if self._idx is None:
-            names = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
-                     'wrist_2_joint', 'wrist_3_joint')
-            self._idx = [list(m.name).index(n) for n in names]
+            self._idx = [list(m.name).index(n) for n in JOINT_NAMES]
         v = max(abs(m.velocity[i]) for i in self._idx)
         with self.lock:
             self.js.append((m.header.stamp.to_sec(), v))
@@ -267,7 +266,7 @@ class SyntheticHand:
         self.Human_Orion = Human_Orion
         self.M = np.asarray(mapping.unity_to_base, dtype=float).reshape(3, 3)
         self.scale = float(mapping.scale)
-        self.pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=1, tcp_nodelay=True)
+        self.pub = rospy.Publisher(HAND_TOPIC, Human_Orion, queue_size=1, tcp_nodelay=True)
         self.period = 1.0 / rate
         self.lock = threading.Lock()
         self.offset_base = np.zeros(3)   # m, base_link palm displacement from home (after mapping)
@@ -509,7 +508,7 @@ def main():
                 raise SystemExit('the simulated cell did not come up')
             mapping = HandMapping.from_params(rospy.get_param('/reaching_node/unity_to_base'),
                                               rospy.get_param('/reaching_node/motion_scale'))
-            mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
+            mode_pub = rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
             hand = SyntheticHand(rospy, mapping).start()
             events = EventCounter(rospy)
             time.sleep(3.0)            # nodes connect, gripper activates

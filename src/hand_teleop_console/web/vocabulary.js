@@ -4,14 +4,6 @@ export const REACHING = 'reaching';
 export const MANIPULATING = 'manipulating/grasping';
 export const IDLE = 'idle';
 export const SYSTEM_MODES = Object.freeze(['reaching', 'manipulating/grasping', 'idle']);
-export const JOINT_NAMES = Object.freeze([
-  'shoulder_pan_joint',
-  'shoulder_lift_joint',
-  'elbow_joint',
-  'wrist_1_joint',
-  'wrist_2_joint',
-  'wrist_3_joint',
-]);
 export const ALARM_EVENTS = new Set([
   'bad_joint_states',
   'gripper_command_ignored',

@@ -17,7 +17,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
 from hand_teleop_common import realtime
-from hand_teleop_common.vocabulary import JOINT_NAMES
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState, TimeReference

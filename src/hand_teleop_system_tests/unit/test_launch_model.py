@@ -11,7 +11,7 @@ import pytest
 from roslaunch.config import ROSLaunchConfig
 from roslaunch.xmlloader import XmlLoader
 
-from hand_teleop_common.vocabulary import JOINT_NAMES as ARM_JOINTS
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES as ARM_JOINTS
 from hand_teleop_description import urdf_gen
 
 WS = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))

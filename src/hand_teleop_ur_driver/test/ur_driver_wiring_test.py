@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from hand_teleop_common.vocabulary import JOINT_NAMES
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_ur_driver import ur_protocol as up
 
 PORT = 25003

@@ -1,5 +1,6 @@
 """The names the nodes, the tools and the console share (pure, no ROS): /system_mode values, the
-status event names and their categories, the UR5 joint names and the topics several modules use.
+status event names and their categories and the topics several modules use (the UR5 joint names
+are hand_teleop_kinematics.ur5_model.JOINT_NAMES: common and kinematics import nothing of each other).
 
 The console's web/vocabulary.js is generated from this module (``python3 -m
 hand_teleop_common.vocabulary --js > src/hand_teleop_console/web/vocabulary.js``); a unit test
@@ -12,10 +13,6 @@ MANIPULATING = 'manipulating/grasping'
 IDLE = 'idle'
 ARM_MODES = (REACHING, MANIPULATING)            # the modes in which an arm node drives the arm
 SYSTEM_MODES = (REACHING, MANIPULATING, IDLE)   # the console's mode buttons
-
-# ---- UR5 joints, in the controller's (and every joint vector's) order
-JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 
 # ---- topics read or written by more than one module
 SYSTEM_MODE_TOPIC = '/system_mode'
@@ -71,7 +68,7 @@ REPORT_LIMIT_EVENTS = (VELOCITY_LIMIT, JOINT_LIMIT, WORKSPACE, SINGULARITY, REJE
 
 # What web/vocabulary.js exports (JS name -> value; frozensets become Sets of the sorted names).
 JS_EXPORTS = (('REACHING', REACHING), ('MANIPULATING', MANIPULATING), ('IDLE', IDLE),
-              ('SYSTEM_MODES', SYSTEM_MODES), ('JOINT_NAMES', JOINT_NAMES), ('ALARM_EVENTS', ALARM_EVENTS))
+              ('SYSTEM_MODES', SYSTEM_MODES), ('ALARM_EVENTS', ALARM_EVENTS))
 
 
 def _js_array(names, head, tail):

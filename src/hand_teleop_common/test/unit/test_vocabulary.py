@@ -16,11 +16,6 @@ def test_event_categories_name_declared_events():
     assert not V.LIMIT_EVENTS & V.SINGULARITY_EVENTS and not V.LIMIT_EVENTS & V.STALE_EVENTS
 
 
-def test_joint_names_are_the_six_ur5_joints():
-    assert len(V.JOINT_NAMES) == len(set(V.JOINT_NAMES)) == 6
-    assert all(n.endswith('_joint') for n in V.JOINT_NAMES)
-
-
 def test_js_module_exports_every_name_once():
     text = V.js_module()
     for name, _ in V.JS_EXPORTS:

@@ -45,11 +45,12 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner, realtime
-from hand_teleop_common.vocabulary import (HAND_TOPIC, JOINT_NAMES, JOINT_STATES_TOPIC, REACHING, SOFTWARE_STOP_TOPIC,
+from hand_teleop_common.vocabulary import (HAND_TOPIC, JOINT_STATES_TOPIC, REACHING, SOFTWARE_STOP_TOPIC,
                                            SYSTEM_MODE_TOPIC)
 from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.hand_pipeline import HandPipeline
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 
 
 def set_fifo_priority(priority):

@@ -10,8 +10,11 @@ import math
 
 import numpy as np
 
-from hand_teleop_common.vocabulary import JOINT_NAMES
 from hand_teleop_kinematics import so3
+
+# The UR5 joints in the controller's order, which is the order of every joint vector.
+JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
+               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 
 # Standard DH (urcontrol.conf via ur_description): a [m], d [m], alpha [rad].
 DH_A = (0.0, -0.425, -0.39225, 0.0, 0.0, 0.0)

@@ -40,11 +40,12 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from hand_teleop_common.vocabulary import JOINT_NAMES, MANIPULATING, REACHING
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING
 from hand_teleop_common.vocabulary import REPORT_LIMIT_EVENTS as LIMIT_EVENTS
 from hand_teleop_kinematics import so3
 from hand_teleop_sessions import session_bag
 from hand_teleop_kinematics import ur5_kinematics as kin
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_control.hand_mapping import HandMapping, HandSample as MapSample, InvalidHand, map_hand
 
 CAMERA_TOPICS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')

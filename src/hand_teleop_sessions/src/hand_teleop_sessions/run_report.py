@@ -13,7 +13,8 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
-from hand_teleop_common.vocabulary import JOINT_NAMES, MANIPULATING, REACHING  # noqa: E402
+from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 from hand_teleop_sessions import run_analysis as ra  # noqa: E402
 from hand_teleop_sessions import session_bag  # noqa: E402
 

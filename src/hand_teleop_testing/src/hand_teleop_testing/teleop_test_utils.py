@@ -10,9 +10,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
-from hand_teleop_common.vocabulary import HAND_TOPIC, JOINT_NAMES, JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
+from hand_teleop_common.vocabulary import HAND_TOPIC, JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
 from hand_teleop_common.vocabulary import MANIPULATING as MANIP, REACHING  # noqa: F401 (the rostests import them from here)
 from hand_teleop_kinematics import ur5_kinematics as kin
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
 A_MAX, DT = 3.0, 0.008              # config/reaching.yaml, manipulating.yaml: a_max, 1 / rate

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_ur_driver import ur_protocol as up
 
 
@@ -29,7 +30,7 @@ class SpeedLimits:
 
 @dataclass(frozen=True)
 class SpeedCommand:
-    qd: Tuple[float, ...]     # rad/s, joint order hand_teleop_common.vocabulary.JOINT_NAMES
+    qd: Tuple[float, ...]     # rad/s, joint order ur5_model.JOINT_NAMES
     a: float                  # rad/s^2, leading-axis acceleration
     scaled: bool = False      # True if qd was scaled down to max_joint_speed
     clamped: bool = False     # True if a was clamped to max_acceleration
@@ -63,6 +64,20 @@ def command_from_point(velocities, accelerations, limits: SpeedLimits) -> SpeedC
         k = limits.max_joint_speed / peak
         v = [x * k for x in v]
     return SpeedCommand(tuple(float(x) for x in v), float(a), scaled, clamped)
+
+
+def names_ignored(joint_names, prefixed_names) -> bool:
+    """True if a /joint_speed message names its joints other than JOINT_NAMES (with or without the
+    driver's joint_prefix): the names are ignored, velocities are taken in JOINT_NAMES order."""
+    names = list(joint_names)
+    return bool(names) and names != list(prefixed_names) and names != list(JOINT_NAMES)
+
+
+def command_from_trajectory(points, limits: SpeedLimits) -> SpeedCommand:
+    """SpeedCommand from the points of a /joint_speed JointTrajectory (only points[0] counts)."""
+    if not points:
+        raise SpeedCommandError('JointTrajectory without points')
+    return command_from_point(points[0].velocities, points[0].accelerations, limits)
 
 
 class SpeedjScheduler:
@@ -153,4 +168,4 @@ class SpeedjScheduler:
 
 
 __all__ = ['SpeedCommandError', 'SpeedLimits', 'SpeedCommand', 'command_from_point',
-           'SpeedjScheduler']
+           'command_from_trajectory', 'names_ignored', 'SpeedjScheduler']
