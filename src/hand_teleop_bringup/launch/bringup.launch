@@ -3,7 +3,7 @@
        sim:=true  : ur5_sim plays the UR controller (TCP 30001-30003) and the gripper (Modbus TCP) on localhost.
        sim:=false : the drivers connect to the real UR5 (robot_ip) and Robotiq 3F (gripper_ip).
        Nothing else changes between the two: robot_description and robot_state_publisher (TF from
-       the drivers' /joint_states) come from ur5_sim's description.launch either way, which starts
+       the drivers' /joint_states) come from hand_teleop_description's description.launch either way, which starts
        no simulator node. -->
   <arg name="sim" default="true"/>
   <arg name="robot_ip" default="127.0.0.1"/>

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Browser test of the operator console (issue 7) against the running simulated system.
 
-Run by test/console_browser.test (bringup on the simulator with the bridge, the cameras, the
+Run by system/console_browser.test (bringup on the simulator with the bridge, the cameras, the
 console and the session replay node). A real browser -- Debian's Chromium, headless, driven by
 playwright-core through hand_teleop_console's test/browser_driver.mjs (one JSON command per line) -- uses the console
 like an operator, and every effect is judged on the ROS side with rospy, on the simulator's ground

@@ -3,7 +3,7 @@
        Robotiq 3F on Modbus TCP, cameras with their static TF, /sim ground truth). Like the real
        robot it sets no robot_description and publishes no arm TF: the bringup's description.launch
        does that on the drivers' /joint_states, sim or real. To look at the simulator alone:
-       roslaunch ur5_sim description.launch joint_states:=/sim/joint_states. -->
+       roslaunch hand_teleop_description description.launch joint_states:=/sim/joint_states. -->
   <arg name="scene" default="$(find hand_teleop_description)/config/scene.yaml"/>
   <arg name="sim_config" default="$(find ur5_sim)/config/sim.yaml"/>
   <arg name="gripper_port" default="1502"/>   <!-- Modbus TCP port of the simulated gripper -->
