@@ -5,6 +5,10 @@ find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msg
 
 add_message_files(
   FILES
+  ArmStatus.msg
+  EventCount.msg
+  GestureStatus.msg
+  GraspStatus.msg
   Hand_Orion.msg
   Human_Orion.msg
   SModel_robot_input.msg
