@@ -1,25 +1,25 @@
 #!/usr/bin/env python3
 """ROS-side mode selection from the hand shape, for set-ups without the Unity mode panel:
 thumbs-up -> "reaching", open hand -> "manipulating/grasping" (hysteresis + hold time; see
-hand_teleop_control.gestures for what Human_Orion allows and the limits). Publishes /system_mode
+hand_teleop_control.gestures for what Human_Orion allows and the limits; the per-frame rule is
+hand_teleop_control.gesture_mode). Publishes /system_mode
 (std_msgs/String, latched) only when the selected mode changes, so a Unity publisher of
 /system_mode keeps working alongside.
 
-Sub: /leap_motion_input (hand_teleop_msgs/Human_Orion). Pub: /system_mode, ~status (JSON).
+Sub: /leap_motion_input (hand_teleop_msgs/Human_Orion).
+Pub: /system_mode, ~status (hand_teleop_msgs/GestureStatus).
 """
-import json
 import sys
 import threading
 import time
 
 import rospy
-from hand_teleop_msgs.msg import Human_Orion
+from hand_teleop_msgs.msg import GestureStatus, Human_Orion
 from std_msgs.msg import String
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner
-from hand_teleop_control.gestures import GestureClassifier
-from hand_teleop_control.hand_mapping import from_msg, hand_of, map_hand
+from hand_teleop_control.gesture_mode import GestureModeSelector
 from hand_teleop_common.ros_params import load_private_params
 
 
@@ -27,19 +27,15 @@ class GestureModeNode:
     def __init__(self):
         ns = load_private_params(cp.gesture_param_specs())
         try:
-            cfg = cp.gesture_config_from(ns)
-            self.mapping = cp.mapping_from(ns)
+            self.selector = GestureModeSelector(cp.gesture_config_from(ns), cp.mapping_from(ns), ns.hand)
         except ValueError as e:
             rospy.logfatal('%s: refusing to start: %s', rospy.get_name(), e)
             sys.exit(1)
-        self.side = ns.hand
-        self.clf = GestureClassifier(cfg)
         self.lock = threading.Lock()
         self.wake = threading.Event()
         self._hand = None
-        self.last_reject = ''
         self.pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
-        self.status_pub = rospy.Publisher('~status', String, queue_size=1)
+        self.status_pub = rospy.Publisher('~status', GestureStatus, queue_size=1)
         rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=1, tcp_nodelay=True)
 
     def _on_hand(self, msg):
@@ -56,20 +52,16 @@ class GestureModeNode:
                 hand, self._hand = self._hand, None
             now = time.monotonic()
             if hand is not None:
-                msg, t_arr = hand
-                try:
-                    mh = map_hand(from_msg(hand_of(msg, self.side), self.side), self.mapping)
-                    self.last_reject = ''
-                except Exception as e:       # InvalidHand or a malformed message: no gesture
-                    mh, self.last_reject = None, str(e) or type(e).__name__
-                mode = self.clf.update(mh, t_arr)
+                mode = self.selector.update(*hand)
                 if mode is not None:
                     rospy.loginfo('%s: gesture -> mode %r', rospy.get_name(), mode)
                     self.pub.publish(String(data=mode))
             if now >= next_status:
                 next_status = now + 0.2
-                self.status_pub.publish(String(data=json.dumps(
-                    {'mode': self.clf.mode, 'gesture': self.clf.gesture, 'last_reject': self.last_reject})))
+                sel = self.selector
+                msg = GestureStatus(mode=sel.mode or '', gesture=sel.gesture or '', last_reject=sel.last_reject)
+                msg.header.stamp = rospy.Time.now()
+                self.status_pub.publish(msg)
 
 
 if __name__ == '__main__':

@@ -3,7 +3,8 @@
 status, the gripper status, the arm's joint speeds and the mode into one message (the logic is in
 hand_teleop_control.teleop_status).
 
-Sub: /reaching_node/status, /manipulating_node/status, /grasping_node/status (std_msgs/String, JSON),
+Sub: /reaching_node/status, /manipulating_node/status (hand_teleop_msgs/ArmStatus),
+     /grasping_node/status (hand_teleop_msgs/GraspStatus),
      /SModelRobotInput (hand_teleop_msgs/SModel_robot_input), /joint_states (sensor_msgs/JointState),
      /system_mode (std_msgs/String).
 Pub: /teleop/status (hand_teleop_msgs/TeleopStatus) at ~status_rate and at once when the mode, the
@@ -13,14 +14,14 @@ import threading
 import time
 
 import rospy
-from hand_teleop_msgs.msg import SModel_robot_input, TeleopStatus
+from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from hand_teleop_common import node_runner
 from hand_teleop_gripper.robotiq_registers import STATUS_FIELDS
 from hand_teleop_common.ros_params import load_private_params
-from hand_teleop_control.teleop_status import StatusConfig, TeleopStatusAggregator, param_specs
+from hand_teleop_control.teleop_status import StatusConfig, TeleopStatusAggregator, next_publication, param_specs
 
 ARM_NODES = ('/reaching_node', '/manipulating_node')
 
@@ -33,8 +34,8 @@ class TeleopStatusNode:
         self.wake = threading.Event()
         self.pub = rospy.Publisher('/teleop/status', TeleopStatus, queue_size=5)
         for node in ARM_NODES:
-            rospy.Subscriber(node + '/status', String, self._on_arm, callback_args=node, queue_size=5)
-        rospy.Subscriber('/grasping_node/status', String, self._on_grasp, queue_size=5)
+            rospy.Subscriber(node + '/status', ArmStatus, self._on_arm, callback_args=node, queue_size=5)
+        rospy.Subscriber('/grasping_node/status', GraspStatus, self._on_grasp, queue_size=5)
         rospy.Subscriber('/SModelRobotInput', SModel_robot_input, self._on_gripper, queue_size=5)
         rospy.Subscriber('/joint_states', JointState, self._on_joints, queue_size=5)
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=5)
@@ -50,10 +51,10 @@ class TeleopStatusNode:
             self.wake.set()
 
     def _on_arm(self, msg, node):
-        self._feed(self.agg.on_arm_status, node, msg.data)
+        self._feed(self.agg.on_arm_status, node, msg)
 
     def _on_grasp(self, msg):
-        self._feed(self.agg.on_grasp_status, msg.data)
+        self._feed(self.agg.on_grasp_status, msg)
 
     def _on_gripper(self, msg):
         self._feed(self.agg.on_gripper_input, {k: getattr(msg, k) for k in STATUS_FIELDS})
@@ -79,8 +80,7 @@ class TeleopStatusNode:
                 self.pub.publish(msg)
             except rospy.ROSException:
                 break                     # shutting down
-            if now >= next_pub:             # an at-once publication keeps the periodic schedule
-                next_pub = next_pub + period if next_pub + period > now else now + period
+            next_pub = next_publication(next_pub, period, now)
 
 
 if __name__ == '__main__':

@@ -9,11 +9,12 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import SModel_robot_output
+from hand_teleop_msgs.msg import GraspStatus, SModel_robot_output
 from std_msgs.msg import Bool, String
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, Recorder, hand_publisher, left_hand, mode_publisher, set_mode, status_of,
-                               stream, wait_connected, wait_for)
+from hand_teleop_testing.teleop_test_utils import (MANIP, Recorder, events_of, hand_publisher, left_hand,
+                                                   mode_publisher, set_mode, status_of, stream, wait_connected,
+                                                   wait_for)
 
 POSITION_MAX, FORCE, COMMAND_SPEED = 255, 100, 128      # config/grasping.yaml
 
@@ -23,7 +24,7 @@ class GripperCommandTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('gripper_command_test')
         cls.out = Recorder('/SModelRobotOutput', SModel_robot_output)
-        cls.status = Recorder('/grasping_node/status', String)
+        cls.status = Recorder('/grasping_node/status', GraspStatus)
         cls.hand_pub = hand_publisher()
         cls.cmd_pub = rospy.Publisher('/teleop/gripper_command', String, queue_size=10)
         cls.stop_pub = rospy.Publisher('/teleop/software_stop', Bool, queue_size=5)
@@ -44,7 +45,7 @@ class GripperCommandTest(unittest.TestCase):
     def events_since(self, t0):
         ev = {}
         for s in status_of(self.status, t0):
-            for k, n in s['events'].items():
+            for k, n in events_of(s).items():
                 ev[k] = ev.get(k, 0) + n
         return ev
 
@@ -86,8 +87,8 @@ class GripperCommandTest(unittest.TestCase):
                         'a console open/close got through while the hand drives: %s' % sorted({m.rPRA for m in out}))
         self.assertTrue(wait_for(lambda: self.events_since(t_drive).get('gripper_command_ignored', 0) >= 2, 2.5))
         st = status_of(self.status, t_drive)
-        self.assertTrue(any(s['hand_driving'] for s in st))
-        self.assertTrue(any((s['last_gripper_command'] or {}).get('accepted') is False for s in st))
+        self.assertTrue(any(s.hand_driving for s in st))
+        self.assertTrue(any(s.last_gripper_command and not s.last_gripper_command_accepted for s in st))
         t_act = time.monotonic()
         self.cmd_pub.publish(String(data='activate'))
         stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))

@@ -9,10 +9,11 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from std_msgs.msg import String
+from hand_teleop_msgs.msg import ArmStatus
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, hand_publisher, human, left_hand,
-                               mode_publisher, rotvec_between, set_mode, status_of, stream, wait_connected)
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, events_of,
+                                                   hand_publisher, human, left_hand, mode_publisher, rotvec_between,
+                                                   set_mode, status_of, stream, wait_connected)
 
 
 def hand(x=0.0, yaw=0.0, grab=0.0):
@@ -28,7 +29,7 @@ class ManipulatingNodeTest(unittest.TestCase):
         cls.arm = FakeArm()
         cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
-        cls.status = Recorder('/manipulating_node/status', String)
+        cls.status = Recorder('/manipulating_node/status', ArmStatus)
         wait_connected('manipulating_node', cls.hand_pub, cls.arm.sub, cls.mode_pub)
 
     def test_sequence(self):
@@ -60,7 +61,7 @@ class ManipulatingNodeTest(unittest.TestCase):
         speeds = [float(np.max(np.abs(c[1]))) for c in cmds]
         self.assertEqual(speeds, sorted(speeds, reverse=True), 'deceleration must be monotone')
         st = status_of(self.status, t1 + 0.2)
-        self.assertTrue(st and st[-1]['hand_present'] is False and 'hand_lost' in st[-1]['events'])
+        self.assertTrue(st and st[-1].hand_present is False and 'hand_lost' in events_of(st[-1]))
 
         # Degenerate input (NaN palm normal, zero direction): rejected with a reason, arm stays at rest,
         # node keeps running and follows again once the input is sane.
@@ -74,7 +75,7 @@ class ManipulatingNodeTest(unittest.TestCase):
         self.assertTrue(cmds and all(np.all(np.isfinite(c[1])) for c in cmds))
         self.assertTrue(all_zero(cmds))
         st = status_of(self.status, t2 + 0.2)
-        self.assertTrue(st and 'invalid_hand' in st[-1]['events'] and st[-1]['last_reject'], st[-1:])
+        self.assertTrue(st and 'invalid_hand' in events_of(st[-1]) and st[-1].last_reject, st[-1:])
         p2 = arm.tool()[:3, 3]
         stream(self.hand_pub, 0.3, lambda el: hand(x=0.0))
         stream(self.hand_pub, 0.5, lambda el: hand(x=0.06 * el))

@@ -8,10 +8,11 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from std_msgs.msg import String
+from hand_teleop_msgs.msg import ArmStatus
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, fist, hand_publisher,
-                               mode_publisher, set_mode, speed_steps, status_of, stream, wait_connected, wait_for)
+from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, events_of,
+                                                   fist, hand_publisher, mode_publisher, set_mode, speed_steps,
+                                                   status_of, stream, wait_connected, wait_for)
 
 QD_MAX = np.array([1.0, 1.0, 1.5, 2.0, 2.0, 2.0])
 
@@ -23,7 +24,7 @@ class ReachingNodeTest(unittest.TestCase):
         cls.arm = FakeArm()
         cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
-        cls.status = Recorder('/reaching_node/status', String)
+        cls.status = Recorder('/reaching_node/status', ArmStatus)
         wait_connected('reaching_node', cls.hand_pub, cls.arm.sub, cls.mode_pub)
 
     def assert_at_rest(self, t0):
@@ -89,8 +90,8 @@ class ReachingNodeTest(unittest.TestCase):
         self.assertGreater(len(cmds), 40, 'ticks must continue while the hand is stale')
         self.assertTrue(all_zero(arm.since(t3 + 0.4)), 'stale hand must stop the arm')
         st = status_of(self.status, t3 + 0.2)
-        self.assertTrue(st and st[-1]['input_age'] > 0.1)
-        self.assertIn('stale_hand', st[-1]['events'])
+        self.assertTrue(st and st[-1].input_age > 0.1)
+        self.assertIn('stale_hand', events_of(st[-1]))
 
         # 6. joint_states stop: a ramp to rest within a_max, with the event in ~status.
         stream(self.hand_pub, 0.3, lambda el: fist(0.14 + 0.1 * el))
@@ -104,7 +105,7 @@ class ReachingNodeTest(unittest.TestCase):
         late = [c for c in arm.since(t4) if c[7] > t4_ros + 0.45]
         self.assertTrue(late, 'commands must continue while joint_states are stale')
         self.assertTrue(all_zero(late), 'stale joint_states must stop the arm')
-        self.assertTrue(any('stale_joint_states' in s['events'] for s in status_of(self.status, t4 + 0.2)))
+        self.assertTrue(any('stale_joint_states' in events_of(s) for s in status_of(self.status, t4 + 0.2)))
         arm.publishing = True
         time.sleep(0.2)
 
@@ -119,8 +120,8 @@ class ReachingNodeTest(unittest.TestCase):
         # ~status carries the documented fields.
         st = status_of(self.status, 0.0)[-1]
         for key in ('mode', 'active', 'clutch_engaged', 'hand_present', 'input_age', 'joint_state_age',
-                    'events', 'latency_ms'):
-            self.assertIn(key, st)
+                    'events', 'latency_p50_ms'):
+            self.assertIn(key, st.__slots__)
 
 
 if __name__ == '__main__':

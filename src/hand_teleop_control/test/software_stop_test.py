@@ -10,8 +10,8 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import SModel_robot_output, TeleopStatus
-from std_msgs.msg import Bool, String
+from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_output, TeleopStatus
+from std_msgs.msg import Bool
 
 from hand_teleop_testing.teleop_test_utils import (A_MAX, MANIP, REACHING, STEP_MAX, FakeArm, Recorder, fist, hand_publisher,
                                mode_publisher, set_mode, status_of, stream, wait_connected, wait_for)
@@ -25,8 +25,8 @@ class SoftwareStopTest(unittest.TestCase):
         cls.hand_pub = hand_publisher()
         cls.mode_pub = mode_publisher()
         cls.stop_pub = rospy.Publisher('/teleop/software_stop', Bool, queue_size=5, tcp_nodelay=True)
-        cls.status = Recorder('/reaching_node/status', String)
-        cls.grasp_status = Recorder('/grasping_node/status', String)
+        cls.status = Recorder('/reaching_node/status', ArmStatus)
+        cls.grasp_status = Recorder('/grasping_node/status', GraspStatus)
         cls.teleop = Recorder('/teleop/status', TeleopStatus)
         cls.gripper = Recorder('/SModelRobotOutput', SModel_robot_output)
         wait_connected('the nodes', (cls.hand_pub, 3), (cls.stop_pub, 3), (cls.arm.sub, 2), (cls.mode_pub, 4),
@@ -78,7 +78,7 @@ class SoftwareStopTest(unittest.TestCase):
         self.assertLess(after[-1][0] - t_stop[0], 1.2, 'ramp-down took too long')
         self.assertEqual(self.node_cmds(time.monotonic() - 0.5), [], 'commands while stopped')
         st = status_of(self.status, t_stop[0] + 0.3)
-        self.assertTrue(st and all(s['software_stop'] for s in st), 'reaching_node ~status must report the stop')
+        self.assertTrue(st and all(s.software_stop for s in st), 'reaching_node ~status must report the stop')
         self.assertTrue(wait_for(lambda: any(m.software_stop and m.arm_at_rest
                                              for m in self.teleop.since(t_stop[0])), 3.0),
                         '/teleop/status must report software_stop with the arm at rest')
@@ -103,7 +103,7 @@ class SoftwareStopTest(unittest.TestCase):
         self.assertTrue(rel, 'the reaching node must command again after the release')
         peak = max(np.max(np.abs(c[1])) for c in rel)
         self.assertLess(peak, 0.05, 'speed jump on release: %.3f rad/s' % peak)
-        self.assertTrue(wait_for(lambda: any(not s['software_stop'] for s in status_of(self.status, t_rel)), 2.0))
+        self.assertTrue(wait_for(lambda: any(not s.software_stop for s in status_of(self.status, t_rel)), 2.0))
         # ... and follows the hand again: 6 cm forward -> tool0 +x 6 cm.
         stream(self.hand_pub, 0.6, lambda el: fist(z_hand + 0.1 * el))
         stream(self.hand_pub, 0.6, lambda el: fist(z_hand + 0.06))
@@ -120,7 +120,7 @@ class SoftwareStopTest(unittest.TestCase):
         t1 = time.monotonic()
         stream(self.hand_pub, 0.8, lambda el: fist(0.0, grab=0.0))       # open hand while stopped
         self.assertEqual(self.gripper.since(t1), [], 'the gripper must hold while stopped')
-        self.assertTrue(wait_for(lambda: any(s.get('software_stop') for s in status_of(self.grasp_status, t1)), 2.5))
+        self.assertTrue(wait_for(lambda: any(s.software_stop for s in status_of(self.grasp_status, t1)), 2.5))
         self.set_stop(False)
         time.sleep(0.3)
         t2 = time.monotonic()

@@ -3,7 +3,6 @@
 (hand, clutch, input age, software stop, latency, event totals), the gripper status (activated,
 positions, object detected, contact edges) and arm rest from /joint_states; a contact edge is
 published at once, not at the next period; bad input does not kill it."""
-import json
 import statistics
 import threading
 import time
@@ -11,20 +10,28 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import SModel_robot_input, TeleopStatus
+from hand_teleop_msgs.msg import ArmStatus, EventCount, GraspStatus, SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
-
 from hand_teleop_testing.teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
 
 GRIP = dict(gACT=1, gIMC=3, gGTO=1, gSTA=0, gPOA=10, gPOB=11, gPOC=12)
 
 
-def arm_status(law, **kw):
+def counts(events):
+    return [EventCount(name=k, count=n) for k, n in events.items()]
+
+
+LATENCY = {'n': 50, 'p50': 1.25, 'p99': 3.5, 'max': 4.0}
+
+
+def arm_status(law, events=None, latency_ms=LATENCY, **kw):
     d = dict(law=law, mode=law, software_stop=False, active=True, hand_present=True, clutch_engaged=True,
-             input_age=0.01, events={}, latency_ms={'n': 50, 'p50': 1.25, 'p99': 3.5, 'max': 4.0})
+             input_age=0.01, latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0)
+    if latency_ms:
+        d.update(latency_n=latency_ms['n'], latency_p50_ms=latency_ms['p50'], latency_p99_ms=latency_ms['p99'],
+                 latency_max_ms=latency_ms['max'])
     d.update(kw)
-    return String(data=json.dumps(d))
+    return ArmStatus(events=counts(events or {}), **d)
 
 
 class Streamer:
@@ -32,8 +39,8 @@ class Streamer:
     the test changes."""
 
     def __init__(self):
-        self.reach = rospy.Publisher('/reaching_node/status', String, queue_size=5)
-        self.manip = rospy.Publisher('/manipulating_node/status', String, queue_size=5)
+        self.reach = rospy.Publisher('/reaching_node/status', ArmStatus, queue_size=5)
+        self.manip = rospy.Publisher('/manipulating_node/status', ArmStatus, queue_size=5)
         self.js = rospy.Publisher('/joint_states', JointState, queue_size=5)
         self.reach_kw = {}
         self.speed = 0.0
@@ -65,7 +72,7 @@ class TeleopStatusNodeTest(unittest.TestCase):
         cls.status = Recorder('/teleop/status', TeleopStatus)
         cls.mode_pub = mode_publisher()
         cls.grip_pub = rospy.Publisher('/SModelRobotInput', SModel_robot_input, queue_size=5, tcp_nodelay=True)
-        cls.grasp_pub = rospy.Publisher('/grasping_node/status', String, queue_size=5)
+        cls.grasp_pub = rospy.Publisher('/grasping_node/status', GraspStatus, queue_size=5)
         cls.s = Streamer()
         wait_connected('teleop_status_node', cls.grip_pub, cls.mode_pub, cls.s.js, ready=lambda: cls.status.since(0.0))
 
@@ -93,7 +100,7 @@ class TeleopStatusNodeTest(unittest.TestCase):
         time.sleep(0.5)
         self.s.reach_kw = {}
         self.assertTrue(wait_for(lambda: self.last().limit_events == 1 and self.last().singularity_events == 1, 2.0))
-        self.grasp_pub.publish(String(data=json.dumps({'events': {'gripper_command_ignored': 1}})))
+        self.grasp_pub.publish(GraspStatus(events=counts({'gripper_command_ignored': 1})))
         self.assertTrue(wait_for(lambda: 'gripper_command_ignored' in self.last().recent_events, 2.0))
         time.sleep(1.0)
         self.assertEqual(self.last().recent_events, [])
@@ -132,7 +139,8 @@ class TeleopStatusNodeTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: not self.last().gripper_activated, 2.0))
 
         # Bad input is ignored; node statuses that stop are ignored after node_timeout.
-        self.s.reach.publish(String(data='{not json'))
+        nan = float('nan')
+        self.s.reach.publish(arm_status('reaching', input_age=nan, latency_ms={'n': 5, 'p50': nan, 'p99': nan, 'max': nan}))
         self.s.on = False
         self.assertTrue(wait_for(lambda: not self.last().hand_present and self.last().input_age == -1.0, 3.0))
         self.assertEqual(self.last().latency_p50_ms, 1.25)     # the last measurement is kept

@@ -8,10 +8,9 @@ it switches back to "reaching". Around each switch ([-0.1, +0.4] s) the simulato
 must show no jump: joint accelerations within a_max (+25 %, as in the limits invariant), no TCP
 position step larger than the joint speed limits allow per sample, and a TCP angular speed below
 --max-angular rad/s. The node that should command after each switch must report itself active
-(~status JSON). The limits invariant is checked over the whole run.
+(~status, hand_teleop_msgs/ArmStatus). The limits invariant is checked over the whole run.
 """
 import argparse
-import json
 import os
 import sys
 import tempfile
@@ -20,6 +19,7 @@ import unittest
 
 import numpy as np
 import rospy
+from hand_teleop_msgs.msg import ArmStatus
 from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -65,9 +65,8 @@ class ModeSwitch(unittest.TestCase):
         status = {'/reaching_node': [], '/manipulating_node': []}
         rospy.Subscriber('/system_mode', String, lambda m: mode.__setitem__('value', m.data), queue_size=10)
         for node in status:
-            rospy.Subscriber(node + '/status', String,
-                             lambda m, n=node: status[n].append((rospy.get_rostime().to_sec(), json.loads(m.data))),
-                             queue_size=10)
+            rospy.Subscriber(node + '/status', ArmStatus,
+                             lambda m, n=node: status[n].append((rospy.get_rostime().to_sec(), m)), queue_size=10)
         pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=False)
         truth = sr.TruthLog()
         sr.wait_for_cell(truth)
@@ -110,7 +109,7 @@ class ModeSwitch(unittest.TestCase):
             print(msg)
             rospy.loginfo(msg)
             self.assertGreaterEqual(v_sw, a.trigger * 0.5, 'not mid-motion at the switch: ' + msg)
-            self.assertTrue(any(s.get('active') for s in active), '%s did not report active after the switch '
+            self.assertTrue(any(s.active for s in active), '%s did not report active after the switch '
                             '(status %s): %s' % (node, active[-1:] if active else None, msg))
             self.assertFalse(av, 'joint acceleration jump at the switch: %s; %s' % (av[:5], msg))
             self.assertTrue(len(steps) > 0 and float(steps.max()) <= v_tcp_max, 'TCP position jump: ' + msg)

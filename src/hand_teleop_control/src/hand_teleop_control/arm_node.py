@@ -3,7 +3,7 @@
 Subscribes /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_msgs/String),
 /joint_states (sensor_msgs/JointState); publishes /joint_speed_temp
 (trajectory_msgs/JointTrajectory) only while its mode is active (plus a ramp to rest when the
-mode becomes "no arm mode"), and ~status (std_msgs/String, JSON).
+mode becomes "no arm mode"), and ~status (hand_teleop_msgs/ArmStatus).
 
 Stale hand input (docs/STOP_CHAIN.md): older than hand_timeout, the law ramps the arm down at a_max
 and keeps the motion, so a late frame continues it; older than hand_stop_timeout with the arm still
@@ -29,7 +29,6 @@ The node also listens to /joint_speed (what the regulator sends the arm) so that
 starts from the stream's previous command: after a hand-over, the other node's last command;
 after the regulator's stop zeros, the speed that braking has reached (control_laws).
 """
-import json
 import os
 import sys
 import threading
@@ -38,7 +37,7 @@ from collections import deque
 
 import numpy as np
 import rospy
-from hand_teleop_msgs.msg import Human_Orion
+from hand_teleop_msgs.msg import ArmStatus, EventCount, Human_Orion
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -116,7 +115,7 @@ class ArmNode:
         self.breakdown = deque(maxlen=2000)    # (wake, compute, publish) s per frame
         self.events = {}
         self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=1, tcp_nodelay=True)
-        self.status_pub = rospy.Publisher('~status', String, queue_size=1)
+        self.status_pub = rospy.Publisher('~status', ArmStatus, queue_size=1)
         rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=HAND_QUEUE,
                          tcp_nodelay=True)
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=1, tcp_nodelay=True)
@@ -271,26 +270,30 @@ class ArmNode:
         c = self.ctrl
         lat = sorted(self.latencies)
         self.latencies.clear()
-        status = {
-            'law': self.law, 'mode': mode, 'software_stop': stopped, 'active': c.active, 'stopping': c.stopping,
-            'hand_present': c.present, 'clutch_engaged': c.engaged if self.law == REACHING else c.present,
-            'input_age': None if c.last_frame_arrival is None else round(now - c.last_frame_arrival, 4),
-            'joint_state_age': None if q_time is None else round(now - q_time, 4),
-            'last_reject': c.last_reject,
-            'events': dict(self.events), 'totals': dict(c.counters),
-            'latency_ms': None if not lat else {
-                'n': len(lat), 'p50': round(1e3 * lat[len(lat) // 2], 3),
-                'p99': round(1e3 * lat[min(len(lat) - 1, int(0.99 * len(lat)))], 3),
-                'max': round(1e3 * lat[-1], 3)},
-        }
+        msg = ArmStatus(
+            law=self.law, mode=mode, software_stop=stopped, active=c.active, stopping=c.stopping,
+            hand_present=c.present, clutch_engaged=c.engaged if self.law == REACHING else c.present,
+            input_age=-1.0 if c.last_frame_arrival is None else now - c.last_frame_arrival,
+            joint_state_age=-1.0 if q_time is None else now - q_time,
+            last_reject=c.last_reject or '', events=event_counts(self.events), totals=event_counts(c.counters),
+            latency_n=len(lat), latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0,
+            latency_parts_p50_ms=[-1.0] * 3)
+        msg.header.stamp = rospy.Time.now()
+        if lat:
+            msg.latency_p50_ms = 1e3 * lat[len(lat) // 2]
+            msg.latency_p99_ms = 1e3 * lat[min(len(lat) - 1, int(0.99 * len(lat)))]
+            msg.latency_max_ms = 1e3 * lat[-1]
         if self.breakdown:
-            b = np.array(self.breakdown)
-            status['latency_parts_p50_ms'] = dict(zip(('wake', 'compute', 'publish'),
-                                                      np.round(1e3 * np.median(b, axis=0), 3).tolist()))
+            # wake, compute, publish
+            msg.latency_parts_p50_ms = (1e3 * np.median(np.array(self.breakdown), axis=0)).tolist()
             self.breakdown.clear()
         self.events = {}
-        self.status_pub.publish(String(data=json.dumps(status)))
+        self.status_pub.publish(msg)
 
+
+def event_counts(counts):
+    """{name: count} -> EventCount[] sorted by name."""
+    return [EventCount(name=k, count=n) for k, n in sorted(counts.items())]
 
 def main(law, name):
     stop = node_runner.init_node(name)

@@ -1,23 +1,23 @@
 """Teleop status aggregation for operator consoles and Unity clients (no ROS import).
 
 Folds the inputs teleop_status_node receives into the fields of hand_teleop_msgs/TeleopStatus:
-  * the arm nodes' ~status JSON (arm_node._publish_status: mode, hand_present, clutch_engaged,
-    input_age s, events {name: count in that status period}, latency_ms {p50, p99}, software_stop),
-  * the grasping node's ~status JSON (events {name: count}),
+  * the arm nodes' ~status (hand_teleop_msgs/ArmStatus: law, hand_present, clutch_engaged,
+    input_age s, events [name, count in that status period], latency_n, latency_p50/p99_ms, software_stop),
+  * the grasping node's ~status (hand_teleop_msgs/GraspStatus: events),
   * /SModelRobotInput fields (gACT, gIMC, gSTA, gDTA/B/C, gPOA/B/C),
   * /joint_states speeds (rad/s; from the velocity field, else from position differences),
   * /system_mode.
-All times are seconds of one caller clock (monotonic in the node). Bad input (unparsable JSON,
-missing fields, non-finite numbers) is counted in `bad_inputs` and otherwise ignored.
+The status messages are read by their fields (any object with them will do). All times are seconds
+of one caller clock (monotonic in the node). Bad input (a message without the fields, non-finite
+numbers) is counted in `bad_inputs` and otherwise ignored.
 
 Event totals count episodes, not control cycles: an event category counts once when it appears in
 a node's status period after a period without it (the arm nodes report per-cycle counts, so a
 0.5 s limit episode is one event, not 60).
 """
-import json
 import math
 from dataclasses import dataclass
-from typing import Dict, Optional, Sequence
+from typing import Dict, Iterable, Optional, Sequence
 
 from hand_teleop_common.params import Param
 
@@ -29,6 +29,9 @@ ARM_LAWS = (REACHING, MANIPULATING)
 LIMIT_EVENTS = frozenset(('velocity_limit', 'joint_limit', 'workspace', 'tracking_limit', 'rejected'))
 SINGULARITY_EVENTS = frozenset(('singularity',))
 STALE_EVENTS = frozenset(('stale_hand', 'hand_stop', 'stale_joint_states', 'bad_joint_states'))
+# The ArmStatus fields the aggregator reads.
+ARM_FIELDS = ('law', 'software_stop', 'hand_present', 'clutch_engaged', 'input_age', 'events', 'latency_n',
+              'latency_p50_ms', 'latency_p99_ms')
 
 
 def param_specs():
@@ -62,6 +65,14 @@ class StatusConfig:
                    node_timeout=ns.node_timeout, recent_window=ns.recent_window)
 
 
+def next_publication(next_pub: float, period: float, now: float) -> float:
+    """The next periodic publication time after one at `now` (s): unchanged when `now` is before it (an
+    at-once publication keeps the periodic schedule), else one period on (from now if it fell behind)."""
+    if now < next_pub:
+        return next_pub
+    return next_pub + period if next_pub + period > now else now + period
+
+
 def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -79,9 +90,14 @@ def gripper_activated(g: Dict[str, int]) -> bool:
     return g.get('gACT') == 1 and g.get('gIMC') == 3
 
 
+def event_dict(events: Iterable) -> Dict[str, int]:
+    """EventCount[] (name, count) -> {name: count}."""
+    return {e.name: e.count for e in events}
+
+
 class _NodeStatus:
     def __init__(self):
-        self.data: Optional[dict] = None
+        self.data = None                  # the newest status message
         self.t: Optional[float] = None
         self.prev_events = frozenset()
 
@@ -117,20 +133,15 @@ class TeleopStatusAggregator:
         self.mode = mode
         return changed
 
-    def _parse(self, text):
+    def _event_names(self, msg):
+        """The names of the events msg counts, or None (counted as bad) for a msg without them."""
         try:
-            d = json.loads(text)
-        except (TypeError, ValueError):
-            d = None
-        if not isinstance(d, dict):
+            ev = event_dict(msg.events)
+        except (AttributeError, TypeError):
+            ev = None
+        if ev is None:
             self.bad_inputs += 1
             return None
-        return d
-
-    def _event_names(self, d):
-        ev = d.get('events')
-        if not isinstance(ev, dict):
-            return frozenset()
         return frozenset(k for k, n in ev.items() if isinstance(k, str) and _finite(n) and n > 0)
 
     def _note_events(self, node: _NodeStatus, names, t):
@@ -142,26 +153,29 @@ class TeleopStatusAggregator:
         if names:
             self._recent.append((t, names))
 
-    def on_arm_status(self, node: str, text: str, t: float) -> bool:
-        """One ~status JSON of reaching_node / manipulating_node (`node` = its name)."""
-        d = self._parse(text)
-        if d is None:
+    def on_arm_status(self, node: str, msg, t: float) -> bool:
+        """One ~status (ArmStatus) of reaching_node / manipulating_node (`node` = its name)."""
+        if not all(hasattr(msg, f) for f in ARM_FIELDS):
+            self.bad_inputs += 1
+            return False
+        names = self._event_names(msg)
+        if names is None:
             return False
         before = self.software_stop(t)
         st = self._arm.setdefault(node, _NodeStatus())
-        st.data, st.t = d, t
-        self._note_events(st, self._event_names(d), t)
-        lat = d.get('latency_ms')
-        if isinstance(lat, dict) and _finite(lat.get('p50')) and _finite(lat.get('p99')):
-            self._latency = (float(lat['p50']), float(lat['p99']))
+        st.data, st.t = msg, t
+        self._note_events(st, names, t)
+        if msg.latency_n > 0 and _finite(msg.latency_p50_ms) and _finite(msg.latency_p99_ms):
+            self._latency = (float(msg.latency_p50_ms), float(msg.latency_p99_ms))
         return self.software_stop(t) != before
 
-    def on_grasp_status(self, text: str, t: float) -> bool:
-        d = self._parse(text)
-        if d is None:
+    def on_grasp_status(self, msg, t: float) -> bool:
+        """One ~status (GraspStatus) of grasping_node."""
+        names = self._event_names(msg)
+        if names is None:
             return False
-        self._grasp.data, self._grasp.t = d, t
-        self._note_events(self._grasp, self._event_names(d), t)
+        self._grasp.data, self._grasp.t = msg, t
+        self._note_events(self._grasp, names, t)
         return False
 
     def on_gripper_input(self, fields: Dict[str, int], t: float) -> bool:
@@ -205,7 +219,7 @@ class TeleopStatusAggregator:
                 if s.t is not None and t - s.t <= self.cfg.node_timeout}
 
     def software_stop(self, t: float) -> bool:
-        return any(d.get('software_stop') is True for d in self._fresh_arm(t).values())
+        return any(d.software_stop is True for d in self._fresh_arm(t).values())
 
     def arm_at_rest(self, t: float) -> bool:
         if self._js_t is None or t - self._js_t > self.cfg.joint_state_timeout or self._still_since is None:
@@ -216,16 +230,16 @@ class TeleopStatusAggregator:
         """The TeleopStatus fields (without the header) at time t."""
         arms = self._fresh_arm(t)
         stop = self.software_stop(t)
-        present = any(d.get('hand_present') is True for d in arms.values())
+        present = any(d.hand_present is True for d in arms.values())
         clutch = False
         if not stop and self.mode in ARM_LAWS:
             for d in arms.values():
-                if d.get('law') == self.mode and d.get('clutch_engaged') is True:
+                if d.law == self.mode and d.clutch_engaged is True:
                     clutch = True
         ages = []
         for n, d in arms.items():
-            a = d.get('input_age')
-            if _finite(a):
+            a = d.input_age
+            if _finite(a) and a >= 0.0:
                 ages.append(float(a) + (t - self._arm[n].t))
         self._recent = [(tr, names) for tr, names in self._recent if t - tr <= self.cfg.recent_window]
         recent = sorted(set().union(*[names for _, names in self._recent])) if self._recent else []
@@ -245,4 +259,4 @@ class TeleopStatusAggregator:
 
 
 __all__ = ['param_specs', 'StatusConfig', 'TeleopStatusAggregator', 'object_detected', 'gripper_activated',
-           'LIMIT_EVENTS', 'SINGULARITY_EVENTS', 'STALE_EVENTS']
+           'event_dict', 'next_publication', 'LIMIT_EVENTS', 'SINGULARITY_EVENTS', 'STALE_EVENTS']

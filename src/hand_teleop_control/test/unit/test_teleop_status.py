@@ -1,19 +1,25 @@
-"""Unit tests of teleop_status: aggregation of the nodes' status JSON, gripper contact edges, rest
+"""Unit tests of teleop_status: aggregation of the nodes' status messages, gripper contact edges, rest
 detection and event totals (episodes, not cycles)."""
-import json
-
 from hand_teleop_common.params import validate
+from hand_teleop_msgs.msg import ArmStatus, EventCount, GraspStatus
 from hand_teleop_control.teleop_status import (StatusConfig, TeleopStatusAggregator, gripper_activated,
-                                               object_detected, param_specs)
+                                               next_publication, object_detected, param_specs)
 
 ACTIVE = dict(gACT=1, gIMC=3, gSTA=0, gDTA=0, gDTB=0, gDTC=0, gPOA=10, gPOB=11, gPOC=12)
 
 
-def arm(law='reaching', **kw):
+def counts(events):
+    return [EventCount(name=k, count=n) for k, n in events.items()]
+
+
+def arm(law='reaching', events=None, latency_ms=None, **kw):
     d = dict(law=law, mode=law, active=True, hand_present=True, clutch_engaged=True, input_age=0.02,
-             events={}, latency_ms=None, software_stop=False)
+             software_stop=False, latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0)
+    if latency_ms:
+        d.update(latency_n=latency_ms['n'], latency_p50_ms=latency_ms['p50'], latency_p99_ms=latency_ms['p99'],
+                 latency_max_ms=latency_ms['max'])
     d.update(kw)
-    return json.dumps(d)
+    return ArmStatus(events=counts(events or {}), **d)
 
 
 def test_defaults_before_any_input():
@@ -77,7 +83,7 @@ def test_event_totals_count_episodes_and_recent_window():
         a.on_arm_status('/reaching_node', arm(events={'velocity_limit': 12, 'singularity': 3}), 0.1 * i)
     a.on_arm_status('/reaching_node', arm(events={}), 0.5)
     a.on_arm_status('/reaching_node', arm(events={'velocity_limit': 1, 'stale_hand': 100}), 0.6)
-    a.on_grasp_status(json.dumps({'events': {'gripper_command_ignored': 1}}), 0.6)
+    a.on_grasp_status(GraspStatus(events=counts({'gripper_command_ignored': 1})), 0.6)
     s = a.snapshot(0.7)
     assert (s['limit_events'], s['singularity_events'], s['stale_events']) == (2, 1, 1)
     assert s['recent_events'] == ['gripper_command_ignored', 'singularity', 'stale_hand', 'velocity_limit']
@@ -92,12 +98,12 @@ def test_latency_keeps_the_last_measurement():
     assert (s['latency_p50_ms'], s['latency_p99_ms']) == (1.5, 4.0)
 
 
-def test_bad_json_is_counted_and_ignored():
+def test_bad_status_is_counted_and_ignored():
     a = TeleopStatusAggregator()
-    for bad in ('not json', '[1, 2]', None, json.dumps({'events': 'x', 'input_age': float('nan')})):
+    for bad in ('not a status', [1, 2], None, arm(input_age=float('nan'))):
         a.on_arm_status('/reaching_node', bad, 0.0)
     a.on_grasp_status('{', 0.0)
-    assert a.bad_inputs == 4          # the last one is an object: its bad fields are ignored
+    assert a.bad_inputs == 4          # the last one is a status: its bad fields are ignored
     s = a.snapshot(0.0)
     assert s['input_age'] == -1.0 and s['recent_events'] == []
 
@@ -159,3 +165,9 @@ def test_rest_from_position_differences_without_velocities():
     assert a.arm_at_rest(0.32)
     a.on_joint_state([float('nan')] * 6, [], 0.33)
     assert a.bad_inputs == 1
+
+
+def test_at_once_publications_keep_the_periodic_schedule():
+    assert next_publication(1.0, 0.1, 0.95) == 1.0          # at once, before the period is due
+    assert abs(next_publication(1.0, 0.1, 1.02) - 1.1) < 1e-12
+    assert abs(next_publication(1.0, 0.1, 1.5) - 1.6) < 1e-12    # fell behind: from now

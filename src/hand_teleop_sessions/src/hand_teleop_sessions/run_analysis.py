@@ -2,7 +2,8 @@
 
 Reads /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joint_speed_temp,
 /SModelRobotOutput, /SModelRobotInput, /sim/canister_pose, /sim/tcp_pose, /sim/joint_states and every */status
-topic (std_msgs/String JSON of the control nodes), then judges:
+topic of the control nodes (hand_teleop_msgs/ArmStatus, GraspStatus, GestureStatus; the std_msgs/String
+JSON of bags recorded before those), then judges:
 
 * lifted: canister height above its initial height (max, longest hold >= 5 cm);
 * placed: final canister axis distance to the place target (x-y, base_link; the simulator's
@@ -140,6 +141,23 @@ def _pos(msg):
     return xyz, quat, frame
 
 
+def status_fields(msg) -> dict:
+    """A node's ~status message as the analysis reads it: events {name: count}, latency_ms {n, p50,
+    p99, max} (ms) or None. A std_msgs/String status (JSON, bags recorded before the typed status)
+    is parsed as it was published."""
+    if hasattr(msg, 'data'):
+        try:
+            return json.loads(msg.data)
+        except (ValueError, TypeError):
+            return {'text': str(msg.data)}
+    st = {'events': {str(e.name): int(e.count) for e in msg.events}}
+    if hasattr(msg, 'latency_n'):
+        st['latency_ms'] = None if not msg.latency_n else {
+            'n': int(msg.latency_n), 'p50': float(msg.latency_p50_ms), 'p99': float(msg.latency_p99_ms),
+            'max': float(msg.latency_max_ms)}
+    return st
+
+
 def load_run(path, typestore=None) -> RunData:
     d = RunData()
     d.topics = session_bag.bag_topics(path)
@@ -212,11 +230,8 @@ def load_run(path, typestore=None) -> RunData:
                 d.place_xy = (float(xyz[0]), float(xyz[1]))
             elif topic == '/sim/tcp_pose':
                 d.tcp.append((t, _pos(msg)[0]))
-            elif topic.endswith('/status') and hasattr(msg, 'data'):
-                try:
-                    st = json.loads(msg.data)
-                except (ValueError, TypeError):
-                    st = {'text': str(msg.data)}
+            elif topic.endswith('/status') and (hasattr(msg, 'events') or hasattr(msg, 'data')):
+                st = status_fields(msg)
                 if isinstance(st, dict):
                     d.status.setdefault(topic, []).append((t, st))
         except (AttributeError, TypeError, ValueError):

@@ -9,7 +9,6 @@ z = 0.75; the real simulator publishes base_link, the analyzer only uses relativ
 a controller status topic and three tiny camera streams complete it.
 """
 import io
-import json
 import math
 
 import numpy as np
@@ -111,9 +110,15 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
                 w.write_msg('/SModelRobotInput', 'hand_teleop_msgs/msg/SModel_robot_input', t_ns,
                             T['hand_teleop_msgs/msg/SModel_robot_input'](**ins))
             if k % 125 == 0:
-                st = {'law': 'reaching', 'events': {'velocity_limit': 1 if k == 250 else 0, 'clutch_open': 3}}
-                w.write_msg('/reaching_node/status', 'std_msgs/msg/String', t_ns,
-                            T['std_msgs/msg/String'](data=json.dumps(st)))
+                ev = T['hand_teleop_msgs/msg/EventCount']
+                st = T['hand_teleop_msgs/msg/ArmStatus'](
+                    header=_header(ts, t_ns), law='reaching', mode='reaching', software_stop=False, active=True,
+                    stopping=False, hand_present=True, clutch_engaged=True, input_age=0.01, joint_state_age=0.008,
+                    last_reject='', events=[ev(name='velocity_limit', count=1 if k == 250 else 0),
+                                            ev(name='clutch_open', count=3)],
+                    totals=[], latency_n=0, latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0,
+                    latency_parts_p50_ms=np.full(3, -1.0))
+                w.write_msg('/reaching_node/status', 'hand_teleop_msgs/msg/ArmStatus', t_ns, st)
         # commands caused by each hand frame, stamped with the hand stamp
         for f in session.frames:
             h = f.hand(P.arm_hand)

@@ -188,8 +188,13 @@ def rotvec_between(Ra, Rb):
 
 
 def status_of(recorder, t0):
-    import json
-    return [json.loads(m.data) for m in recorder.since(t0)]
+    """The ~status messages (ArmStatus, GraspStatus, ...) a Recorder got since t0."""
+    return recorder.since(t0)
+
+
+def events_of(status):
+    """{name: count} of a status message's events (EventCount[])."""
+    return {e.name: e.count for e in status.events}
 
 
 def hand_publisher():
