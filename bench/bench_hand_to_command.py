@@ -24,7 +24,6 @@ so the time until that thread runs counts as latency too.
 Usage: bench_hand_to_command.py [--frames 10000] [--rate 200] [--repeat 2] [--fifo 50] [--sync-publish]
 """
 import argparse
-import json
 import math
 import os
 import subprocess
@@ -46,7 +45,7 @@ class Bench:
 
     def __init__(self, sync_publish=False):
         import rospy
-        from hand_teleop_msgs.msg import Human_Orion
+        from hand_teleop_msgs.msg import ArmStatus, Human_Orion
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
         from trajectory_msgs.msg import JointTrajectory
@@ -61,7 +60,7 @@ class Bench:
         self.qd = np.zeros(6)
         self.Human_Orion, self.JointState, self.String = Human_Orion, JointState, String
         rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True, queue_size=100)
-        rospy.Subscriber('/reaching_node/status', String, self._on_status)
+        rospy.Subscriber('/reaching_node/status', ArmStatus, self._on_status)
         self.hand_pub = rospy.Publisher('/leap_motion_input', Human_Orion, queue_size=None if sync_publish else 100,
                                         tcp_nodelay=True)
         self.mode_pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=True)
@@ -75,13 +74,11 @@ class Bench:
             self.qd = np.array(msg.points[0].velocities)
 
     def _on_status(self, m):
-        st = json.loads(m.data)
-        if st.get('latency_ms') and st.get('active'):
+        if m.latency_n and m.active:
             with self.lock:
-                self.node_lat.append((st['latency_ms']['p50'], st['latency_ms']['p99']))
-                parts = st.get('latency_parts_p50_ms')
-                if parts:
-                    self.node_parts.append((parts['wake'], parts['compute'], parts['publish']))
+                self.node_lat.append((m.latency_p50_ms, m.latency_p99_ms))
+                if m.latency_parts_p50_ms[0] >= 0.0:
+                    self.node_parts.append(tuple(m.latency_parts_p50_ms))   # wake, compute, publish
 
     def _arm(self):
         from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES

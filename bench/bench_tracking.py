@@ -324,21 +324,19 @@ class SyntheticHand:
 
 
 class EventCounter:
-    """Sums the events of the arm nodes' ~status JSON (per-interval counts) between take() calls."""
+    """Sums the events of the arm nodes' ~status (ArmStatus, per-interval counts) between take() calls."""
 
     def __init__(self, rospy):
-        import json
-        from std_msgs.msg import String
+        from hand_teleop_msgs.msg import ArmStatus
         self.lock = threading.Lock()
         self.counts = {REACHING: {}, MANIPULATING: {}}
         for law, node in ((REACHING, '/reaching_node'), (MANIPULATING, '/manipulating_node')):
-            rospy.Subscriber(node + '/status', String, lambda m, l=law: self._add(l, json.loads(m.data)),
-                             queue_size=20)
+            rospy.Subscriber(node + '/status', ArmStatus, lambda m, law=law: self._add(law, m), queue_size=20)
 
     def _add(self, law, st):
         with self.lock:
-            for k, v in (st.get('events') or {}).items():
-                self.counts[law][k] = self.counts[law].get(k, 0) + int(v)
+            for e in st.events:
+                self.counts[law][e.name] = self.counts[law].get(e.name, 0) + int(e.count)
 
     def take(self, law):
         """'name=count ...' of the notable events since the last call (clutch/tick noise left out)."""
