@@ -140,7 +140,8 @@ class TeleopStatusNodeTest(unittest.TestCase):
 
         # Bad input is ignored; node statuses that stop are ignored after node_timeout.
         nan = float('nan')
-        self.s.reach.publish(arm_status('reaching', input_age=nan, latency_ms={'n': 5, 'p50': nan, 'p99': nan, 'max': nan}))
+        self.s.reach.publish(arm_status('reaching', input_age=nan,
+                                        latency_ms={'n': 5, 'p50': nan, 'p99': nan, 'max': nan}))
         self.s.on = False
         self.assertTrue(wait_for(lambda: not self.last().hand_present and self.last().input_age == -1.0, 3.0))
         self.assertEqual(self.last().latency_p50_ms, 1.25)     # the last measurement is kept

@@ -295,6 +295,7 @@ def event_counts(counts):
     """{name: count} -> EventCount[] sorted by name."""
     return [EventCount(name=k, count=n) for k, n in sorted(counts.items())]
 
+
 def main(law, name):
     stop = node_runner.init_node(name)
     try:

@@ -2,8 +2,8 @@
 
 Reads /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joint_speed_temp,
 /SModelRobotOutput, /SModelRobotInput, /sim/canister_pose, /sim/tcp_pose, /sim/joint_states and every */status
-topic of the control nodes (hand_teleop_msgs/ArmStatus, GraspStatus, GestureStatus; the std_msgs/String
-JSON of bags recorded before those), then judges:
+topic of the control nodes (hand_teleop_msgs/ArmStatus, GraspStatus; the std_msgs/String JSON of bags
+recorded before those), then judges:
 
 * lifted: canister height above its initial height (max, longest hold >= 5 cm);
 * placed: final canister axis distance to the place target (x-y, base_link; the simulator's
