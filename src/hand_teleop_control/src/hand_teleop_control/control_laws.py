@@ -73,13 +73,18 @@ With the hand at rest, errors below REST_ERROR are left alone.
 Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
 """
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from hand_teleop_control import safety
+from hand_teleop_control.arm_budget import DisplacementBudget
+from hand_teleop_control.arm_prediction import (POSITION, PREDICTION_RATE_FLOOR,  # noqa: F401 (re-exported)
+                                                PREDICTION_SPEED_FLOOR, HandPredictor)
+from hand_teleop_control.arm_reference import ExecutionReference
+from hand_teleop_control.arm_stream import CommandStream
+from hand_teleop_control.arm_workspace import WorkspaceClamp
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.hand_mapping import MappedHand
@@ -89,8 +94,6 @@ MANIPULATING = 'manipulating/grasping'
 ARM_MODES = (REACHING, MANIPULATING)
 REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
 REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
-PREDICTION_SPEED_FLOOR = 0.02  # m/s, hand speeds well below this get (almost) no prediction lead
-PREDICTION_RATE_FLOOR = 0.1    # rad/s, same for the hand's angular speed
 
 
 # ----------------------------------------------------------------------------------------------
@@ -211,7 +214,9 @@ class ArmCommand:
 class ArmController:
     """State machine of one arm node. Call hand_frame() per hand message, step() per cycle.
 
-    All times are monotonic seconds from the caller's clock.
+    Composes the displacement budget (arm_budget), the execution reference (arm_reference), the
+    prediction lead (arm_prediction), the workspace clamp (arm_workspace) and the command stream
+    the limits start from (arm_stream). All times are monotonic seconds from the caller's clock.
     """
 
     def __init__(self, cfg: ArmConfig):
@@ -220,105 +225,50 @@ class ArmController:
         self.stopping = False         # mode left for 'no arm mode': ramping down, then silent
         self.qd_prev = np.zeros(6)
         self.t_prev: Optional[float] = None
-        # newest command of the arm's stream (velocities, command time, is a stop), and the last
-        # non-stop command before the current stop (what the stop brakes from) with the stop's
-        # acceleration and start time
-        self._stream: Optional[Tuple[np.ndarray, float, bool]] = None
-        self._stop_brake: Optional[Tuple[Optional[np.ndarray], float, float]] = None
         self.engaged = False
         self.present = False
         self.last_frame_arrival: Optional[float] = None
         self.last_reject = ''
+        self.counters: Dict[str, int] = {}
+        self._manipulating = cfg.law == MANIPULATING
         self._prev: Optional[MappedHand] = None
         self._prev_arrival = 0.0
-        self._pending_p = np.zeros(3)
-        self._pending_r = np.zeros(3)
-        self._v = np.zeros(3)
-        self._w = np.zeros(3)
-        # prediction state of the position [0] (m/s, m) and the rotation [1] (rad/s, rad), base_link:
-        # the two low-pass stages of the hand velocity, the lead; share of the lead not dropped
-        self._pred = [[0.0] * 9, [0.0] * 9]
-        self._lead_share = [1.0, 1.0]
-        self._cmd_v = np.zeros(3)     # m/s, base_link, translation velocity of the last command
-        self._cmd_w = np.zeros(3)     # rad/s, base_link, angular velocity of the last command
-        self._interval = 0.0          # s, interval between the last two hand frames
-        self._t_used: Optional[float] = None   # budgets are accounted up to this time
         self._new_frame = False
-        self.counters: Dict[str, int] = {}
-        self._tcp = tuple(float(v) for v in cfg.tcp_offset)
-        self._box_lo = cfg.workspace.lower.tolist()
-        self._box_hi = cfg.workspace.upper.tolist()
-        self._brake = math.sqrt(2.0 * cfg.workspace_decel) * cfg.dt
         self._gain = cfg.tracking_gain * cfg.dt
-        self._ref_p: Optional[np.ndarray] = None   # m, base_link, execution reference of tool0
-        self._ref_R: Optional[np.ndarray] = None   # base_link, its orientation
-        self._ref_events: List[str] = []
-        self._ref_hist = deque(maxlen=64)         # (t, p, R) of the reference at the last steps
+        self._a_max_top = float(max(cfg.limits.a_max))
+        self.predictor = HandPredictor(cfg.prediction_time, cfg.prediction_cutoff, self._manipulating)
+        self.budget = DisplacementBudget(cfg.dt, cfg.max_frame_interval, cfg.max_tracking_error,
+                                         cfg.max_tracking_rotation_error, self.predictor.drop_lead)
+        self.reference = ExecutionReference(cfg.max_tracking_error, cfg.max_tracking_rotation_error,
+                                            self.predictor.drop_lead)
+        self.workspace = WorkspaceClamp(cfg.workspace, cfg.tcp_offset, cfg.workspace_decel, cfg.dt)
+        self.stream = CommandStream(cfg.dt, cfg.max_frame_interval, self._a_max_top)
 
-    # -- inputs --------------------------------------------------------------------------------
+    @property
+    def tracking_error(self) -> Optional[np.ndarray]:
+        """m, base_link: execution reference minus tool0 at the last step (None: no reference)."""
+        return self.reference.error if self.reference.anchored else None
+
     def _count(self, ev):
         self.counters[ev] = self.counters.get(ev, 0) + 1
 
     def _drop_motion(self):
         self._prev = None
-        self._pending_p[:] = 0.0
-        self._pending_r[:] = 0.0
-        self._v[:] = 0.0
-        self._w[:] = 0.0
-        self._pred = [[0.0] * 9, [0.0] * 9]
-        self._lead_share = [1.0, 1.0]
-        self._cmd_v = np.zeros(3)
-        self._cmd_w = np.zeros(3)
-        self._ref_p = self._ref_R = None
+        self.budget.clear()
+        self.predictor.reset()
+        self.reference.clear()
 
-    @property
-    def tracking_error(self) -> Optional[np.ndarray]:
-        """m, base_link: execution reference minus tool0 at the last step (None: no reference)."""
-        return self._err_p if self._ref_p is not None else None
+    def _consume(self, now):
+        """Take what the last command executed out of the budget: it is where the hand put the
+        arm, executed or not, so it goes into the reference."""
+        elapsed = self.budget.consume(now)
+        ref = self.reference
+        if ref.anchored:
+            ref.advance(self.budget.cmd_v * elapsed)
+            if ref.R is not None and np.any(self.budget.cmd_w):
+                ref.rotate(self.budget.cmd_w * elapsed)
 
-    _err_p = np.zeros(3)
-
-    def _update_reference(self, B, now, q_time):
-        """Anchor the reference at the measured pose B if there is none, keep it on its leash
-        (event 'tracking_limit' in _ref_events). Returns the (position, rotation) error of B
-        against the reference as it was when B was measured (q_time): joint_states are up to
-        joint_state_timeout old on a loaded machine, and their age is not a shortfall."""
-        self._ref_events = []
-        p, R = B[:3, 3], B[:3, :3]
-        if self._ref_p is None:
-            self._ref_p, self._ref_R = p.copy(), R.copy()
-            self._ref_hist.clear()
-        self._ref_hist.append((now, self._ref_p.copy(), self._ref_R.copy()))
-        _t, rp, rR = self._ref_hist[0]
-        for t_h, p_h, R_h in reversed(self._ref_hist):
-            if t_h <= q_time:
-                rp, rR = p_h, R_h
-                break
-        e = rp - p
-        n = float(np.linalg.norm(e))
-        if n > self.cfg.max_tracking_error:
-            shift = e * (self.cfg.max_tracking_error / n - 1.0)
-            e = e + shift
-            self._ref_p = self._ref_p + shift
-            self._ref_hist = deque(((t_h, p_h + shift, R_h) for t_h, p_h, R_h in self._ref_hist),
-                                   maxlen=self._ref_hist.maxlen)
-            self._drop_lead(shift, 0)
-            self._ref_events.append('tracking_limit')
-        er = so3.log(rR @ R.T)
-        nr = float(np.linalg.norm(er))
-        if nr > self.cfg.max_tracking_rotation_error:
-            turn_v = er * (self.cfg.max_tracking_rotation_error / nr - 1.0)
-            self._drop_lead(turn_v, 1)
-            turn = so3.exp(turn_v)
-            er = so3.log(turn @ rR @ R.T)
-            self._ref_R = turn @ self._ref_R
-            self._ref_hist = deque(((t_h, p_h, turn @ R_h) for t_h, p_h, R_h in self._ref_hist),
-                                   maxlen=self._ref_hist.maxlen)
-            if not self._ref_events:
-                self._ref_events.append('tracking_limit')
-        self._err_p = e
-        return e, er
-
+    # -- inputs --------------------------------------------------------------------------------
     def hand_frame(self, hand: Optional[MappedHand], arrival: float, reject: str = ''):
         """A new hand frame arrived at `arrival`; hand is None if not present or rejected (reason)."""
         self._consume(arrival)
@@ -334,11 +284,7 @@ class ArmController:
             return
         self.present = True
         self.last_reject = ''
-        if self.cfg.law == REACHING:
-            thr = self.cfg.c1_release if self.engaged else self.cfg.c1
-            engaged = hand.grab_strength >= thr
-        else:
-            engaged = True
+        engaged = self._clutch(hand.grab_strength)
         if engaged and not self.engaged:
             self._count('clutch_engaged')
         self.engaged = engaged
@@ -347,196 +293,67 @@ class ArmController:
             return
         prev, self._prev = self._prev, hand
         prev_arrival, self._prev_arrival = self._prev_arrival, arrival
-        if prev is None:
-            return                                    # (re-)anchor: no displacement yet
+        if prev is not None:                          # else (re-)anchor: no displacement yet
+            self._frame_motion(hand, prev, arrival, prev_arrival)
+
+    def _clutch(self, grab: float) -> bool:
+        """Algorithm 1's clutch with hysteresis (reaching); manipulating is always engaged."""
+        if self._manipulating:
+            return True
+        return grab >= (self.cfg.c1_release if self.engaged else self.cfg.c1)
+
+    def _frame_motion(self, hand: MappedHand, prev: MappedHand, arrival: float, prev_arrival: float):
+        """The hand motion since the previous frame into the budget (or the reference, in a burst)."""
+        cfg = self.cfg
         ds = hand.stamp - prev.stamp
-        stamped = prev.stamp > 0.0 and 0.0 < ds <= self.cfg.max_frame_interval
+        stamped = prev.stamp > 0.0 and 0.0 < ds <= cfg.max_frame_interval
         interval = ds if stamped else arrival - prev_arrival
-        if interval > self.cfg.max_frame_interval:
+        if interval > cfg.max_frame_interval:
             self._drop_motion()
             self._prev = hand
             self._count('frame_gap')
             return
-        interval = max(interval, self.cfg.min_frame_interval)
-        self._interval = interval
+        interval = max(interval, cfg.min_frame_interval)
+        self.budget.interval = interval
         dp = hand.position - prev.position
-        rv = so3.log(hand.rotation @ prev.rotation.T) if self.cfg.law == MANIPULATING else np.zeros(3)
-        if np.linalg.norm(dp) > self.cfg.max_hand_step or \
-                np.linalg.norm(rv) > self.cfg.max_hand_rotation_step:
+        rv = so3.log(hand.rotation @ prev.rotation.T) if self._manipulating else np.zeros(3)
+        if np.linalg.norm(dp) > cfg.max_hand_step or np.linalg.norm(rv) > cfg.max_hand_rotation_step:
             self._drop_motion()
             self._prev = hand
             self._count('hand_jump')
             return
-        if self.cfg.prediction_time > 0.0:
-            dp, rv = self._predict(dp, rv, interval)
-        if stamped and self._ref_p is not None and arrival - prev_arrival < 0.5 * ds:
+        if cfg.prediction_time > 0.0:
+            dp, rv = self.predictor.predict(dp, rv, interval)
+        b, ref = self.budget, self.reference
+        if stamped and ref.anchored and arrival - prev_arrival < 0.5 * ds:
             # Part of a burst (frames held up, then delivered at once): the arm is already late
             # by this motion; it goes into the reference, which the arm makes up smoothly, instead
             # of being spread over one frame interval (tens of times the hand speed).
             # (with what is pending: also pays back a run-ahead while this frame was late)
-            self._ref_p = self._ref_p + self._pending_p + dp
-            self._pending_p[:] = 0.0
-            self._v[:] = 0.0
-            if self.cfg.law == MANIPULATING:
-                self._ref_R = so3.exp(self._pending_r + rv) @ self._ref_R
-                self._pending_r[:] = 0.0
-                self._w[:] = 0.0
+            ref.advance(b.pending_p)
+            ref.advance(dp)
+            b.pending_p[:] = 0.0
+            b.v[:] = 0.0
+            if self._manipulating:
+                ref.rotate(b.pending_r + rv)
+                b.pending_r[:] = 0.0
+                b.w[:] = 0.0
             return
-        self._pending_p += dp
-        held = self._leash(self._pending_p, self.cfg.max_tracking_error)
-        if held is not self._pending_p:
-            self._drop_lead(held - self._pending_p, 0)
-            self._pending_p = held
-        self._v = self._pending_p / interval
-        if self.cfg.law == MANIPULATING:
-            self._pending_r += rv
-            held = self._leash(self._pending_r, self.cfg.max_tracking_rotation_error)
-            if held is not self._pending_r:
-                self._drop_lead(held - self._pending_r, 1)
-                self._pending_r = held
-            self._w = self._pending_r / interval
+        b.add(dp, rv, interval, self._manipulating)
 
-    def _predict(self, dp, rv, interval):
-        """The displacement (and rotation) between the last two frames of the predicted hand pose
-        p + L: dp + L_k - L_{k-1}, L = c prediction_time v s^2 / (s^2 + floor^2), v the hand
-        velocity low-passed (lag 1 / (2 pi prediction_cutoff)), s = |v| (the floor keeps the
-        velocity noise of a hand at rest out of the lead). The lead terms telescope: over a motion
-        from rest to rest they sum to zero, so the integral of the commanded motion is still the
-        hand motion. c (1 at rest) is the share of the lead not dropped by a limit (_drop_lead)."""
-        cfg = self.cfg
-        # two first-order stages at twice the cutoff: the lag of one stage at the cutoff, with
-        # less of the frame-to-frame velocity noise passed into the lead
-        a = 1.0 / (1.0 + 1.0 / (4.0 * math.pi * cfg.prediction_cutoff * interval))
-        dp = np.array(self._predict_one(0, dp.tolist(), interval, a, PREDICTION_SPEED_FLOOR))
-        if cfg.law == MANIPULATING:
-            rv = np.array(self._predict_one(1, rv.tolist(), interval, a, PREDICTION_RATE_FLOOR))
-        return dp, rv
+    def observe_command(self, velocities, t: float, acceleration: float):
+        """A command of the stream the arm receives (/joint_speed, this node's own included) at
+        its command time t (caller's clock) with its speedj acceleration [rad/s^2]. All-zero
+        speeds sent with an acceleration above a_max are a stop (controller-side braking)."""
+        self.stream.observe(velocities, t, acceleration)
 
-    def _predict_one(self, i, d, interval, a, floor):
-        """_predict for the position (i = 0) or the rotation (i = 1) on Python floats (runs per
-        frame in the control loop; numpy on 3-vectors costs more in call overhead)."""
-        st = self._pred[i]                  # [stage 1 (3), stage 2 = v (3), lead L (3)]
-        v2 = 0.0
-        for k in range(3):
-            st[k] += a * (d[k] / interval - st[k])
-            st[3 + k] += a * (st[k] - st[3 + k])
-            v2 += st[3 + k] * st[3 + k]
-        if v2 < floor * floor:
-            self._lead_share[i] = 1.0
-        tau = self.cfg.prediction_time * self._lead_share[i]
-        g = tau * v2 / (v2 + floor * floor) if v2 > 0.0 else 0.0
-        out = []
-        for k in range(3):
-            lead = g * st[3 + k]
-            out.append(d[k] + lead - st[6 + k])
-            st[6 + k] = lead
-        return out
-
-    def _drop_lead(self, dropped, i):
-        """A limit dropped `dropped` (m or rad, base_link) of the reference (i = 0: position, 1:
-        rotation): count it against the prediction lead first (its share c shrinks, without a
-        displacement), or the lead's later retraction would take it off the hand motion again."""
-        st = self._pred[i]
-        n2 = st[6] * st[6] + st[7] * st[7] + st[8] * st[8]
-        if n2 == 0.0:
-            return
-        along = -(float(dropped[0]) * st[6] + float(dropped[1]) * st[7] + float(dropped[2]) * st[8]) / n2
-        if along <= 0.0:
-            return
-        keep = max(0.0, 1.0 - along)
-        self._lead_share[i] *= keep
-        st[6] *= keep
-        st[7] *= keep
-        st[8] *= keep
-
-    @staticmethod
-    def _leash(v, limit):
-        """v scaled down to norm `limit` if longer: motion held back (limits, a stalled arm) is
-        kept pending up to the leash, never stored as a jump."""
-        n = float(np.linalg.norm(v))
-        return v * (limit / n) if n > limit else v
-
-    # -- cycle ---------------------------------------------------------------------------------
-    def _consume(self, now):
-        """Remove from the budgets what the last command executed since they were last updated.
-        A budget may go slightly negative (the arm ran on while a frame was late); the next frame's
-        displacement pays that back, so late frames cause no drift."""
-        # capped like the reference: no command runs longer (regulator / driver stale timeouts)
-        elapsed = 0.0 if self._t_used is None else \
-            min(max(0.0, now - self._t_used), self.cfg.max_frame_interval)
-        self._t_used = now if self._t_used is None else max(now, self._t_used)
-        self._pending_p -= self._cmd_v * elapsed
-        self._pending_r -= self._cmd_w * elapsed
-        if self._ref_p is not None:
-            # what the budget gave away is where the hand put the arm, executed or not
-            self._ref_p = self._ref_p + self._cmd_v * elapsed
-            if self._ref_R is not None and np.any(self._cmd_w):
-                self._ref_R = so3.exp(self._cmd_w * elapsed) @ self._ref_R
-
-    def _step_amount(self, now, pend, vel):
-        """Displacement of the next cycle: v*dt while the next frame is due; once it is overdue,
-        no more than what is pending (and nothing if that points backwards)."""
-        s = vel * self.cfg.dt
-        if now < self.last_frame_arrival + self._interval:
-            return s
-        if float(pend @ vel) <= 0.0:
-            return np.zeros(3)
-        return pend.copy() if float(s @ s) >= float(pend @ pend) else s
-
-    def _command(self, qd, positions, events, now):
-        self.qd_prev = np.asarray(qd, dtype=float)
-        self.t_prev = now
-        new, self._new_frame = self._new_frame, False
-        for e in events:
-            self._count(e)
-        return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
-                          float(max(self.cfg.limits.a_max)), events, self.last_frame_arrival, new)
-
+    # -- stops -----------------------------------------------------------------------------------
     def hard_stop(self, now: float) -> ArmCommand:
         """Zero joint speed at once (the node's hand input is older than hand_stop_timeout while the
         arm is still commanded to move): the node sends it with its stop_acceleration, so the
         controller brakes; the next frames re-anchor and the arm starts again from rest."""
         self._drop_motion()
         return self._command(np.zeros(6), np.zeros(6), ['hand_stop'], now)
-
-    def observe_command(self, velocities, t: float, acceleration: float):
-        """A command of the stream the arm receives (/joint_speed, this node's own included) at
-        its command time t (caller's clock) with its speedj acceleration [rad/s^2]. All-zero
-        speeds sent with an acceleration above a_max are a stop (controller-side braking)."""
-        try:
-            v = np.array(velocities, dtype=float).reshape(-1)
-            a = float(acceleration)
-        except (TypeError, ValueError):
-            return
-        if v.shape != (6,) or not np.all(np.isfinite(v)) or not (math.isfinite(t) and math.isfinite(a)):
-            return
-        stop = not np.any(v) and a > max(self.cfg.limits.a_max) * (1.0 + 1e-9)
-        if stop and not (self._stream is not None and self._stream[2]):
-            before = None if self._stream is None else self._stream[0]
-            self._stop_brake = (before, a, t)
-        self._stream = (v, float(t), stop)
-
-    def _limiter_start(self, now: float, qd_measured) -> Tuple[np.ndarray, float]:
-        """(speed [rad/s] the next command is limited from, time step [s]): the stream's previous
-        command (see the module docstring), the step at most one control period."""
-        dt = self.cfg.dt
-        s = self._stream
-        live = s is not None and now - s[1] <= self.cfg.max_frame_interval
-        # a stop that began before this node's last command only had not seen that command yet
-        later = s is not None and (self.t_prev is None or (
-            s[1] > self.t_prev and not np.array_equal(s[0], self.qd_prev) and
-            (not s[2] or self._stop_brake[2] > self.t_prev)))
-        if live and later:
-            if not s[2]:
-                return s[0].copy(), min(max(now - s[1], 1e-6), dt)
-            before, a, t0 = self._stop_brake
-            if before is not None:      # (the step counts from the start of the stop)
-                return safety.decelerate_to_rest(before, a, max(now - t0, 1e-9)), min(max(now - t0, 1e-6), dt)
-        elif self.t_prev is not None:
-            return self.qd_prev, min(max(now - self.t_prev, 1e-6), dt)
-        qm = None if qd_measured is None else np.asarray(qd_measured, dtype=float)
-        ok = qm is not None and qm.shape == (6,) and np.all(np.isfinite(qm))
-        return (qm.copy() if ok else np.zeros(6)), dt
 
     def emergency_stop(self, now: float) -> ArmCommand:
         """Ramp to rest within the acceleration limit from the previous command (used by a node
@@ -546,6 +363,14 @@ class ArmController:
         qd = safety.decelerate_to_rest(self.qd_prev, self.cfg.limits.a_max, step)
         return self._command(qd, np.zeros(6), ['internal_error'], now)
 
+    def _ramp_down(self, positions, events, now, elapsed) -> ArmCommand:
+        """Decelerate to rest within the acceleration limit (ending a mode-off ramp at rest)."""
+        qd = safety.decelerate_to_rest(self.qd_prev, self.cfg.limits.a_max, elapsed)
+        if self.stopping and not np.any(qd):
+            self.stopping = False
+        return self._command(qd, positions, events, now)
+
+    # -- cycle ---------------------------------------------------------------------------------
     def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
              qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:
         """One control cycle. Returns the command to publish, or None to publish nothing.
@@ -554,77 +379,78 @@ class ArmController:
         once (that node takes over, starting from the measured speed); anything else -> ramp down
         to rest, then silent.
         """
+        if not self._follow_mode(mode):
+            return None
+        self.qd_prev, elapsed = self.stream.limiter_start(now, self.t_prev, self.qd_prev, qd_measured)
+        self._consume(now)
         cfg = self.cfg
-        own = mode == cfg.law
-        if not own:
+        if not (q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout
+                and len(q) == 6 and math.isfinite(sum(q))):
+            self._keep_motion_in_reference()
+            return self._ramp_down(q if q is not None else np.zeros(6), ['stale_joint_states'], now, elapsed)
+        q = np.asarray(q, dtype=float)
+        reason = self._reason_not_to_move(now)
+        if reason:
+            if reason == 'stale_hand':
+                # Late frames (a loaded machine, rosbridge bursts): stop taking up the budget but keep
+                # it, the last frame and the reference, so a late frame continues the motion; a frame
+                # after a real gap (> max_frame_interval by its stamp) re-anchors in hand_frame().
+                self.budget.hold()
+            else:
+                self._drop_motion()
+            return self._ramp_down(q, [reason], now, elapsed)
+        return self._move(now, q, q_time, elapsed)
+
+    def _follow_mode(self, mode: str) -> bool:
+        """Mode switching; False: publish nothing this cycle."""
+        if mode != self.cfg.law:
             if self.active and mode not in ARM_MODES and np.any(self.qd_prev != 0.0):
                 self.stopping = True
             self.active = False
             self._drop_motion()
-            if not self.stopping:
-                return None
-        elif not self.active:
+            return self.stopping
+        if not self.active:
             # Activation (hand-over): continue from the stream's last command (or the measured speed).
             self.active, self.stopping = True, False
             self.t_prev = None
             self._drop_motion()
-        self.qd_prev, elapsed = self._limiter_start(now, qd_measured)
-        self._consume(now)
+        return True
 
-        events: List[str] = []
-        q_ok = q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout \
-            and len(q) == 6 and math.isfinite(sum(q))
-        if not q_ok:
-            # Keep the hand motion: it goes into the reference, which the arm catches up with
-            # (smoothly, at tracking_gain, within the leash) when joint_states resume.
-            self._cmd_v = np.zeros(3)
-            self._cmd_w = np.zeros(3)
-            if self._ref_p is not None:
-                self._ref_p = self._ref_p + self._pending_p
-                if np.any(self._pending_r):
-                    self._ref_R = so3.exp(self._pending_r) @ self._ref_R
-                self._pending_p[:] = 0.0
-                self._pending_r[:] = 0.0
-            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            if self.stopping and not np.any(qd):
-                self.stopping = False
-            return self._command(qd, q if q is not None else np.zeros(6), ['stale_joint_states'], now)
-        q = np.asarray(q, dtype=float)
+    def _keep_motion_in_reference(self):
+        """Stale joint_states: keep the hand motion; it goes into the reference, which the arm
+        catches up with (smoothly, at tracking_gain, within the leash) when joint_states resume."""
+        b, ref = self.budget, self.reference
+        b.stop_commanding()
+        if ref.anchored:
+            ref.advance(b.pending_p)
+            if np.any(b.pending_r):
+                ref.rotate(b.pending_r)
+            b.pending_p[:] = 0.0
+            b.pending_r[:] = 0.0
 
-        # Reasons not to move: ramp down within the acceleration limit.
+    def _reason_not_to_move(self, now) -> str:
         if self.stopping:
-            events.append('mode_off')
-        elif self.last_frame_arrival is None or now - self.last_frame_arrival > cfg.hand_timeout:
-            events.append('stale_hand')
-        elif not self.present:
-            events.append('invalid_hand' if self.last_reject and self.last_reject != 'hand not present'
-                          else 'hand_lost')
-        elif not self.engaged:
-            events.append('clutch_open')
-        if events:
-            if events == ['stale_hand']:
-                # Late frames (a loaded machine, rosbridge bursts): stop taking up the budget but keep
-                # it, the last frame and the reference, so a late frame continues the motion; a frame
-                # after a real gap (> max_frame_interval by its stamp) re-anchors in hand_frame().
-                self._v[:] = 0.0
-                self._w[:] = 0.0
-                self._cmd_v = np.zeros(3)
-                self._cmd_w = np.zeros(3)
-            else:
-                self._drop_motion()
-            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            if self.stopping and not np.any(qd):
-                self.stopping = False
-            return self._command(qd, q, events, now)
+            return 'mode_off'
+        if self.last_frame_arrival is None or now - self.last_frame_arrival > self.cfg.hand_timeout:
+            return 'stale_hand'
+        if not self.present:
+            return 'invalid_hand' if self.last_reject and self.last_reject != 'hand not present' else 'hand_lost'
+        if not self.engaged:
+            return 'clutch_open'
+        return ''
 
-        dp = self._step_amount(now, self._pending_p, self._v)
-        dr = self._step_amount(now, self._pending_r, self._w) if cfg.law == MANIPULATING else np.zeros(3)
-        self._cmd_v = dp / cfg.dt
-        self._cmd_w = dr / cfg.dt
+    def _move(self, now, q, q_time, elapsed) -> ArmCommand:
+        """Algorithm 1/2 with the budgeted step, the reference correction and the limits."""
+        cfg, b = self.cfg, self.budget
+        frame_due = self.last_frame_arrival + b.interval
+        dp = b.step_amount(now, frame_due, b.pending_p, b.v)
+        dr = b.step_amount(now, frame_due, b.pending_r, b.w) if self._manipulating else np.zeros(3)
+        b.cmd_v = dp / cfg.dt
+        b.cmd_w = dr / cfg.dt
         B = kin.forward(q)
-        e_p, e_r = self._update_reference(B, now, q_time)
-        events += self._ref_events
-        if cfg.law != MANIPULATING:
+        e_p, e_r = self.reference.update(B, now, q_time)
+        events = list(self.reference.events)
+        if not self._manipulating:
             e_r = np.zeros(3)          # Algorithm 1 keeps E_k
         # A lag the arm's braking would recover is not a shortfall yet: if the hand stopped now,
         # the arm (ramping down within a_max, all joints together) would still travel
@@ -632,31 +458,33 @@ class ArmController:
         # arm overshoot the hand target when the hand stops, so it is left to the braking.
         b_p, b_r = self._braking_travel(q)
         corr_p = self._gain * _beyond_braking(e_p, b_p)
-        corr_r = self._gain * _beyond_braking(e_r, b_r) if cfg.law == MANIPULATING else np.zeros(3)
+        corr_r = self._gain * _beyond_braking(e_r, b_r) if self._manipulating else np.zeros(3)
         if float(dp @ dp) < 1e-18 and float(dr @ dr) < 1e-18 and \
                 float(e_p @ e_p) < REST_ERROR ** 2 and float(e_r @ e_r) < REST_ROTATION_ERROR ** 2:
             # Nothing to follow this cycle: come to rest along the path (no IK round-off noise).
-            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            return self._command(qd, q, events, now)
-        if cfg.law == MANIPULATING:
+            return self._ramp_down(q, events, now, elapsed)
+        if self._manipulating:
             B_next = manipulating_target(B, dp + corr_p, so3.exp(dr + corr_r))
         else:
             B_next = reaching_target(B, dp + corr_p)
-        held_back = self._clamp_workspace(B, B_next)
+        held_back = self.workspace.clamp(B, B_next)
         if held_back is not None:
             events.append('workspace')      # what the wall holds back is dropped, not stored
-            self._ref_p = self._ref_p + held_back
-            self._drop_lead(held_back, 0)
-            self._ref_hist = deque(((t_h, p_h + held_back, R_h) for t_h, p_h, R_h in self._ref_hist),
-                                   maxlen=self._ref_hist.maxlen)
+            self.reference.shift(held_back)
+            self.predictor.drop_lead(held_back, POSITION)
         ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))
         if ik.q is None:
             events.append('ik_' + ik.status)
             self._drop_motion()
-            qd = safety.decelerate_to_rest(self.qd_prev, cfg.limits.a_max, elapsed)
-            return self._command(qd, q, events, now)
-        qd_des = joint_speed(ik.q, q, cfg.dt)
-        w_now, w_next = kin.manipulability(q), kin.manipulability(ik.q)
+            return self._ramp_down(q, events, now, elapsed)
+        return self._command(*self._limit(ik.q, q, elapsed, events), now)
+
+    def _limit(self, q_next, q, elapsed, events):
+        """(joint speed, target, events) of the IK step within the safety limits. A limited cycle
+        loses no hand displacement: the reference holds it."""
+        cfg = self.cfg
+        qd_des = joint_speed(q_next, q, cfg.dt)
+        w_now, w_next = kin.manipulability(q), kin.manipulability(q_next)
         # Slow down only when approaching a singularity, so the arm can always back out of one.
         qd, rep = safety.limit_joint_speed(qd_des, q, self.qd_prev, cfg.limits, elapsed,
                                            w_next if w_next < w_now else None)
@@ -668,8 +496,7 @@ class ArmController:
             events.append('velocity_limit')
         if rep.rejected:
             events.append('rejected')
-        # A limited cycle loses no hand displacement: the reference holds it (see _consume).
-        return self._command(qd, ik.q, events, now)
+        return qd, q_next, events
 
     def _braking_travel(self, q):
         """(m, rad) base_link translation and rotation of tool0 while the last command ramps
@@ -681,34 +508,14 @@ class ArmController:
         tw = kin.jacobian(q) @ qd * (0.5 * t_stop)
         return tw[:3], tw[3:]
 
-    def _clamp_workspace(self, B, B_next) -> Optional[np.ndarray]:
-        """Keep the TCP point of B_next in the box (modifies B_next). Towards a wall the step is
-        also capped at the braking speed sqrt(2 a d) (a = workspace_decel) so the arm can stop at
-        the wall under its acceleration limit; an axis already outside may only move inwards.
-        Returns the shift applied to B_next's position [m, base_link], None if none."""
-        ox, oy, oz = self._tcp
-        cur = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B[:3].tolist()]
-        nxt = [r[0] * ox + r[1] * oy + r[2] * oz + r[3] for r in B_next[:3].tolist()]
-        lo, hi = self._box_lo, self._box_hi
-        fixed = list(nxt)
-        hit = False
-        for i in range(3):
-            step = nxt[i] - cur[i]
-            if cur[i] < lo[i] or cur[i] > hi[i]:                  # outside: never further out
-                if (cur[i] < lo[i] and step < 0.0) or (cur[i] > hi[i] and step > 0.0):
-                    fixed[i] = cur[i]
-                    hit = True
-                continue
-            d = (hi[i] - cur[i]) if step > 0.0 else (cur[i] - lo[i])
-            allowed = min(d, self._brake * math.sqrt(d))
-            if abs(step) > allowed:
-                fixed[i] = cur[i] + math.copysign(allowed, step)
-                hit = True
-        if not hit:
-            return None
-        shift = np.subtract(fixed, nxt)
-        B_next[:3, 3] += shift
-        return shift
+    def _command(self, qd, positions, events, now):
+        self.qd_prev = np.asarray(qd, dtype=float)
+        self.t_prev = now
+        new, self._new_frame = self._new_frame, False
+        for e in events:
+            self._count(e)
+        return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
+                          self._a_max_top, events, self.last_frame_arrival, new)
 
 
 # ----------------------------------------------------------------------------------------------
