@@ -28,7 +28,6 @@ from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import HandSample, map_hand
-from hand_teleop_common.params import validate
 
 
 def pct(xs, p):
@@ -37,7 +36,7 @@ def pct(xs, p):
 
 
 def run(law, n):
-    ns = validate(cp.arm_param_specs(law), {})
+    ns = cp.shipped_arm_params(law)
     cfg = cp.arm_config_from(ns, law)
     mapping = cp.mapping_from(ns)
     fpp, frp = cp.filter_params_from(ns)

@@ -24,7 +24,6 @@ import sys
 import types
 
 import numpy as np
-import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.dirname(HERE)
@@ -43,9 +42,7 @@ def run(law, speed, hand_timeout, hand_stop_timeout, drop_rate, stop_at=None, ra
     from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.control_laws import ArmController
     from hand_teleop_control.hand_pipeline import HandPipeline
-    with open(os.path.join(WS, 'src', 'hand_teleop_control', 'config',
-                           'reaching.yaml' if law == REACHING else 'manipulating.yaml')) as f:
-        y = yaml.safe_load(f)
+    y = cp.arm_yaml(law)
     y['hand_timeout'], y['hand_stop_timeout'] = hand_timeout, hand_stop_timeout
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
     cfg = cp.arm_config_from(ns, law)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Latency from a /leap_motion_input message being published to the /joint_speed_temp command it
-causes, through a real reaching_node (config/reaching.yaml) on a private roscore (not a test).
+causes, through a real reaching_node (config/arm.yaml + reaching.yaml) on a private roscore (not a test).
 
 The bench publishes a closed fist moving on a slow circle (so every frame runs the full
 mapping + filter + FK + IK + limits path) at --rate Hz, and a simulated arm's /joint_states at
@@ -101,7 +101,8 @@ class Bench:
 
     def run_once(self, frames, rate, fifo=0):
         rospy = self.rospy
-        subprocess.check_call(['rosparam', 'load', os.path.join(PKG, 'config', 'reaching.yaml'), '/reaching_node'])
+        for name in ('arm.yaml', 'reaching.yaml'):
+            subprocess.check_call(['rosparam', 'load', os.path.join(PKG, 'config', name), '/reaching_node'])
         node = subprocess.Popen([sys.executable, os.path.join(PKG, 'nodes', 'reaching_node.py'),
                                  '__name:=reaching_node', f'_sched_fifo_priority:={fifo}'],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

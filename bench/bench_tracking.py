@@ -156,16 +156,12 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
     that evaluate() takes."""
     import types
     import rospy
-    import yaml
     from hand_teleop_msgs.msg import Human_Orion
     from hand_teleop_control import control_params as cp
     from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.arm_node import HandPipeline
     from hand_teleop_control.control_laws import ArmController
-    cfg_file = os.path.join(WS, 'src', 'hand_teleop_control', 'config',
-                            'reaching.yaml' if law == REACHING else 'manipulating.yaml')
-    with open(cfg_file) as f:
-        y = yaml.safe_load(f)
+    y = cp.arm_yaml(law)
     y.update(overrides or {})
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
     cfg = cp.arm_config_from(ns, law)

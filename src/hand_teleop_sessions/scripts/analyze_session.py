@@ -21,6 +21,8 @@ import os
 import sys
 
 from hand_teleop_common.paths import package_dir
+from hand_teleop_control import control_params
+from hand_teleop_control.control_laws import REACHING
 from hand_teleop_control.hand_mapping import HandMapping
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_sessions import session_plan
@@ -29,16 +31,8 @@ DEFAULT_SCENE = str(package_dir('hand_teleop_description') / 'config' / 'scene.y
 DEFAULT_CONFIG = str(package_dir('hand_teleop_control') / 'config')
 
 
-def _yaml(path):
-    import yaml
-    if not os.path.isfile(path):
-        return {}
-    with open(path) as f:
-        return yaml.safe_load(f) or {}
-
-
 def run_config(config_dir, scene_path=None, place=None) -> ra.RunConfig:
-    r = _yaml(os.path.join(config_dir, 'reaching.yaml'))
+    r = control_params.arm_yaml(REACHING, config_dir)     # arm.yaml + reaching.yaml
     cfg = ra.RunConfig()
     if 'unity_to_base' in r:
         cfg.mapping = HandMapping.from_params(r['unity_to_base'], float(r.get('motion_scale', 1.0)))

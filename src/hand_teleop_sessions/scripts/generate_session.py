@@ -20,6 +20,8 @@ import os
 import sys
 
 from hand_teleop_common.paths import package_dir
+from hand_teleop_control import control_params
+from hand_teleop_control.control_laws import REACHING
 from hand_teleop_control.hand_mapping import HandMapping
 from hand_teleop_sessions import session_bag, session_plan
 
@@ -55,11 +57,9 @@ def control_defaults(config_dir):
     """(mapping, arm hand, gesture hand) from the control nodes' YAMLs, where present."""
     import yaml
     out = [HandMapping(), session_plan.PlanParams.arm_hand, session_plan.PlanParams.gesture_hand]
-    r = os.path.join(config_dir, 'reaching.yaml')
     g = os.path.join(config_dir, 'gesture_mode.yaml')
-    if os.path.isfile(r):
-        with open(r) as f:
-            d = yaml.safe_load(f) or {}
+    d = control_params.arm_yaml(REACHING, config_dir)     # arm.yaml + reaching.yaml, where present
+    if d:
         if 'unity_to_base' in d:
             out[0] = HandMapping.from_params(d['unity_to_base'], float(d.get('motion_scale', 1.0)))
         out[1] = d.get('hand', out[1])
@@ -75,14 +75,14 @@ def main(argv=None):
     ap.add_argument('--scene', help='scene YAML of the simulator (default: built-in scene)')
     ap.add_argument('--out', required=True, help='output .bag')
     ap.add_argument('--mapping', help='YAML with unity_to_base (9 floats) and scale/motion_scale '
-                    '(default: the control nodes\' config/reaching.yaml)')
+                    '(default: the control nodes\' config/arm.yaml + reaching.yaml)')
     ap.add_argument('--config-dir', default=str(package_dir('hand_teleop_control') / 'config'),
                     help='control node YAMLs: hand mapping, arm hand, gesture hand')
     ap.add_argument('--canister', nargs=2, type=float, metavar=('X', 'Y'),
                     help='override the canister position, base_link m')
     ap.add_argument('--place', nargs=2, type=float, metavar=('X', 'Y'),
                     help='override the place target, base_link m')
-    ap.add_argument('--arm-hand', choices=('left', 'right'), help='default: reaching.yaml hand')
+    ap.add_argument('--arm-hand', choices=('left', 'right'), help='default: arm.yaml / reaching.yaml hand')
     ap.add_argument('--gesture-hand', choices=('left', 'right'), help='default: gesture_mode.yaml hand')
     ap.add_argument('--compression', choices=('bz2', 'lz4', 'none'), default='bz2')
     ap.add_argument('--start-time', type=float, default=DEFAULT_START, help='session start stamp, s')

@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from hand_teleop_common.params import ParamError, load_yaml, validate
+from hand_teleop_common.params import ParamError, validate
 
 WS = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 _spec = importlib.util.spec_from_file_location('param_docs', os.path.join(WS, 'scripts', 'param_docs.py'))
@@ -14,20 +14,20 @@ _spec.loader.exec_module(param_docs)
 DECLARATIONS = param_docs.declarations()
 
 
-@pytest.mark.parametrize('node,yaml_path,specs', DECLARATIONS, ids=[d[0] for d in DECLARATIONS])
-def test_shipped_yaml_validates(node, yaml_path, specs):
-    validate(specs, load_yaml(os.path.join(WS, yaml_path)))
+@pytest.mark.parametrize('node,yaml_paths,specs', DECLARATIONS, ids=[d[0] for d in DECLARATIONS])
+def test_shipped_yaml_validates(node, yaml_paths, specs):
+    validate(specs, param_docs.load(yaml_paths))
 
 
-@pytest.mark.parametrize('node,yaml_path,specs', DECLARATIONS, ids=[d[0] for d in DECLARATIONS])
-def test_every_declared_parameter_is_in_the_yaml(node, yaml_path, specs):
-    missing = {p.name for p in specs} - set(load_yaml(os.path.join(WS, yaml_path)))
-    assert not missing, f'{yaml_path} does not document {sorted(missing)}'
+@pytest.mark.parametrize('node,yaml_paths,specs', DECLARATIONS, ids=[d[0] for d in DECLARATIONS])
+def test_every_declared_parameter_is_in_the_yaml(node, yaml_paths, specs):
+    missing = {p.name for p in specs} - set(param_docs.load(yaml_paths))
+    assert not missing, f'{yaml_paths} do not document {sorted(missing)}'
 
 
 def test_a_typo_is_refused():
-    node, yaml_path, specs = DECLARATIONS[0]
-    raw = load_yaml(os.path.join(WS, yaml_path))
+    node, yaml_paths, specs = DECLARATIONS[0]
+    raw = param_docs.load(yaml_paths)
     raw['no_such_parameter'] = 1
     with pytest.raises(ParamError, match='no_such_parameter'):
         validate(specs, raw)

@@ -73,7 +73,7 @@ With the hand at rest, errors below REST_ERROR are left alone.
 Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
 """
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -163,33 +163,37 @@ def _beyond_braking(e: np.ndarray, b: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ArmConfig:
-    law: str = REACHING                     # REACHING or MANIPULATING
-    dt: float = 0.008                       # s, control period (125 Hz)
-    c1: float = 0.9                         # grab strength that engages the reaching clutch
-    c1_release: float = 0.85                # grab strength below which the clutch releases
-    hand_timeout: float = 0.1               # s, hand input older than this stops the arm
-    joint_state_timeout: float = 0.1        # s, joint_states older than this -> zero speed
-    min_frame_interval: float = 0.004       # s, lower bound of the frame interval used to spread dp
-    max_frame_interval: float = 0.1         # s, frames further apart are not differenced (re-anchor)
-    max_hand_step: float = 0.05             # m, larger palm jump between frames = tracking glitch
-    max_hand_rotation_step: float = 0.6     # rad, same for the hand rotation
-    tracking_gain: float = 5.0              # 1/s, correction of the execution error per second
-    max_tracking_error: float = 0.03        # m, the execution reference stays this close to tool0
-    max_tracking_rotation_error: float = 0.3    # rad, same for the orientation
-    limits: safety.Limits = field(default_factory=lambda: safety.Limits(
-        qd_max=(1.0, 1.0, 1.5, 2.0, 2.0, 2.0), a_max=(3.0,) * 6, w_stop=0.002, w_slow=0.01))
-    workspace: safety.WorkspaceBox = field(default_factory=lambda: safety.WorkspaceBox(
-        -0.9, 0.9, -0.9, 0.9, 0.05, 1.0))
-    tcp_offset: Tuple[float, float, float] = (0.0, 0.0, 0.0)   # m, tool0 frame, point kept in the box
-    workspace_decel: float = 0.5            # m/s^2, braking deceleration assumed towards a box wall
-    prediction_time: float = 0.024          # s, lead of the predicted hand pose (0 = no prediction)
-    prediction_cutoff: float = 5.0          # Hz, low-pass of the hand velocity used for the prediction
+    """Configuration of one arm controller. No defaults here: the shipped values are in the nodes'
+    YAMLs (config/arm.yaml + reaching.yaml / manipulating.yaml); control_params.shipped_arm_config()
+    builds this from them, for the nodes, tests and benches alike."""
+    law: str                                # REACHING or MANIPULATING
+    dt: float                               # s, control period (125 Hz)
+    hand_timeout: float                     # s, hand input older than this stops the arm
+    joint_state_timeout: float              # s, joint_states older than this -> zero speed
+    min_frame_interval: float               # s, lower bound of the frame interval used to spread dp
+    max_frame_interval: float               # s, frames further apart are not differenced (re-anchor)
+    max_hand_step: float                    # m, larger palm jump between frames = tracking glitch
+    tracking_gain: float                    # 1/s, correction of the execution error per second
+    max_tracking_error: float               # m, the execution reference stays this close to tool0
+    max_tracking_rotation_error: float      # rad, same for the orientation
+    limits: safety.Limits
+    workspace: safety.WorkspaceBox
+    tcp_offset: Tuple[float, float, float]  # m, tool0 frame, point kept in the box
+    workspace_decel: float                  # m/s^2, braking deceleration assumed towards a box wall
+    prediction_time: float                  # s, lead of the predicted hand pose (0 = no prediction)
+    prediction_cutoff: float                # Hz, low-pass of the hand velocity used for the prediction
+    c1: Optional[float] = None              # reaching only: grab strength that engages the clutch
+    c1_release: Optional[float] = None      # reaching only: grab strength below which it releases
+    max_hand_rotation_step: Optional[float] = None  # manipulating only: rad, larger hand rotation = glitch
 
     def __post_init__(self):
         if self.law not in ARM_MODES:
             raise ValueError(f'law must be one of {ARM_MODES}')
-        if not 0.0 <= self.c1_release <= self.c1 <= 1.0:
+        if self.law == REACHING and not (self.c1 is not None and self.c1_release is not None and
+                                         0.0 <= self.c1_release <= self.c1 <= 1.0):
             raise ValueError('need 0 <= c1_release <= c1 <= 1')
+        if self.law == MANIPULATING and not (self.max_hand_rotation_step or 0.0) > 0.0:
+            raise ValueError('need max_hand_rotation_step > 0')
         if self.min_frame_interval > self.max_frame_interval:
             raise ValueError('min_frame_interval > max_frame_interval')
         if not 0.0 <= self.tracking_gain * self.dt <= 1.0:
@@ -317,7 +321,8 @@ class ArmController:
         self.budget.interval = interval
         dp = hand.position - prev.position
         rv = so3.log(hand.rotation @ prev.rotation.T) if self._manipulating else np.zeros(3)
-        if np.linalg.norm(dp) > cfg.max_hand_step or np.linalg.norm(rv) > cfg.max_hand_rotation_step:
+        if np.linalg.norm(dp) > cfg.max_hand_step or \
+                (self._manipulating and np.linalg.norm(rv) > cfg.max_hand_rotation_step):
             self._drop_motion()
             self._prev = hand
             self._count('hand_jump')

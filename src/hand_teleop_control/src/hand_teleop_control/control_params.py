@@ -1,15 +1,23 @@
 """Declared parameters of the control nodes (reaching, manipulating, grasping, gesture mode, teleop
-status) and builders from a validated namespace to the pure configs (no ROS import). README tables: `python3 -m hand_teleop_control.control_params`."""
+status) and builders from a validated namespace to the pure configs (no ROS import). README tables: `python3 -m hand_teleop_control.control_params`.
+
+The shipped YAMLs in config/ are the one source of the values: the defaults declared here equal them
+(test_control_params checks it), and tests and benches build their configs with shipped_arm_config().
+The arm nodes load config/arm.yaml (shared) and then their own file (ARM_CONFIG_FILES)."""
 import math
+import os
 
 from hand_teleop_control import safety, teleop_status
 from hand_teleop_control.control_laws import ArmConfig, GraspConfig, MANIPULATING, REACHING
 from hand_teleop_control.filters import OneEuroParams
 from hand_teleop_control.gestures import GestureConfig
 from hand_teleop_control.hand_mapping import UNITY2ROS, HandMapping, check_unity_to_base
-from hand_teleop_common.params import Param
+from hand_teleop_common.params import Param, load_yaml, validate
 
 TWO_PI = 2.0 * math.pi
+CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'config')
+ARM_CONFIG_FILES = {REACHING: ('arm.yaml', 'reaching.yaml'), MANIPULATING: ('arm.yaml', 'manipulating.yaml')}
+Q_LIMIT = [6.283185, 6.283185, 3.141593, 6.283185, 6.283185, 6.283185]   # rad, as written in config/arm.yaml
 
 
 def _positive_list(v):
@@ -57,7 +65,7 @@ def arm_param_specs(law):
               min=0.01, max=2.0),
         Param('stop_acceleration', float, 40.0, 'rad/s^2', 'speedj a of that zero command (controller-side '
               'braking, not a commanded ramp)', min=0.01, max=40.0),
-        Param('joint_state_timeout', float, 0.1, 's', '/joint_states older than this -> zero joint speed',
+        Param('joint_state_timeout', float, 0.2, 's', '/joint_states older than this -> zero joint speed',
               min=0.005, max=2.0),
         Param('min_frame_interval', float, 0.004, 's', 'lower bound of the frame interval over which a palm '
               'displacement is spread', min=1e-4, max=0.1),
@@ -72,9 +80,9 @@ def arm_param_specs(law):
         Param('speedj_acceleration', float, 3.0, 'rad/s^2', 'acceleration sent with every command (the speedj '
               '`a`): how fast the controller ramps to each new speed; the larger of this and max(a_max) is '
               'sent (a command that expires brakes at the UR driver\'s stop_acceleration)', min=0.01, max=40.0),
-        Param('q_min', list, [-TWO_PI, -TWO_PI, -math.pi, -TWO_PI, -TWO_PI, -TWO_PI], 'rad', 'joint lower limits',
+        Param('q_min', list, [-x for x in Q_LIMIT], 'rad', 'joint lower limits',
               length=6, min=-TWO_PI, max=TWO_PI),
-        Param('q_max', list, [TWO_PI, TWO_PI, math.pi, TWO_PI, TWO_PI, TWO_PI], 'rad', 'joint upper limits',
+        Param('q_max', list, list(Q_LIMIT), 'rad', 'joint upper limits',
               length=6, min=-TWO_PI, max=TWO_PI),
         Param('q_margin', float, 0.1, 'rad', 'band inside the joint limits never commanded into', min=0.0, max=1.0),
         Param('w_stop', float, 0.001, '', 'manipulability at which motion towards a singularity stops '
@@ -219,6 +227,28 @@ def gesture_config_from(ns) -> GestureConfig:
                              open_pinch_max=ns.open_pinch_max)
     except ValueError as e:
         raise ValueError(f'gesture thresholds: {e}') from None
+
+
+# -- the shipped configuration ------------------------------------------------------------------
+def arm_yaml(law, config_dir=None) -> dict:
+    """The raw parameters of the arm node of `law` as its launch loads them: config/arm.yaml, then
+    the node's own file over it (files missing from config_dir are skipped)."""
+    raw = {}
+    for name in ARM_CONFIG_FILES[law]:
+        path = os.path.join(config_dir or CONFIG_DIR, name)
+        if os.path.isfile(path):
+            raw.update(load_yaml(path))
+    return raw
+
+
+def shipped_arm_params(law, config_dir=None):
+    """Validated namespace of the arm node of `law` from the shipped YAMLs."""
+    return validate(arm_param_specs(law), arm_yaml(law, config_dir))
+
+
+def shipped_arm_config(law, config_dir=None) -> ArmConfig:
+    """The ArmConfig the arm node of `law` runs with (tests and benches start from it)."""
+    return arm_config_from(shipped_arm_params(law, config_dir), law)
 
 
 NODE_SPECS = {

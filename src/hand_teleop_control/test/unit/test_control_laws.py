@@ -8,13 +8,14 @@ import pytest
 from hand_teleop_control import safety
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_control.control_laws import (MANIPULATING, REACHING, ArmConfig, GraspConfig,
+from hand_teleop_control.control_params import shipped_arm_config
+from hand_teleop_control.control_laws import (MANIPULATING, REACHING, GraspConfig,
                                               GraspController, f_P, f_S, hand_rotation_change, joint_speed,
                                               manipulating_target, reaching_target)
 from arm_sim import Q0, ArmSim, left_hand
 
-R_CFG = ArmConfig(law=REACHING)
-M_CFG = ArmConfig(law=MANIPULATING)
+R_CFG = shipped_arm_config(REACHING)
+M_CFG = shipped_arm_config(MANIPULATING)
 
 
 # -- pure functions -------------------------------------------------------------------------------
@@ -80,9 +81,9 @@ def test_grasp_controller_registers():
 
 def test_config_validation():
     with pytest.raises(ValueError):
-        ArmConfig(law='dance')
+        dataclasses.replace(R_CFG, law='dance')
     with pytest.raises(ValueError):
-        ArmConfig(c1=0.8, c1_release=0.9)
+        dataclasses.replace(R_CFG, c1=0.8, c1_release=0.9)
 
 
 def base_to_unity(b):
@@ -258,7 +259,7 @@ def test_mode_off_ramps_down_then_silent():
 
 
 def test_velocity_limit_scales_whole_vector():
-    cfg = ArmConfig(law=REACHING, limits=safety.Limits(qd_max=(0.2,) * 6, a_max=(50.0,) * 6,
+    cfg = dataclasses.replace(R_CFG, limits=safety.Limits(qd_max=(0.2,) * 6, a_max=(50.0,) * 6,
                                                        w_stop=0.002, w_slow=0.01))
     sim = ArmSim(cfg)
     sim.run(0.5, moving_hand([0.0, 0.0, 1.0]), 0.01)        # 1 m/s hand
@@ -268,7 +269,7 @@ def test_velocity_limit_scales_whole_vector():
 
 
 def test_workspace_floor_never_crossed():
-    cfg = ArmConfig(law=REACHING, workspace=safety.WorkspaceBox(-0.9, 0.9, -0.9, 0.9, 0.3, 1.0),
+    cfg = dataclasses.replace(R_CFG, workspace=safety.WorkspaceBox(-0.9, 0.9, -0.9, 0.9, 0.3, 1.0),
                     tcp_offset=(0.0, 0.0, 0.0))
     sim = ArmSim(cfg)
     assert sim.tool()[2, 3] > 0.3
@@ -290,7 +291,7 @@ def test_hand_jump_ignored():
 def test_unreachable_target_stops():
     # Tool near full stretch: moving further out has no IK solution -> decelerate, report.
     q = np.array([0.0, -0.3, 0.05, -1.57, -1.57, 0.0])
-    cfg = ArmConfig(law=REACHING, workspace=safety.WorkspaceBox(-2, 2, -2, 2, -2, 2))
+    cfg = dataclasses.replace(R_CFG, workspace=safety.WorkspaceBox(-2, 2, -2, 2, -2, 2))
     sim = ArmSim(cfg, q0=q)
     out = kin.forward(q)[:3, 3].copy()
     out[2] = 0.0

@@ -9,14 +9,22 @@ from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_common.params import ParamError, load_yaml, validate
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
-FILES = {'reaching_node': 'reaching.yaml', 'manipulating_node': 'manipulating.yaml',
-         'grasping_node': 'grasping.yaml', 'gesture_mode_node': 'gesture_mode.yaml'}
+FILES = {'reaching_node': cp.ARM_CONFIG_FILES[REACHING], 'manipulating_node': cp.ARM_CONFIG_FILES[MANIPULATING],
+         'grasping_node': ('grasping.yaml',), 'gesture_mode_node': ('gesture_mode.yaml',)}
+
+
+def load(node):
+    """The node's parameters as its launch loads them (later files over earlier ones)."""
+    raw = {}
+    for f in FILES[node]:
+        raw.update(load_yaml(os.path.join(CONFIG, f)))
+    return raw
 
 
 @pytest.mark.parametrize('node', sorted(FILES))
 def test_yaml_complete_and_valid(node):
     specs = cp.NODE_SPECS[node]()
-    raw = load_yaml(os.path.join(CONFIG, FILES[node]))
+    raw = load(node)
     assert set(raw) == {p.name for p in specs}
     ns = validate(specs, raw)
     if node == 'reaching_node':
@@ -32,7 +40,7 @@ def test_yaml_complete_and_valid(node):
 
 
 def test_yaml_comments_have_units():
-    for f in FILES.values():
+    for f in sorted(set(f for files in FILES.values() for f in files)):
         for line in open(os.path.join(CONFIG, f)):
             if line.strip() and not line.startswith('#'):
                 assert '# [' in line, line
@@ -62,3 +70,19 @@ def test_inconsistent_combinations_name_the_parameter():
     ns = validate(cp.gesture_param_specs(), {'open_grab_on': 0.3, 'open_grab_off': 0.2})
     with pytest.raises(ValueError, match='gesture'):
         cp.gesture_config_from(ns)
+
+
+@pytest.mark.parametrize('node', sorted(FILES))
+def test_declared_defaults_are_the_shipped_values(node):
+    # one source: a parameter left out of a test's dict takes the value the node ships with
+    raw = load(node)
+    for p in cp.NODE_SPECS[node]():
+        shipped = list(raw[p.name]) if isinstance(raw[p.name], (list, tuple)) else raw[p.name]
+        default = list(p.default) if isinstance(p.default, (list, tuple)) else p.default
+        assert default == shipped, p.name
+
+
+@pytest.mark.parametrize('law', [REACHING, MANIPULATING])
+def test_shipped_arm_config_is_the_nodes(law):
+    node = 'reaching_node' if law == REACHING else 'manipulating_node'
+    assert cp.shipped_arm_config(law) == cp.arm_config_from(validate(cp.NODE_SPECS[node](), load(node)), law)

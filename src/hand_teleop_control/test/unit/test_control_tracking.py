@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from hand_teleop_control import safety
-from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmConfig
+from hand_teleop_control.control_laws import MANIPULATING, REACHING
+from hand_teleop_control.control_params import shipped_arm_config
 from arm_sim import ArmSim, left_hand
 
-R_CFG = ArmConfig(law=REACHING)
+R_CFG = shipped_arm_config(REACHING)
 
 
 class SlowArm(ArmSim):
@@ -68,7 +69,7 @@ def test_execution_shortfall_is_made_up(fraction):
 def test_velocity_limited_cycles_keep_the_displacement():
     # The hand is faster than the joint speed limit allows: the limiter scales the commands down;
     # the part it holds back stays pending, so the arm still ends where the hand put it.
-    cfg = ArmConfig(law=REACHING, limits=safety.Limits(qd_max=(0.15,) * 6, a_max=(3.0,) * 6,
+    cfg = dataclasses.replace(R_CFG, limits=safety.Limits(qd_max=(0.15,) * 6, a_max=(3.0,) * 6,
                                                        w_stop=0.002, w_slow=0.01))
     sim = ArmSim(cfg)
     d = travel(sim, 2.0, stroke([0.0, 0.0, 0.1], 0.4))          # 4 cm at 0.1 m/s
@@ -135,7 +136,7 @@ def test_manipulating_rotation_shortfall_is_made_up():
         R0 = sim.tool()[:3, :3]
         sim.run(1.8, fn, 0.009)
         return so3.log(sim.tool()[:3, :3] @ R0.T)
-    cfg = ArmConfig(law=MANIPULATING)
+    cfg = shipped_arm_config(MANIPULATING)
     # the ideal arm without prediction: with it, the turn stopping dead is braked past by up to
     # REST_ROTATION_ERROR, which is then left alone (the other side of the dead band)
     ideal = turn(ArmSim(dataclasses.replace(cfg, prediction_time=0.0)))
@@ -148,11 +149,11 @@ def test_manipulating_rotation_shortfall_is_made_up():
 
 def test_tracking_config_validation():
     with pytest.raises(ValueError):
-        ArmConfig(tracking_gain=-1.0)
+        dataclasses.replace(R_CFG, tracking_gain=-1.0)
     with pytest.raises(ValueError):
-        ArmConfig(tracking_gain=200.0)          # gain * dt > 1: more than a dead-beat step
+        dataclasses.replace(R_CFG, tracking_gain=200.0)          # gain * dt > 1: more than a dead-beat step
     with pytest.raises(ValueError):
-        ArmConfig(max_tracking_error=0.0)
+        dataclasses.replace(R_CFG, max_tracking_error=0.0)
 
 
 def test_burst_of_late_frames_is_made_up():

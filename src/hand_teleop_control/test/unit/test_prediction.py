@@ -13,24 +13,23 @@ from hand_teleop_control import control_params as cp
 from hand_teleop_control import safety
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmConfig
+from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import MappedHand
 from arm_sim import ArmSim, left_hand
 
-R_CFG = ArmConfig(law=REACHING)
+R_CFG = cp.shipped_arm_config(REACHING)
 OFF = dataclasses.replace(R_CFG, prediction_time=0.0)
 FRAME = 1.0 / 110.0        # s, Leap-like frame interval
 
 
 def defaults(name):
-    return next(p.default for p in cp.arm_param_specs(REACHING) if p.name == name)
+    return getattr(cp.shipped_arm_params(REACHING), name)
 
 
 def filtered(sim):
-    """The nodes' One-Euro filters (declared defaults) on the mapped hand, like HandPipeline."""
-    ns = type('NS', (), {p.name: p.default for p in cp.arm_param_specs(REACHING)})
-    pp, rp = cp.filter_params_from(ns)
+    """The nodes' One-Euro filters (shipped YAML) on the mapped hand, like HandPipeline."""
+    pp, rp = cp.filter_params_from(cp.shipped_arm_params(REACHING))
     pos, rot = OneEuroPosition(pp), OneEuroRotation(rp)
 
     def post(mh, t):
@@ -177,7 +176,7 @@ def test_rotation_is_predicted_too():
         return float(lags[int(np.argmin(err))])
     # at 0.5 rad/s the rotation filter alone lags ~40 ms (cutoff 2 + 4 * 0.5 Hz); the lead takes
     # prediction_time off the lag and never runs ahead
-    cfg = ArmConfig(law=MANIPULATING)
+    cfg = cp.shipped_arm_config(MANIPULATING)
     off, on = lag(dataclasses.replace(cfg, prediction_time=0.0)), lag(cfg)
     assert off - on >= 0.8 * cfg.prediction_time
     assert on >= -0.004
@@ -185,10 +184,10 @@ def test_rotation_is_predicted_too():
 
 def test_prediction_config():
     with pytest.raises(ValueError):
-        ArmConfig(prediction_time=-0.01)
+        dataclasses.replace(R_CFG, prediction_time=-0.01)
     with pytest.raises(ValueError):
-        ArmConfig(prediction_time=0.2)
+        dataclasses.replace(R_CFG, prediction_time=0.2)
     with pytest.raises(ValueError):
-        ArmConfig(prediction_cutoff=0.0)
+        dataclasses.replace(R_CFG, prediction_cutoff=0.0)
     assert defaults('prediction_time') == R_CFG.prediction_time
     assert defaults('prediction_cutoff') == R_CFG.prediction_cutoff

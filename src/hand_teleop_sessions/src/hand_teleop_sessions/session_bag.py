@@ -26,7 +26,7 @@ the last bits of a float, so its test compares decoded values within a tolerance
         --scene src/hand_teleop_description/config/scene.yaml \
         --out src/hand_teleop_sessions/sessions/reference_session.bag --overwrite
 
-(re-run it after changing the scene, the mapping in config/reaching.yaml or the planner).
+(re-run it after changing the scene, the mapping in hand_teleop_control/config/arm.yaml or the planner).
 """
 import importlib
 from pathlib import Path

@@ -910,22 +910,16 @@ def verify(session: Session, every: int = 10, table_clearance: float = 0.06,
 # ------------------------------------------------------------------- replay through control_laws
 def load_control_configs(config_dir=None) -> dict:
     """{law: (ArmConfig, HandMapping, (pos, rot) OneEuroParams, hand side)} from the control nodes'
-    YAMLs (default: hand_teleop_control/config next to this package; built-in defaults if absent)."""
-    import os
-    import yaml
+    YAMLs, config/arm.yaml then reaching.yaml / manipulating.yaml (default: hand_teleop_control/config
+    next to this package; the declared defaults, which equal the shipped files, for files absent)."""
     from hand_teleop_control import control_params as cp
     from hand_teleop_common.params import validate
     if config_dir is None:
         from hand_teleop_common.paths import package_dir
         config_dir = str(package_dir('hand_teleop_control') / 'config')
     out = {}
-    for law, name in ((REACHING, 'reaching.yaml'), (MANIPULATING, 'manipulating.yaml')):
-        path = os.path.join(config_dir, name)
-        raw = {}
-        if os.path.isfile(path):
-            with open(path) as f:
-                raw = yaml.safe_load(f) or {}
-        ns = validate(cp.arm_param_specs(law), raw)
+    for law in (REACHING, MANIPULATING):
+        ns = validate(cp.arm_param_specs(law), cp.arm_yaml(law, config_dir))
         out[law] = (cp.arm_config_from(ns, law), cp.mapping_from(ns, ns.motion_scale),
                     cp.filter_params_from(ns), ns.hand)
     return out

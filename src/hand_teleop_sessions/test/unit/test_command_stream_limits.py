@@ -13,7 +13,8 @@ import pytest
 
 from arm_sim import Q0, left_hand
 from hand_teleop_sessions import run_analysis as ra
-from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmConfig, ArmController
+from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
+from hand_teleop_control.control_params import shipped_arm_config
 from hand_teleop_control.hand_mapping import HandMapping, map_hand
 
 DT = 0.008
@@ -28,7 +29,7 @@ class Cell:
     periods behind the arm."""
 
     def __init__(self, mode=REACHING):
-        self.nodes = {law: ArmController(ArmConfig(law=law, joint_state_timeout=0.2))
+        self.nodes = {law: ArmController(shipped_arm_config(law))
                       for law in (REACHING, MANIPULATING)}
         self.cfg = self.nodes[REACHING].cfg
         self.mode = mode
@@ -190,7 +191,7 @@ def test_hand_over_between_the_arm_nodes(first, second):
 def test_a_step_in_the_stream_is_caught():
     """The judge itself: one command over a_max dt; after a stop, a command that neither
     restarts from the stop's braking nor continues the command before the stop."""
-    lim = ArmConfig().limits
+    lim = shipped_arm_config(REACHING).limits
     v = np.array([0.3, 0, 0, 0, 0, 0])
     s = [(0.0, 0 * v, 3.0, 'n'), (0.008, 0.024 / 0.3 * v, 3.0, 'n'), (0.016, v, 3.0, 'n')]
     assert ra.judge_command_stream(s, lim.qd_max, lim.a_max)['frames_over'] == 1

@@ -14,7 +14,7 @@ from hand_teleop_kinematics import ur5_kinematics as kin
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
 REACHING, MANIP = 'reaching', 'manipulating/grasping'
-A_MAX, DT = 3.0, 0.008              # config/reaching.yaml, manipulating.yaml: a_max, 1 / rate
+A_MAX, DT = 3.0, 0.008              # config/arm.yaml: a_max, 1 / rate
 STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
 
 
