@@ -1,5 +1,6 @@
 """Displacement budget (see control_laws): the hand motion between two frames is pending and
 spread over the next frame interval; each cycle executes v*dt, never more than what is pending."""
+import math
 from typing import Callable, Optional
 
 import numpy as np
@@ -10,7 +11,7 @@ POSITION, ROTATION = 0, 1
 def leash(v, limit):
     """v scaled down to norm `limit` if longer: motion held back (limits, a stalled arm) is
     kept pending up to the leash, never stored as a jump."""
-    n = float(np.linalg.norm(v))
+    n = math.sqrt(v.dot(v))          # = np.linalg.norm(v), without its call overhead
     return v * (limit / n) if n > limit else v
 
 

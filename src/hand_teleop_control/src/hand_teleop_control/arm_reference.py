@@ -1,5 +1,6 @@
 """Execution reference of tool0 (see control_laws): where the hand has put the arm, whatever the
 arm executed; kept on a leash around the measured pose, with its recent history for old states."""
+import math
 from collections import deque
 from typing import Callable, List, Optional
 
@@ -55,14 +56,14 @@ class ExecutionReference:
         if self.p is None:
             self.p, self.R = p.copy(), R.copy()
             self._hist.clear()
-        self._hist.append((now, self.p.copy(), self.R.copy()))
+        self._hist.append((now, self.p, self.R))      # (p and R are replaced, never changed in place)
         _t, rp, rR = self._hist[0]
         for t_h, p_h, R_h in reversed(self._hist):
             if t_h <= q_time:
                 rp, rR = p_h, R_h
                 break
         e = rp - p
-        n = float(np.linalg.norm(e))
+        n = math.sqrt(e.dot(e))         # = np.linalg.norm(e)
         if n > self.max_error:
             shift = e * (self.max_error / n - 1.0)
             e = e + shift
@@ -70,7 +71,7 @@ class ExecutionReference:
             self.on_drop(shift, POSITION)
             self.events.append('tracking_limit')
         er = so3.log(rR @ R.T)
-        nr = float(np.linalg.norm(er))
+        nr = math.sqrt(er.dot(er))
         if nr > self.max_rotation_error:
             turn_v = er * (self.max_rotation_error / nr - 1.0)
             self.on_drop(turn_v, ROTATION)

@@ -92,6 +92,7 @@ from hand_teleop_control.hand_mapping import MappedHand
 REACHING = 'reaching'
 MANIPULATING = 'manipulating/grasping'
 ARM_MODES = (REACHING, MANIPULATING)
+TWO_PI = 2.0 * math.pi
 REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
 REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
 
@@ -129,6 +130,12 @@ def joint_speed(q_next: Sequence[float], q_k: Sequence[float], dt: float) -> np.
     return wrap_to_pi(np.asarray(q_next, dtype=float) - np.asarray(q_k, dtype=float)) / dt
 
 
+def _joint_speed_rows(q_next, q_k, dt):
+    """joint_speed() on Python float lists, operation for operation (the control cycle's path:
+    numpy's per-call overhead dominates on 6-vectors; Python's float % is numpy's remainder)."""
+    return np.array([((a - b + math.pi) % TWO_PI - math.pi) / dt for a, b in zip(q_next, q_k)])
+
+
 def f_P(grab: float, c2: float = 0.1, p_max: int = 255) -> int:
     """Algorithm 3 position map: 0 below c2, linear from 0 at c2 to p_max at a full fist (1.0)."""
     if not math.isfinite(grab) or grab < c2:
@@ -148,7 +155,7 @@ def _beyond_braking(e: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The execution error e less the part of it, along the braking travel b, that braking
     covers: a lag along b is reduced by |b| (not below zero); being ahead, or off to the side,
     counts in full."""
-    nb = float(np.linalg.norm(b))
+    nb = math.sqrt(b.dot(b))                  # = np.linalg.norm(b)
     if nb == 0.0:
         return e
     u = b / nb
@@ -239,6 +246,7 @@ class ArmController:
         self._prev_arrival = 0.0
         self._new_frame = False
         self._gain = cfg.tracking_gain * cfg.dt
+        self._a_max = [float(a) for a in cfg.limits.a_max]
         self._a_max_top = float(max(cfg.limits.a_max))
         self.predictor = HandPredictor(cfg.prediction_time, cfg.prediction_cutoff, self._manipulating)
         self.budget = DisplacementBudget(cfg.dt, cfg.max_frame_interval, cfg.max_tracking_error,
@@ -265,12 +273,12 @@ class ArmController:
     def _consume(self, now):
         """Take what the last command executed out of the budget: it is where the hand put the
         arm, executed or not, so it goes into the reference."""
-        elapsed = self.budget.consume(now)
-        ref = self.reference
+        b, ref = self.budget, self.reference
+        elapsed = b.consume(now)
         if ref.anchored:
-            ref.advance(self.budget.cmd_v * elapsed)
-            if ref.R is not None and np.any(self.budget.cmd_w):
-                ref.rotate(self.budget.cmd_w * elapsed)
+            ref.advance(b.cmd_v * elapsed)
+            if ref.R is not None and b.cmd_w.any():
+                ref.rotate(b.cmd_w * elapsed)
 
     # -- inputs --------------------------------------------------------------------------------
     def hand_frame(self, hand: Optional[MappedHand], arrival: float, reject: str = ''):
@@ -321,8 +329,8 @@ class ArmController:
         self.budget.interval = interval
         dp = hand.position - prev.position
         rv = so3.log(hand.rotation @ prev.rotation.T) if self._manipulating else np.zeros(3)
-        if np.linalg.norm(dp) > cfg.max_hand_step or \
-                (self._manipulating and np.linalg.norm(rv) > cfg.max_hand_rotation_step):
+        if math.sqrt(dp.dot(dp)) > cfg.max_hand_step or \
+                (self._manipulating and math.sqrt(rv.dot(rv)) > cfg.max_hand_rotation_step):
             self._drop_motion()
             self._prev = hand
             self._count('hand_jump')
@@ -371,7 +379,7 @@ class ArmController:
     def _ramp_down(self, positions, events, now, elapsed) -> ArmCommand:
         """Decelerate to rest within the acceleration limit (ending a mode-off ramp at rest)."""
         qd = safety.decelerate_to_rest(self.qd_prev, self.cfg.limits.a_max, elapsed)
-        if self.stopping and not np.any(qd):
+        if self.stopping and not qd.any():
             self.stopping = False
         return self._command(qd, positions, events, now)
 
@@ -409,7 +417,7 @@ class ArmController:
     def _follow_mode(self, mode: str) -> bool:
         """Mode switching; False: publish nothing this cycle."""
         if mode != self.cfg.law:
-            if self.active and mode not in ARM_MODES and np.any(self.qd_prev != 0.0):
+            if self.active and mode not in ARM_MODES and self.qd_prev.any():
                 self.stopping = True
             self.active = False
             self._drop_motion()
@@ -428,7 +436,7 @@ class ArmController:
         b.stop_commanding()
         if ref.anchored:
             ref.advance(b.pending_p)
-            if np.any(b.pending_r):
+            if b.pending_r.any():
                 ref.rotate(b.pending_r)
             b.pending_p[:] = 0.0
             b.pending_r[:] = 0.0
@@ -488,7 +496,7 @@ class ArmController:
         """(joint speed, target, events) of the IK step within the safety limits. A limited cycle
         loses no hand displacement: the reference holds it."""
         cfg = self.cfg
-        qd_des = joint_speed(q_next, q, cfg.dt)
+        qd_des = _joint_speed_rows(q_next.tolist(), q.tolist(), cfg.dt)     # = joint_speed(q_next, q, dt)
         w_now, w_next = kin.manipulability(q), kin.manipulability(q_next)
         # Slow down only when approaching a singularity, so the arm can always back out of one.
         qd, rep = safety.limit_joint_speed(qd_des, q, self.qd_prev, cfg.limits, elapsed,
@@ -507,9 +515,10 @@ class ArmController:
         """(m, rad) base_link translation and rotation of tool0 while the last command ramps
         down to rest at the acceleration limit (decelerate_to_rest): twist(qd_prev) t_stop / 2."""
         qd = self.qd_prev
-        if not np.any(qd):
+        speeds = qd.tolist()
+        if not any(speeds):
             return np.zeros(3), np.zeros(3)
-        t_stop = float(np.max(np.abs(qd) / np.asarray(self.cfg.limits.a_max, dtype=float)))
+        t_stop = max([abs(v) / a for v, a in zip(speeds, self._a_max)])
         tw = kin.jacobian(q) @ qd * (0.5 * t_stop)
         return tw[:3], tw[3:]
 
