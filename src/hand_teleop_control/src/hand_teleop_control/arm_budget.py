@@ -33,6 +33,8 @@ class DisplacementBudget:
         self.cmd_v = np.zeros(3)            # m/s, translation velocity of the last command
         self.cmd_w = np.zeros(3)            # rad/s, angular velocity of the last command
         self.interval = 0.0                 # s, interval between the last two hand frames
+        self.taken_p = np.zeros(3)          # m, what the last consume() took (cmd_v * elapsed)
+        self.taken_r = np.zeros(3)          # rad, same for the rotation
         self._t_used: Optional[float] = None    # accounted up to this time
 
     def clear(self):
@@ -59,8 +61,10 @@ class DisplacementBudget:
         the next frame's displacement pays that back, so late frames cause no drift."""
         elapsed = 0.0 if self._t_used is None else min(max(0.0, now - self._t_used), self.max_run)
         self._t_used = now if self._t_used is None else max(now, self._t_used)
-        self.pending_p -= self.cmd_v * elapsed
-        self.pending_r -= self.cmd_w * elapsed
+        self.taken_p = self.cmd_v * elapsed
+        self.taken_r = self.cmd_w * elapsed
+        self.pending_p -= self.taken_p
+        self.pending_r -= self.taken_r
         return elapsed
 
     def add(self, dp, rv, interval, rotation: bool):

@@ -155,14 +155,17 @@ def _beyond_braking(e: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The execution error e less the part of it, along the braking travel b, that braking
     covers: a lag along b is reduced by |b| (not below zero); being ahead, or off to the side,
     counts in full."""
-    nb = math.sqrt(b.dot(b))                  # = np.linalg.norm(b)
+    bx, by, bz = b.tolist()                   # (Python floats: the same operations as numpy's, faster)
+    nb = math.sqrt(bx * bx + by * by + bz * bz)     # = np.linalg.norm(b)
     if nb == 0.0:
         return e
-    u = b / nb
-    along = float(e @ u)
+    ux, uy, uz = bx / nb, by / nb, bz / nb
+    ex, ey, ez = e.tolist()
+    along = ex * ux + ey * uy + ez * uz
     if along <= 0.0:
         return e
-    return e - min(along, nb) * u
+    m = min(along, nb)
+    return np.array([ex - m * ux, ey - m * uy, ez - m * uz])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -276,9 +279,9 @@ class ArmController:
         b, ref = self.budget, self.reference
         elapsed = b.consume(now)
         if ref.anchored:
-            ref.advance(b.cmd_v * elapsed)
+            ref.advance(b.taken_p)
             if ref.R is not None and b.cmd_w.any():
-                ref.rotate(b.cmd_w * elapsed)
+                ref.rotate(b.taken_r)
 
     # -- inputs --------------------------------------------------------------------------------
     def hand_frame(self, hand: Optional[MappedHand], arrival: float, reject: str = ''):
