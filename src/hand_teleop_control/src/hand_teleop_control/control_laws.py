@@ -277,7 +277,7 @@ class ArmController:
         """Take what the last command executed out of the budget: it is where the hand put the
         arm, executed or not, so it goes into the reference."""
         b, ref = self.budget, self.reference
-        elapsed = b.consume(now)
+        b.consume(now)
         if ref.anchored:
             ref.advance(b.taken_p)
             if ref.R is not None and b.cmd_w.any():
