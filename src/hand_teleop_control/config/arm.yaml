@@ -40,5 +40,5 @@ max_tracking_error: 0.03   # [m] the execution reference stays this close to the
 max_tracking_rotation_error: 0.3   # [rad] same for the tool0 orientation
 prediction_time: 0.024   # [s] lead of the predicted hand pose p + t v (hand velocity v): makes up the One-Euro lag, the frame interval and the limiter lag; 0 = no prediction (the paper's law)
 prediction_cutoff: 5.0   # [Hz] low-pass cutoff of the hand velocity used for the prediction
-status_rate: 10.0   # [Hz] rate of the ~status JSON messages
+status_rate: 10.0   # [Hz] rate of the ~status messages (hand_teleop_msgs/ArmStatus)
 sched_fifo_priority: 0   # [unitless] 0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)

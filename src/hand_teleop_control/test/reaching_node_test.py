@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest of reaching_node wiring: mode gating, fist-clutched following of the palm
 displacement (direction and magnitude in base_link), clutch release/re-anchor, stale hand and
-stale joint_states -> ramp to zero, 'no arm mode' -> ramp down then silence, ~status JSON."""
+stale joint_states -> ramp to zero, 'no arm mode' -> ramp down then silence, ~status (ArmStatus)."""
 import time
 import unittest
 

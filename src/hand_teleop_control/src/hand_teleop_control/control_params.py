@@ -107,7 +107,7 @@ def arm_param_specs(law):
               min=0.0, max=0.1),
         Param('prediction_cutoff', float, 5.0, 'Hz', 'low-pass cutoff of the hand velocity used for the '
               'prediction', min=0.1, max=100.0),
-        Param('status_rate', float, 10.0, 'Hz', 'rate of the ~status JSON messages', min=0.1, max=125.0),
+        Param('status_rate', float, 10.0, 'Hz', 'rate of the ~status messages (hand_teleop_msgs/ArmStatus)', min=0.1, max=125.0),
         Param('sched_fifo_priority', int, 0, '', '0 = normal scheduling; 1..99 = SCHED_FIFO priority of all node '
               'threads (lower hand->command latency on a loaded machine; needs CAP_SYS_NICE)', min=0, max=99),
     ]
