@@ -46,7 +46,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner, realtime
 from hand_teleop_control.control_laws import REACHING, ArmController
-from hand_teleop_control.hand_pipeline import HandPipeline
+from hand_teleop_control.hand_pipeline import HandPipeline, feed_frame
 from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_kinematics.ur5_kinematics import JOINT_NAMES
 
@@ -206,10 +206,7 @@ class ArmNode:
             try:
                 for msg, t_arr, ros_arr in hands:      # a burst: every frame, in order
                     t_wake = now
-                    mh, reason = self.pipeline(msg, t_arr)
-                    self.ctrl.hand_frame(mh, t_arr, reason)
-                    if not self.ctrl.engaged:
-                        self.pipeline.restart_filters()
+                    feed_frame(self.pipeline, self.ctrl, msg, t_arr)
                     self._hand_stamp = ros_arr
                 cmd = self.ctrl.step(now, law_mode, q, q_time, qd)
             except Exception as e:       # never die with the arm moving: stop it and report

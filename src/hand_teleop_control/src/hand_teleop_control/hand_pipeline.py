@@ -52,3 +52,13 @@ class HandPipeline:
         if self.side == 'right':
             H[:, 2] = -H[:, 2]
         return MappedHand(hand.side, pos, H, R, hand.grab_strength, hand.pinch_strength, hand.stamp), ''
+
+
+def feed_frame(pipeline: HandPipeline, ctrl, human_msg, arrival):
+    """One Human_Orion into an arm controller (control_laws.ArmController) as the arm nodes feed it:
+    through the pipeline into ctrl.hand_frame; while the controller's clutch is open the filters
+    restart (see restart_filters). Shared by arm_node and the session verification (closed_loop)."""
+    hand, reason = pipeline(human_msg, arrival)
+    ctrl.hand_frame(hand, arrival, reason)
+    if not ctrl.engaged:
+        pipeline.restart_filters()

@@ -7,19 +7,19 @@ from hand_teleop_msgs.msg import Human_Orion
 
 from hand_teleop_control.filters import OneEuroParams
 from hand_teleop_control.hand_mapping import HandMapping
-from hand_teleop_control.hand_pipeline import HandPipeline
+from hand_teleop_control.hand_pipeline import HandPipeline, feed_frame
 
 OFF = OneEuroParams(enabled=False)
 ON = OneEuroParams(min_cutoff=2.0, beta=40.0)
 
 
-def msg(z, side='left', stamp=0.0, normal=(0.0, -1.0, 0.0)):
+def msg(z, side='left', stamp=0.0, normal=(0.0, -1.0, 0.0), grab=1.0):
     m = Human_Orion()
     m.header.stamp.secs = int(stamp)
     m.header.stamp.nsecs = int(round((stamp - int(stamp)) * 1e9))
     h = m.left_hand if side == 'left' else m.right_hand
     h.is_present = True
-    h.grab_strength = 1.0
+    h.grab_strength = grab
     h.palm_center.z = z
     h.palm_normal.x, h.palm_normal.y, h.palm_normal.z = normal
     h.palm_direction.z = 1.0
@@ -73,3 +73,30 @@ def test_restart_filters_passes_the_next_frame_raw():
     p.restart_filters()
     h, _ = p(msg(0.1, stamp=1.5), 10.5)
     assert h.position[0] == pytest.approx(0.1, abs=1e-12)
+
+
+class _Clutch:
+    """The part of ArmController that feed_frame uses: hand_frame() and engaged (grab >= 0.9)."""
+
+    def __init__(self):
+        self.engaged = False
+        self.frames = []
+
+    def hand_frame(self, hand, arrival, reason=''):
+        self.engaged = hand is not None and hand.grab_strength >= 0.9
+        self.frames.append((hand, arrival, reason))
+
+
+def test_feed_frame_restarts_the_filters_while_the_clutch_is_open():
+    """As the arm nodes feed a frame: pipeline -> hand_frame; an open clutch restarts the filters,
+    so the frame that engages it passes raw (the anchor is the palm, not a lagging estimate)."""
+    p, ctrl = HandPipeline('left', HandMapping(), ON, ON), _Clutch()
+    for k in range(50):                              # the open hand moves: nothing is filtered
+        feed_frame(p, ctrl, msg(0.002 * k, stamp=1.0 + 0.01 * k, grab=0.5), 10.0 + 0.01 * k)
+        assert ctrl.frames[-1][0].position[0] == pytest.approx(0.002 * k, abs=1e-12)
+    feed_frame(p, ctrl, msg(0.1, stamp=1.5), 10.5)                 # the fist engages the clutch
+    assert ctrl.engaged and ctrl.frames[-1][0].position[0] == pytest.approx(0.1, abs=1e-12)
+    feed_frame(p, ctrl, msg(0.12, stamp=1.51), 10.51)              # engaged: filtered again
+    assert 0.1 < ctrl.frames[-1][0].position[0] < 0.12
+    feed_frame(p, ctrl, msg(0.12, 'right', 1.52), 10.52)           # left hand absent: reason passed
+    assert ctrl.frames[-1][0] is None and 'not present' in ctrl.frames[-1][2]
