@@ -10,7 +10,7 @@ const PAD_RANGE = { x: 0.25, z: 0.2 }; // m, half-extent of the pad around the h
 const HEIGHT_RANGE = 0.25;             // m, +- around the home height
 const STEP = 0.01;                     // m per key press / wheel notch
 const FIST_KEYS = new Set(['f', 'F']);  // held on the focused pad = fist (Space is the page's STOP key)
-const HOMES = { left: [-0.12, 1.0, 0.35], right: [0.12, 1.0, 0.35] };  // Unity m (session_plan palm_home)
+const HOMES = { left: [-0.12, 1.0, 0.35], right: [0.12, 1.0, 0.35] };  // Unity m (PlanParams.palm_home)
 
 export class VirtualHand {
   constructor(bridgeUrl, config) {

@@ -23,7 +23,7 @@ import sys
 from hand_teleop_common.paths import package_dir
 from hand_teleop_control.hand_mapping import HandMapping
 from hand_teleop_sessions import run_analysis as ra
-from hand_teleop_sessions import session_plan
+from hand_teleop_sessions.scene import load_scene
 
 DEFAULT_SCENE = str(package_dir('hand_teleop_description') / 'config' / 'scene.yaml')
 DEFAULT_CONFIG = str(package_dir('hand_teleop_control') / 'config')
@@ -51,7 +51,7 @@ def run_config(config_dir, scene_path=None, place=None) -> ra.RunConfig:
     if 'a_max' in r:
         cfg.a_max = tuple(float(x) for x in r['a_max'])
     if scene_path and os.path.isfile(scene_path):
-        sc = session_plan.load_scene(scene_path)
+        sc = load_scene(scene_path)
         cfg.place_xy, cfg.canister_xy, cfg.table_top_z = sc.place_xy, sc.canister_xy, sc.table_top_z
     if place:
         cfg.place_xy = tuple(place)

@@ -21,7 +21,11 @@ import sys
 
 from hand_teleop_common.paths import package_dir
 from hand_teleop_control.hand_mapping import HandMapping
-from hand_teleop_sessions import session_bag, session_plan
+from hand_teleop_sessions import session_bag
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.plan_params import PlanParams
+from hand_teleop_sessions.scene import Scene, load_scene
+from hand_teleop_sessions.verify import verify
 
 DEFAULT_START = 1565000000.0   # s, fixed session start stamp (bags are reproducible byte for byte)
 
@@ -54,7 +58,7 @@ def load_mapping(path):
 def control_defaults(config_dir):
     """(mapping, arm hand, gesture hand) from the control nodes' YAMLs, where present."""
     import yaml
-    out = [HandMapping(), session_plan.PlanParams.arm_hand, session_plan.PlanParams.gesture_hand]
+    out = [HandMapping(), PlanParams.arm_hand, PlanParams.gesture_hand]
     r = os.path.join(config_dir, 'reaching.yaml')
     g = os.path.join(config_dir, 'gesture_mode.yaml')
     if os.path.isfile(r):
@@ -91,7 +95,7 @@ def main(argv=None):
     ap.add_argument('--force', action='store_true', help='write even if the plan check fails')
     a = ap.parse_args(argv)
 
-    scene = session_plan.load_scene(a.scene) if a.scene else session_plan.Scene()
+    scene = load_scene(a.scene) if a.scene else Scene()
     if a.canister:
         scene.canister_xy = tuple(a.canister)
     if a.place:
@@ -99,10 +103,10 @@ def main(argv=None):
     mapping, arm_hand, gesture_hand = control_defaults(a.config_dir)
     if a.mapping:
         mapping = load_mapping(a.mapping)
-    params = session_plan.PlanParams(arm_hand=a.arm_hand or arm_hand,
-                                     gesture_hand=a.gesture_hand or gesture_hand)
-    session = session_plan.plan_session(scene, a.seed, mapping, params)
-    problems = session_plan.verify(session)
+    params = PlanParams(arm_hand=a.arm_hand or arm_hand,
+                        gesture_hand=a.gesture_hand or gesture_hand)
+    session = plan_session(scene, a.seed, mapping, params)
+    problems = verify(session)
     for p in problems:
         print(f'plan check: {p}', file=sys.stderr)
     if problems and not a.force:

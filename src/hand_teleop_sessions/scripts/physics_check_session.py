@@ -5,10 +5,10 @@ plan's physics before the closed loop; CPU: ~5-15 s per session).
     physics_check_session.py [--seed N] [--scene FILE] [--canister X Y] [--place X Y]
                              [--set name=value ...] [--verbose]
 
-The arm follows the project's control laws on an ideal arm (session_plan.replay_control_laws:
-the real ArmControllers with their filters, clutch and limits) as joint position targets of the
-world's servo; the gripper is the simulator's register model (ur5_sim.gripper_model) driven by
-Algorithm 3 (control_laws.GraspController) from the arm hand's grab strength while in
+The arm follows the project's control laws on an ideal arm (closed_loop.replay_control_laws: the
+arm nodes' hand pipelines and ArmControllers with their filters, clutch and limits) as joint position
+targets of the world's servo; the gripper is the simulator's register model (ur5_sim.gripper_model)
+driven by Algorithm 3 (control_laws.GraspController) from the arm hand's grab strength while in
 manipulating mode. Prints the canister lift (max height, time above 5 cm) and where it ends vs
 the place target; exit 0 if lifted >= 5 cm for >= 2 s and placed within 3 cm, standing.
 --set overrides PlanParams fields (e.g. --set grasp_offset=0.12 place_drop=0.02).
@@ -22,18 +22,23 @@ import time
 import numpy as np
 
 from hand_teleop_common.paths import package_dir
-from hand_teleop_control.control_laws import GraspController
+from hand_teleop_control.control_laws import MANIPULATING, GraspController
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_sessions import session_plan as sp
+from hand_teleop_sessions.closed_loop import replay_control_laws
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.plan_params import PlanParams
+from hand_teleop_sessions.run_analysis import longest_run
+from hand_teleop_sessions.scene import Scene, load_scene
 
 DEFAULT_SCENE = str(package_dir('hand_teleop_description') / 'config' / 'scene.yaml')
 
 
 def run(session, verbose=False):
+    # deferred: ur5_sim.world loads pybullet (seconds), not needed for --help or a bad argument
     from ur5_sim.world import World
     from ur5_sim.gripper_model import GripperModel
     sc = session.scene
-    cl = sp.replay_control_laws(session)
+    cl = replay_control_laws(session)
     dt = 0.002
     world = World(dt=dt, table_height=0.75, q0=sc.q0, canister_xyz=sc.canister_xy)
     grip = GripperModel()
@@ -57,7 +62,7 @@ def run(session, verbose=False):
                 mode = events[ei][1]
                 ei += 1
             h = f.hand(side)
-            if mode == sp.MANIPULATING and h.is_present and grip.status()['gIMC'] == 3:
+            if mode == MANIPULATING and h.is_present and grip.status()['gIMC'] == 3:
                 regs = grasp.registers(h.grab_strength, f.t)
                 if regs:
                     grip.write(regs)
@@ -86,12 +91,12 @@ def main(argv=None):
     ap.add_argument('--set', nargs='*', default=[], metavar='NAME=VALUE')
     ap.add_argument('--verbose', action='store_true')
     a = ap.parse_args(argv)
-    scene = sp.load_scene(a.scene) if os.path.isfile(a.scene) else sp.Scene()
+    scene = load_scene(a.scene) if os.path.isfile(a.scene) else Scene()
     if a.canister:
         scene.canister_xy = tuple(a.canister)
     if a.place:
         scene.place_xy = tuple(a.place)
-    P = sp.PlanParams()
+    P = PlanParams()
     names = {f.name: f for f in dataclasses.fields(P)}
     for item in a.set:
         name, _, value = item.partition('=')
@@ -99,13 +104,12 @@ def main(argv=None):
             ap.error(f'unknown PlanParams field {name!r}')
         cur = getattr(P, name)
         setattr(P, name, value in ('1', 'true', 'True') if isinstance(cur, bool) else type(cur)(float(value)))
-    session = sp.plan_session(scene, a.seed, params=P)
+    session = plan_session(scene, a.seed, params=P)
     t0 = time.time()
     log = run(session, a.verbose)
     z0 = log[0][3][2]
     h = np.array([x[3][2] - z0 for x in log])
     ts = np.array([x[0] for x in log])
-    from hand_teleop_sessions.run_analysis import longest_run
     hold = longest_run(ts, h >= 0.05)
     final = log[-1][3]
     dist = float(np.hypot(*(final[:2] - np.asarray(scene.place_xy))))

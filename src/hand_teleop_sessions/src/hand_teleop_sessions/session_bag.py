@@ -196,7 +196,7 @@ def _f32(values) -> np.ndarray:
 
 
 def make_hand(ts, sample: Optional[dict], seq: int, t_ns: int, frame_id: str = UNITY_FRAME_ID):
-    """A Hand_Orion from a sample dict (keys as in session_plan.HandSample.to_hand_fields());
+    """A Hand_Orion from a sample dict (keys as in session.HandSample.to_hand_fields());
     None or is_present False gives the default absent hand the Unity publisher sends."""
     Header = ts.types['std_msgs/msg/Header']
     H = ts.types[HAND_TYPE]
@@ -301,7 +301,7 @@ class SessionWriter:
 
 def write_session(path, session, start_ns: int, compression: Optional[str] = 'bz2',
                   callerid: str = DEFAULT_CALLERID, overwrite: bool = False) -> Path:
-    """Write a planned session (session_plan.Session) to `path`.
+    """Write a planned session (session.Session) to `path`.
 
     Bag time of sample i = start_ns + t_i; the Human_Orion header stamp equals the bag time
     (the publisher's stamp; rosbag record's receive time would trail it by the transport delay).

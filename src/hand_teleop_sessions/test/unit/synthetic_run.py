@@ -1,7 +1,7 @@
 """Writes a small synthetic RUN bag for the analyzer tests: what `rosbag record` of the live graph
 would hold if an ideal, slightly lagging arm followed a planned hand session.
 
-The arm follows session_plan.replay_ideal() with `lag` s of delay (IK at 125 Hz -> /joint_states,
+The arm follows ideal_replay.replay_ideal() with `lag` s of delay (IK at 125 Hz -> /joint_states,
 /joint_speed); commands on /joint_speed_temp carry the hand stamp (stamp-copy contract) and are
 recorded `latency` s after the hand frame; the canister rides on the gripper (at the planner's
 held_offset) from the grasp until the release (unless `slip`), in the world frame (base_link at
@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from hand_teleop_sessions import session_bag as sb
-from hand_teleop_sessions import session_plan as sp
+from hand_teleop_sessions.ideal_replay import replay_ideal
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.safety import limit_acceleration
 
@@ -30,7 +30,7 @@ def write_run_bag(path, session, start_ns=1_700_000_000_000_000_000, lag=0.03, l
                   slip=False, cameras=True, place_error=(0.0, 0.0), step_at=None):
     """step_at: session time [s] of one 0.5 rad/s speed step in the /joint_speed commands."""
     ts = sb.make_typestore()
-    rr = sp.replay_ideal(session)
+    rr = replay_ideal(session)
     T = ts.types
     P = session.params
     grasp_T = session.targets['grasp']

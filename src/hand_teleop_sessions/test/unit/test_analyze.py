@@ -11,15 +11,16 @@ import pytest
 import synthetic_run
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_sessions import session_bag as sb
-from hand_teleop_sessions import session_plan as sp
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.scene import Scene
 
-SCENE = sp.Scene(canister_xy=(0.6, 0.25), place_xy=(0.5, -0.2))
+SCENE = Scene(canister_xy=(0.6, 0.25), place_xy=(0.5, -0.2))
 SCRIPTS = os.path.join(os.path.dirname(__file__), '..', '..', 'scripts')
 
 
 @pytest.fixture(scope='module')
 def session():
-    return sp.plan_session(SCENE, 2)
+    return plan_session(SCENE, 2)
 
 
 @pytest.fixture(scope='module')

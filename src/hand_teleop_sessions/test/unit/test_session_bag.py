@@ -13,7 +13,8 @@ from bag_compare import bag_differences
 from rosbags.rosbag1 import Reader, Writer
 
 from hand_teleop_sessions import session_bag as sb
-from hand_teleop_sessions import session_plan as sp
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.scene import Scene
 
 HUMAN_MD5 = '68d6ddc9f4bdf28d17d047e58c8d08d8'
 STRING_MD5 = '992ce8a1687cec8c8bd883ec73ca41d1'
@@ -23,7 +24,7 @@ SCRIPTS = os.path.join(os.path.dirname(__file__), '..', '..', 'scripts')
 
 @pytest.fixture(scope='module')
 def session():
-    return sp.plan_session(sp.Scene(), 3)
+    return plan_session(Scene(), 3)
 
 
 @pytest.fixture(scope='module')
@@ -105,7 +106,7 @@ def test_read_back_with_debian_rosbag(bag, session):
 def test_bag_is_small_and_deterministic(bag, session, tmp_path):
     assert os.path.getsize(bag) < 2 * 1024 * 1024
     again = tmp_path / 'again.bag'
-    sb.write_session(again, sp.plan_session(sp.Scene(), 3), START_NS)
+    sb.write_session(again, plan_session(Scene(), 3), START_NS)
     assert hashlib.sha256(again.read_bytes()).digest() == hashlib.sha256(bag.read_bytes()).digest()
 
 

@@ -1,25 +1,37 @@
-"""Tests of the hand-session planner (hand_teleop_sessions.session_plan): determinism, scene
-awareness, human-like motion, clutch strokes, drop-outs, gestures and the mapping inverse."""
+"""Tests of the hand-session planner (hand_teleop_sessions: plan, synthesis, ideal_replay, verify,
+closed_loop): determinism, scene awareness, human-like motion, clutch strokes, drop-outs, gestures
+and the mapping inverse."""
 
 import numpy as np
 import pytest
 
-from hand_teleop_sessions import session_plan as sp
-from hand_teleop_kinematics import ur5_kinematics as kin
+from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_control.hand_mapping import UNITY_SWAP_YZ, HandMapping
+from hand_teleop_kinematics import ur5_kinematics as kin
+from hand_teleop_sessions.cell_geometry import grasp_rotation, gripper_clearance, path_clear
+from hand_teleop_sessions.closed_loop import load_control_configs, replay_control_laws
+from hand_teleop_sessions.ideal_replay import replay_ideal
+from hand_teleop_sessions.inverse_mapping import unity_delta_from_base, unity_rotation_from_base
+from hand_teleop_sessions.min_jerk import min_jerk, min_jerk_rate
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.plan_params import PlanParams
+from hand_teleop_sessions.scene import Scene, load_scene
+from hand_teleop_sessions.session import Session, first_index, map_sample
+from hand_teleop_sessions.synthesis import segment_at
+from hand_teleop_sessions.verify import classify_gestures, verify
 
-SCENE = sp.Scene()                                   # the simulator's default scene
-OTHER = sp.Scene(canister_xy=(0.55, -0.22), place_xy=(0.62, 0.18))
+SCENE = Scene()                                # the simulator's default scene
+OTHER = Scene(canister_xy=(0.55, -0.22), place_xy=(0.62, 0.18))
 
 
 @pytest.fixture(scope='module')
 def ref():
-    return sp.plan_session(SCENE, 1)
+    return plan_session(SCENE, 1)
 
 
 @pytest.fixture(scope='module')
 def other():
-    return sp.plan_session(OTHER, 7)
+    return plan_session(OTHER, 7)
 
 
 def palm(session, side=None):
@@ -49,7 +61,7 @@ def smooth_speed(session, window=0.05):
 
 # ---- determinism ----------------------------------------------------------------------------
 def test_same_seed_same_session(ref):
-    again = sp.plan_session(SCENE, 1)
+    again = plan_session(SCENE, 1)
     assert len(again.frames) == len(ref.frames)
     assert again.mode_events == ref.mode_events
     np.testing.assert_array_equal(palm(again), palm(ref))
@@ -58,7 +70,7 @@ def test_same_seed_same_session(ref):
 
 
 def test_different_seed_differs(ref):
-    s2 = sp.plan_session(SCENE, 2)
+    s2 = plan_session(SCENE, 2)
     n = min(len(s2.frames), len(ref.frames))
     assert not np.allclose(palm(s2)[:n], palm(ref)[:n])
     # the planned grasp is the same scene, but the approach yaw is drawn per seed
@@ -78,35 +90,35 @@ def test_scene_changes_targets(ref, other):
         np.testing.assert_allclose(placed[:2], s.scene.place_xy, atol=1e-9)
 
 
-@pytest.mark.parametrize('scene,seed', [(SCENE, 1), (OTHER, 7), (sp.Scene(canister_xy=(0.7, -0.15),
-                                                                          place_xy=(0.5, 0.2)), 2)])
+@pytest.mark.parametrize('scene,seed', [(SCENE, 1), (OTHER, 7), (Scene(canister_xy=(0.7, -0.15),
+                                                                       place_xy=(0.5, 0.2)), 2)])
 def test_plan_verifies_in_several_scenes(scene, seed):
     """Ideal replay reaches the grasp, IK exists all along, classifier agrees with /system_mode."""
-    s = sp.plan_session(scene, seed)
-    assert sp.verify(s) == []
+    s = plan_session(scene, seed)
+    assert verify(s) == []
 
 
 def test_verify_flags_a_canister_in_the_grippers_way():
     """A canister inside the open gripper's sweep at Q0 cannot be reached without pushing it."""
-    s = sp.plan_session(sp.Scene(canister_xy=(0.62, 0.0)), 2)
-    assert any('open gripper' in p and 'canister' in p for p in sp.verify(s, closed_loop=False))
+    s = plan_session(Scene(canister_xy=(0.62, 0.0)), 2)
+    assert any('open gripper' in p and 'canister' in p for p in verify(s, closed_loop=False))
 
 
 def test_reaching_route_and_standoff_keep_clear(ref, other):
     for s in (ref, other):
         route = s.targets['reach_route']
-        assert sp.path_clear(s.targets['start'][:3, :3], list(route), s.scene)
-        rr = sp.replay_ideal(s)
-        i = sp.first_index(s, 'approach')
-        assert min(sp.gripper_clearance(T, s.scene) for T in rr.poses[:i]) > 0.01
+        assert path_clear(s.targets['start'][:3, :3], list(route), s.scene)
+        rr = replay_ideal(s)
+        i = first_index(s, 'approach')
+        assert min(gripper_clearance(T, s.scene) for T in rr.poses[:i]) > 0.01
 
 
 def test_verify_detects_a_wrong_plan(ref):
     """verify() can fail: replaying the plan from a different start pose misses the grasp."""
-    wrong = sp.Session(ref.frames, ref.mode_events, ref.segments, ref.gesture_windows,
-                       dict(ref.targets, grasp=ref.targets['grasp'] @ _shift(0.02)), ref.mapping,
-                       ref.scene, ref.params, ref.seed, ref.duration)
-    probs = sp.verify(wrong)
+    wrong = Session(ref.frames, ref.mode_events, ref.segments, ref.gesture_windows,
+                    dict(ref.targets, grasp=ref.targets['grasp'] @ _shift(0.02)), ref.mapping,
+                    ref.scene, ref.params, ref.seed, ref.duration)
+    probs = verify(wrong)
     assert any('grasp position error' in p for p in probs)
 
 
@@ -137,11 +149,11 @@ def test_speeds_human_like(ref):
 
 def test_minimum_jerk_profile():
     s = np.linspace(0, 1, 101)
-    m = np.array([sp.min_jerk(x) for x in s])
+    m = np.array([min_jerk(x) for x in s])
     assert m[0] == 0 and m[-1] == pytest.approx(1) and m[50] == pytest.approx(0.5)
     assert np.all(np.diff(m) >= 0)
-    assert sp.min_jerk_rate(0.5) == pytest.approx(1.875)
-    assert sp.min_jerk_rate(0.0) == 0.0 and sp.min_jerk_rate(1.0) == 0.0
+    assert min_jerk_rate(0.5) == pytest.approx(1.875)
+    assert min_jerk_rate(0.0) == 0.0 and min_jerk_rate(1.0) == 0.0
 
 
 def test_tremor_and_noise_sub_mm(ref):
@@ -168,8 +180,8 @@ def test_tremor_and_noise_sub_mm(ref):
 def test_reaching_uses_clutch_strokes(ref):
     """EE displacement = sum of palm displacements while the fist is closed; the relaxed hand moves
     back between strokes (re-anchoring), so the palm travels much more than its net displacement."""
-    rr = sp.replay_ideal(ref)
-    i_pre = sp.first_index(ref, 'gesture_manipulating')
+    rr = replay_ideal(ref)
+    i_pre = first_index(ref, 'gesture_manipulating')
     ee_pre = rr.poses[i_pre][:3, 3]
     np.testing.assert_allclose(ee_pre, ref.targets['pre_grasp'][:3, 3], atol=0.003)
     engages = np.sum(rr.clutched[1:] & ~rr.clutched[:-1])
@@ -216,7 +228,7 @@ def test_dropouts_present_and_harmless(ref):
         assert 0.04 <= t[b] - t[a] <= 0.32
         # never while the hand drives the arm (the control nodes re-anchor after a drop-out)
         for i in range(a, b):
-            seg = ref.segments[sp._segment_at(ref.segments, t[i])]
+            seg = ref.segments[segment_at(ref.segments, t[i])]
             assert not seg.driving and 'fist' not in (seg.a.shape, seg.b.shape)
         assert ref.arm()[b].hand_id != ref.arm()[a - 1].hand_id       # reacquired hand: new id
         assert ref.arm()[b].time_visible < 0.02
@@ -229,14 +241,14 @@ def test_palm_vectors_valid_for_the_mapping(ref):
         for side in ('left', 'right'):
             h = f.hand(side)
             if h.is_present:
-                sp._mapped(h, side, ref.mapping)
+                map_sample(h, side, ref.mapping)
 
 
 # ---- gestures and modes -------------------------------------------------------------------------
 def test_mode_events_and_classifier_agree(ref):
     modes = [m for _, m in ref.mode_events]
-    assert modes == [sp.REACHING, sp.MANIPULATING]
-    cls = sp.classify_gestures(ref)
+    assert modes == [REACHING, MANIPULATING]
+    cls = classify_gestures(ref)
     assert [m for _, m in cls] == modes
     for (t1, _), (t2, _) in zip(cls, ref.mode_events):
         assert abs(t1 - t2) < 0.3
@@ -258,8 +270,8 @@ def test_gesture_hand_only_present_for_gestures(ref):
 
 def test_single_hand_sessions_verify():
     for side in ('left', 'right'):
-        s = sp.plan_session(SCENE, 4, params=sp.PlanParams(arm_hand=side, gesture_hand=side))
-        assert sp.verify(s) == [], side
+        s = plan_session(SCENE, 4, params=PlanParams(arm_hand=side, gesture_hand=side))
+        assert verify(s) == [], side
         other = 'left' if side == 'right' else 'right'
         assert not present(s, other).any()
 
@@ -268,10 +280,10 @@ def test_single_hand_sessions_verify():
 def test_inverse_mapping_roundtrip():
     m = HandMapping.from_params(UNITY_SWAP_YZ, 1.7)
     d = np.array([0.1, -0.2, 0.05])
-    du = sp.unity_delta_from_base(m, d)
+    du = unity_delta_from_base(m, d)
     np.testing.assert_allclose(m.scale * (m.unity_to_base @ du), d)
-    R = sp.grasp_rotation(0.3) @ kin.forward(SCENE.q0)[:3, :3].T
-    Ru = sp.unity_rotation_from_base(m, R)
+    R = grasp_rotation(0.3) @ kin.forward(SCENE.q0)[:3, :3].T
+    Ru = unity_rotation_from_base(m, R)
     v = np.array([0.0, -1.0, 0.0])
     np.testing.assert_allclose(m.unity_to_base @ (Ru @ v), R @ (m.unity_to_base @ v), atol=1e-12)
     assert np.linalg.det(Ru) == pytest.approx(1.0)
@@ -279,8 +291,8 @@ def test_inverse_mapping_roundtrip():
 
 def test_other_mapping_still_reaches_the_grasp(ref):
     m = HandMapping.from_params(UNITY_SWAP_YZ, 1.5)
-    s = sp.plan_session(SCENE, 1, mapping=m)
-    assert sp.verify(s) == []
+    s = plan_session(SCENE, 1, mapping=m)
+    assert verify(s) == []
     # the hand motion itself differs (expressed through another mapping)
     n = min(len(s.frames), len(ref.frames))
     assert not np.allclose(palm(s)[:n], palm(ref)[:n], atol=0.01)
@@ -290,19 +302,19 @@ def test_scene_from_sim_yaml(tmp_path):
     p = tmp_path / 'scene.yaml'
     p.write_text('table_height: 0.75\nq0: [0, -1.5, 1.5, -1.5, -1.5, 0]\ncanister_xy: [0.5, 0.1]\n'
                  'canister_height: 0.12\nplace_target_xyz: [0.4, -0.3, 0.06]\n')
-    s = sp.load_scene(p)
+    s = load_scene(p)
     assert s.canister_xy == (0.5, 0.1) and s.place_xy == (0.4, -0.3)
     assert s.table_top_z == 0.0 and s.canister_height == 0.12 and s.q0[1] == -1.5
     p.write_text('q0: [0, 1]\n')
     with pytest.raises(ValueError, match='q0'):
-        sp.load_scene(p)
+        load_scene(p)
 
 
 # ---- the project's control laws -----------------------------------------------------------------
 def test_control_laws_execute_the_plan(ref):
     """The real ArmControllers (filters, clutch hysteresis, limits) on an ideal arm reach the grasp."""
-    cl = sp.replay_control_laws(ref)
-    i = sp.first_index(ref, 'grasp')
+    cl = replay_control_laws(ref)
+    i = first_index(ref, 'grasp')
     j = int(np.searchsorted(cl.times, ref.frames[i].t))
     err = np.linalg.norm(cl.poses[j][:3, 3] - ref.targets['grasp'][:3, 3])
     assert err < 0.008
@@ -313,10 +325,10 @@ def test_control_laws_execute_the_plan(ref):
 def test_closed_loop_check_can_fail(ref):
     """A controller far slower than the plan loses the hand motion: verify() says so."""
     import dataclasses
-    configs = sp.load_control_configs()
+    configs = load_control_configs()
     slow = {}
     for law, (cfg, mapping, filt, side) in configs.items():
         lim = dataclasses.replace(cfg.limits, qd_max=(0.05,) * 6)
         slow[law] = (dataclasses.replace(cfg, limits=lim), mapping, filt, side)
-    probs = sp.verify(ref, configs=slow)
+    probs = verify(ref, configs=slow)
     assert any('control laws miss the grasp' in p for p in probs)
