@@ -1,21 +1,36 @@
-"""Closed-loop replay of a planned hand session through the project's ArmControllers (filters,
-clutch, limits) on an ideal velocity-controlled arm."""
+"""Closed-loop replay of a planned hand session through the arm nodes' own code on an ideal arm.
+
+Each frame reaches both arm controllers as the reaching and manipulating nodes receive it from the
+session's bag (the Human_Orion bytes session_bag writes, read by the genpy class) and goes through
+what arm_node runs per frame: hand_pipeline.feed_frame (HandPipeline: mapping, filter clock, One-Euro
+filters; ArmController.hand_frame; the filters restart while the clutch is open). The controllers
+step on the node's schedule (at once on a hand frame or a mode change, else every dt) and observe
+each published command as /joint_speed before their next cycle. The arm is velocity-controlled and
+ideal: q integrates the last command (the regulator's repeat is the held command), joint_states are
+exact and current. Not modelled: transport delays, the speedj ramp (commands are observed with the
+law's acceleration max(a_max), what the nodes send when speedj_acceleration <= max(a_max), as
+shipped), and the node's hard stop for hand input older than hand_stop_timeout (a session's frames
+come every 8-10.5 ms).
+"""
+import math
 import os
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Dict, List, Optional
 
 import numpy as np
 import yaml
+from hand_teleop_msgs.msg import Human_Orion
 
 from hand_teleop_common.params import validate
 from hand_teleop_common.paths import package_dir
 from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
-from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
-from hand_teleop_control.hand_mapping import HandSample as MapSample
-from hand_teleop_control.hand_mapping import InvalidHand, MappedHand, map_hand
+from hand_teleop_control.hand_pipeline import HandPipeline, feed_frame
 from hand_teleop_kinematics import ur5_kinematics as kin
+from hand_teleop_sessions import session_bag
 from hand_teleop_sessions.session import Session
+
+START_NS = 1_565_000_000_000_000_000   # header stamp [ns] of session time 0 (generate_session's default)
 
 
 def load_control_configs(config_dir=None) -> dict:
@@ -44,74 +59,75 @@ class ClosedLoopResult:
     events: Dict[str, int]
 
 
+def node_messages(session: Session, start_ns: int = START_NS) -> List[Human_Orion]:
+    """The session's /leap_motion_input messages as the nodes get them from its bag: the bytes
+    session_bag.write_session writes (float32 fields rounded, header stamps start_ns + t)."""
+    ts = session_bag.make_typestore()
+    msgs = []
+    for seq, f in enumerate(session.frames):
+        t_ns = start_ns + int(round(f.t * 1e9))
+        m = session_bag.make_human(ts, f.right.to_hand_fields(), seq, t_ns, f.frame_id, f.fps,
+                                   left=f.left.to_hand_fields())
+        msgs.append(Human_Orion().deserialize(bytes(ts.serialize_ros1(m, session_bag.HUMAN_TYPE))))
+    return msgs
+
+
 def replay_control_laws(session: Session, configs: Optional[dict] = None,
                         dt: float = 0.008) -> ClosedLoopResult:
-    """Drive the project's ArmControllers (reaching + manipulating, with their One-Euro filters,
-    limits and clutch) with the session's frames at their times, on an ideal velocity-controlled
-    arm (q integrates the last command; the regulator's repeat is the held command). Shows that
-    the real control law, not just the ideal Algorithms, does the planned motion. The session's
+    """Drive the reaching and manipulating ArmControllers, each behind its own HandPipeline, with
+    the session's frames at their times on an ideal arm (see the module docstring). Shows that the
+    nodes' control law, not just the ideal Algorithms, does the planned motion. The session's
     mapping and arm hand replace those of the configs (the nodes are set up for the session)."""
     configs = configs or load_control_configs()
-    ctrls = {}
-    # the nodes are assumed configured for this session: its mapping and its arm hand
-    for law, (cfg, _mapping, (fpp, frp), _side) in configs.items():
-        ctrls[law] = (ArmController(cfg), session.mapping, OneEuroPosition(fpp), OneEuroRotation(frp),
-                      session.params.arm_hand)
+    side = session.params.arm_hand
+    nodes = [(ArmController(cfg), HandPipeline(side, session.mapping, fpp, frp))
+             for cfg, _mapping, (fpp, frp), _side in configs.values()]
+    msgs = node_messages(session)
+    frame_times = [f.t for f in session.frames]
+    events = sorted(session.mode_events)
     q = np.array(session.scene.q0, dtype=float)
     qd = np.zeros(6)
-    events = sorted(session.mode_events)
-    ei, mode = 0, ''
-    frames = session.frames
-    fi = 0
+    fi = ei = 0
+    mode = ''
     t = 0.0
+    next_tick = next_log = 0.0
+    stream: list = []        # (velocities, command time, acceleration) published in the last cycle
     ts, qs = [], []
     counts: Dict[str, int] = {}
-    # event loop like arm_node: compute at once when a hand frame arrives, else every dt
-    next_tick = 0.0
-    next_log = 0.0
     while t < session.duration:
-        t_frame = frames[fi].t if fi < len(frames) else float('inf')
-        t_new = min(t_frame, next_tick)
+        t_frame = frame_times[fi] if fi < len(frame_times) else math.inf
+        t_mode = events[ei][0] if ei < len(events) else math.inf
+        t_new = min(t_frame, t_mode, next_tick)
         while next_log <= t_new:          # record the arm every dt (q integrates qd exactly)
             ts.append(next_log)
             qs.append(q + qd * (next_log - t))
             next_log += dt
         q = q + qd * (t_new - t)
         t = t_new
-        if t_frame <= next_tick:
-            f = frames[fi]
+        hand = None
+        if t_frame <= t:
+            hand = msgs[fi]
             fi += 1
-            for law, (ctrl, mapping, fp, fr, side) in ctrls.items():
-                h = f.hand(side)
-                if not h.is_present:
-                    fp.reset()
-                    fr.reset()
-                    ctrl.hand_frame(None, t, 'hand not present')
-                    continue
-                try:
-                    mh = map_hand(MapSample(side, True, h.grab_strength, h.pinch_strength, h.palm_center,
-                                            h.palm_normal, h.palm_direction, stamp=f.t), mapping)
-                except InvalidHand as e:
-                    ctrl.hand_frame(None, t, str(e))
-                    continue
-                R = fr(mh.rotation, f.t)
-                H = R.copy()
-                if side == 'right':
-                    H[:, 2] = -H[:, 2]
-                ctrl.hand_frame(MappedHand(side, fp(mh.position, f.t), H, R, mh.grab_strength,
-                                           mh.pinch_strength, f.t), t)
+        cycle_mode = mode
         while ei < len(events) and events[ei][0] <= t:
             mode = events[ei][1]
             ei += 1
-        cmd_qd = None
-        for law, (ctrl, *_rest) in ctrls.items():
+        if hand is None and mode == cycle_mode and t < next_tick:
+            continue                      # arm_node: a wake-up without news computes nothing
+        published = []
+        for ctrl, pipeline in nodes:
+            for v, t_cmd, acc in stream:
+                ctrl.observe_command(v, t_cmd, acc)
+            if hand is not None:
+                feed_frame(pipeline, ctrl, hand, t)
             cmd = ctrl.step(t, mode, q, t, qd)
             if cmd is not None:
-                cmd_qd = cmd.velocities
+                published.append((cmd.velocities, t, cmd.acceleration))
                 for e in cmd.events:
                     counts[e] = counts.get(e, 0) + 1
-        if cmd_qd is not None:
-            qd = np.asarray(cmd_qd, dtype=float)
+        if published:
+            qd = np.asarray(published[-1][0], dtype=float)
+        stream = published
         next_tick = t + dt
     qs = np.array(qs)
     return ClosedLoopResult(np.array(ts), qs, np.array([kin.forward(x) for x in qs]), counts)
