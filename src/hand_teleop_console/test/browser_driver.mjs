@@ -69,7 +69,7 @@ const ops = {
       const t0 = Date.now();
       let now;
       try { now = JSON.stringify(await page.evaluate(expr)); } catch (e2) { now = `(not evaluable: ${e2.message})`; }
-      throw new Error(`${e.message} (value afterwards: ${now}, evaluated in ${Date.now() - t0} ms)`);
+      throw new Error(`${e.message} (value afterwards: ${now}, evaluated in ${Date.now() - t0} ms)`, { cause: e });
     }
   },
   async viewport({ width, height }) {
@@ -146,7 +146,7 @@ rl.on('line', (line) => {
     let cmd;
     try {
       cmd = JSON.parse(line);
-    } catch (e) {
+    } catch {
       send({ id: null, ok: false, error: `bad command line: ${line}` });
       return;
     }

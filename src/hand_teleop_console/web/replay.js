@@ -40,7 +40,7 @@ export class ReplayPanel {
     let s;
     try {
       s = JSON.parse(msg.data);
-    } catch (e) {
+    } catch {
       reportWarning('replay state', `not JSON: ${String(msg.data).slice(0, 80)}`);
       return;
     }

@@ -18,7 +18,7 @@ function webglAvailable() {
   try {
     const c = document.createElement('canvas');
     return !!(c.getContext('webgl2') || c.getContext('webgl'));
-  } catch (e) {
+  } catch {
     return false;
   }
 }

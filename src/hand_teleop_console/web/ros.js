@@ -70,8 +70,8 @@ export class Bridge {
     return new Promise((resolve) => {
       const srv = new ROSLIB.Service({ ros: this.ros, name: '/rosapi/get_param', serviceType: 'rosapi/GetParam' });
       srv.callService({ name, default: '' }, guard('get_param reply', (res) => {
-        let value = null;
-        try { value = res.value ? JSON.parse(res.value) : null; } catch (e) { value = null; }
+        let value;
+        try { value = res.value ? JSON.parse(res.value) : null; } catch { value = null; }
         resolve({ ok: true, value });
       }), (err) => resolve({ ok: false, error: err }));
     });

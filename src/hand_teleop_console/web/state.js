@@ -33,7 +33,7 @@ const MAX_KEPT = 100;
 function text(err) {
   if (err instanceof Error) return err.message || String(err);
   if (typeof err === 'string') return err;
-  try { return JSON.stringify(err); } catch (e) { return String(err); }
+  try { return JSON.stringify(err); } catch { return String(err); }
 }
 
 export function reportError(where, err) {
@@ -97,7 +97,7 @@ try {
       }
     }
   }).observe({ type: 'longtask', buffered: true });
-} catch (e) { /* no longtask timing in this browser */ }
+} catch { /* no longtask timing in this browser */ }
 
 window.addEventListener('error', (ev) => reportError('page', ev.error || ev.message));
 window.addEventListener('unhandledrejection', (ev) => reportError('promise', ev.reason));

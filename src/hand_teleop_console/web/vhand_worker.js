@@ -31,7 +31,6 @@ let rateT0 = 0;
 let rateCount = 0;
 let rateHz = 0;
 let wasEnabled = false;
-let timer = null;
 
 function report(extra) {
   postMessage(Object.assign({ type: 'report', published, palm, rateHz, maxGapMs, connected }, extra || {}));
@@ -52,7 +51,7 @@ function connect() {
   };
   ws.onmessage = (ev) => {
     let m;
-    try { m = JSON.parse(ev.data); } catch (e) { return; }
+    try { m = JSON.parse(ev.data); } catch { return; }
     if (m.op === 'status' && m.level === 'error') postMessage({ type: 'error', text: `virtual hand: bridge: ${m.msg}` });
   };
   ws.onerror = () => {};
@@ -158,7 +157,7 @@ onmessage = (ev) => {
     connect();
     // Poll at a third of the period and send on a fixed schedule (a timer at the period itself
     // loses frames to timer coarsening).
-    timer = setInterval(tick, 1000 / cfg.rate / 3);
+    setInterval(tick, 1000 / cfg.rate / 3);
   } else if (m.type === 'input') {
     input = m;
   }
