@@ -54,8 +54,7 @@ class RegulatorNode {
   RegulatorNode(ros::NodeHandle& nh, const RegulatorConfig& config, double report_period)
       : config_(config), policy_(config), report_period_(report_period) {
     pub_ = nh.advertise<Trajectory>("joint_speed", 10);
-    sub_ = nh.subscribe("joint_speed_temp", 10, &RegulatorNode::onInput, this,
-                        ros::TransportHints().tcpNoDelay());
+    sub_ = nh.subscribe("joint_speed_temp", 10, &RegulatorNode::onInput, this, ros::TransportHints().tcpNoDelay());
   }
 
   void onInput(const Trajectory::ConstPtr& msg) {
@@ -90,8 +89,7 @@ class RegulatorNode {
       if (now >= next_report) {
         if (policy_.missedDeadlines() > 0) {
           ROS_WARN("missed %lu deadlines in the last %.0f s (worst wake-up lateness %.2f ms)",
-                   static_cast<unsigned long>(policy_.missedDeadlines()), report_period_,
-                   policy_.maxLateness() * 1e3);
+                   static_cast<unsigned long>(policy_.missedDeadlines()), report_period_, policy_.maxLateness() * 1e3);
         }
         policy_.resetStatistics();
         next_report = now + report_period_;
@@ -166,12 +164,11 @@ int main(int argc, char** argv) {
     sched_param sp{};
     sp.sched_priority = fifo_priority;
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
-      ROS_WARN("could not switch to SCHED_FIFO priority %d (needs CAP_SYS_NICE); running SCHED_OTHER",
-               fifo_priority);
+      ROS_WARN("could not switch to SCHED_FIFO priority %d (needs CAP_SYS_NICE); running SCHED_OTHER", fifo_priority);
     }
   }
-  ROS_INFO("publishing_regulator: period %.4f s, stale_timeout %.3f s, stop_acceleration %.2f rad/s^2",
-           config.period, config.stale_timeout, config.stop_acceleration);
+  ROS_INFO("publishing_regulator: period %.4f s, stale_timeout %.3f s, stop_acceleration %.2f rad/s^2", config.period,
+           config.stale_timeout, config.stop_acceleration);
   node.run();
   spinner.stop();
   return 0;

@@ -12,8 +12,7 @@ std::string validate(const RegulatorConfig& c) {
   if (!std::isfinite(c.period) || c.period <= 0.0 || c.period > 1.0) {
     err << "~period must be in (0, 1] s, got " << c.period;
   } else if (!std::isfinite(c.stale_timeout) || c.stale_timeout <= c.period) {
-    err << "~stale_timeout must be finite and greater than ~period (" << c.period << " s), got "
-        << c.stale_timeout;
+    err << "~stale_timeout must be finite and greater than ~period (" << c.period << " s), got " << c.stale_timeout;
   } else if (!std::isfinite(c.stop_acceleration) || c.stop_acceleration <= 0.0) {
     err << "~stop_acceleration must be a positive number of rad/s^2, got " << c.stop_acceleration;
   }

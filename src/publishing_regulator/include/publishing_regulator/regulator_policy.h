@@ -13,8 +13,8 @@
 namespace publishing_regulator {
 
 struct RegulatorConfig {
-  double period = 0.008;         // s, repeat period (125 Hz)
-  double stale_timeout = 0.1;    // s, input age after which zeros are published
+  double period = 0.008;            // s, repeat period (125 Hz)
+  double stale_timeout = 0.1;       // s, input age after which zeros are published
   double stop_acceleration = 10.0;  // rad/s^2, acceleration sent with the zero command
 };
 
