@@ -15,6 +15,8 @@ chromium:
   debian: [chromium]
 liburdfdom-tools:
   debian: [liburdfdom-tools]
+clang-format:
+  debian: [clang-format]
 # Node.js >= 20 (Playwright, node --test): Debian 12 has 18, so it comes from the PyPI wheel.
 nodejs:
   debian:

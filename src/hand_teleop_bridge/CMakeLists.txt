@@ -23,7 +23,11 @@ catkin_install_python(PROGRAMS nodes/bridge_node.py DESTINATION ${CATKIN_PACKAGE
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(hand_teleop_common REQUIRED)  # hand_teleop_add_pytest()
+  find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
+  hand_teleop_add_pytest(test/unit)
+  roslaunch_add_file_check(launch)
   file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   foreach(t ${ROSTESTS})
     add_rostest(${t})

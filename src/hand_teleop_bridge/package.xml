@@ -30,4 +30,6 @@
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-roslibpy</test_depend>
   <test_depend>nodejs</test_depend>          <!-- roslibjs suite (npm ci of test/js at bootstrap) -->
+  <test_depend>hand_teleop_common</test_depend>   <!-- hand_teleop_add_pytest() (CMake) -->
+  <test_depend>roslaunch</test_depend>
 </package>

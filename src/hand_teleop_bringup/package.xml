@@ -19,6 +19,7 @@
   <exec_depend>hand_teleop_sessions</exec_depend>
   <exec_depend>ur5_sim</exec_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>rostest</test_depend>
   <export>
     <architecture_independent/>
   </export>

@@ -3,7 +3,8 @@ project(hand_teleop_common)
 
 find_package(catkin REQUIRED)
 catkin_python_setup()
-catkin_package()
+# hand_teleop_add_pytest() for the other packages' CMakeLists (cmake/hand_teleop_pytest.cmake).
+catkin_package(CFG_EXTRAS hand_teleop_pytest.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -14,21 +14,25 @@ install(DIRECTORY config launch web DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATI
 # every VENDOR_FILES entry is installed and served from the install space.
 install(FILES node_modules/roslib/build/roslib.min.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/roslib/build OPTIONAL)
-install(FILES node_modules/three/build/three.module.js node_modules/three/build/three.core.js
+install(FILES node_modules/three/build/three.core.js node_modules/three/build/three.module.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/three/build OPTIONAL)
 install(FILES node_modules/three/examples/jsm/controls/OrbitControls.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/three/examples/jsm/controls OPTIONAL)
-install(FILES node_modules/three/examples/jsm/loaders/STLLoader.js node_modules/three/examples/jsm/loaders/ColladaLoader.js
+install(FILES node_modules/three/examples/jsm/loaders/ColladaLoader.js node_modules/three/examples/jsm/loaders/STLLoader.js
               node_modules/three/examples/jsm/loaders/TGALoader.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/three/examples/jsm/loaders OPTIONAL)
-install(FILES node_modules/three/examples/jsm/loaders/collada/ColladaParser.js
-              node_modules/three/examples/jsm/loaders/collada/ColladaComposer.js
+install(FILES node_modules/three/examples/jsm/loaders/collada/ColladaComposer.js
+              node_modules/three/examples/jsm/loaders/collada/ColladaParser.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/three/examples/jsm/loaders/collada OPTIONAL)
-install(FILES node_modules/urdf-loader/src/URDFLoader.js node_modules/urdf-loader/src/URDFClasses.js
+install(FILES node_modules/urdf-loader/src/URDFClasses.js node_modules/urdf-loader/src/URDFLoader.js
         DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/node_modules/urdf-loader/src OPTIONAL)
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(hand_teleop_common REQUIRED)  # hand_teleop_add_pytest()
+  find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
+  hand_teleop_add_pytest(test/unit)
+  roslaunch_add_file_check(launch)
   file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   foreach(t ${ROSTESTS})
     add_rostest(${t})

@@ -21,6 +21,7 @@
   <test_depend>roslaunch</test_depend>
   <test_depend>rospack</test_depend>         <!-- test_install_space.py runs `rospack find` -->
   <test_depend>python3-rospkg</test_depend>
+  <test_depend>hand_teleop_common</test_depend>   <!-- hand_teleop_add_pytest() (CMake) -->
   <export>
     <architecture_independent/>
   </export>

@@ -11,7 +11,9 @@ catkin_install_python(PROGRAMS
 install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
+  roslaunch_add_file_check(launch)
   # Node-level integration tests: every test/*.test file is a rostest.
   file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   foreach(t ${ROSTESTS})

@@ -10,6 +10,8 @@
   <exec_depend>hand_teleop_common</exec_depend>
   <exec_depend>hand_teleop_kinematics</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
+  <test_depend>roslaunch</test_depend>
+  <test_depend>rostest</test_depend>
   <export>
     <architecture_independent/>
   </export>

@@ -6,7 +6,9 @@ catkin_python_setup()
 catkin_package()
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(hand_teleop_common REQUIRED)  # hand_teleop_add_pytest()
   find_package(rostest REQUIRED)
+  hand_teleop_add_pytest(test/unit)
   # Node-level integration tests: every test/*.test file is a rostest.
   file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   foreach(t ${ROSTESTS})

@@ -20,7 +20,7 @@
   <exec_depend>hand_teleop_msgs</exec_depend>
   <test_depend>hand_teleop_common</test_depend>
   <test_depend>hand_teleop_kinematics</test_depend>
-  <test_depend>hand_teleop_description</test_depend>
+  <exec_depend>hand_teleop_description</exec_depend>  <!-- system/launch/killable_cell.launch -->
   <test_depend>hand_teleop_sessions</test_depend>
   <test_depend>hand_teleop_bringup</test_depend>
   <test_depend>ur5_sim</test_depend>

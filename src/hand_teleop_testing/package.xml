@@ -14,6 +14,7 @@
   <exec_depend>hand_teleop_msgs</exec_depend>
   <exec_depend>hand_teleop_kinematics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <test_depend>rostest</test_depend>
   <export>
     <architecture_independent/>
   </export>

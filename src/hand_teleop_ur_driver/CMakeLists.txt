@@ -11,7 +11,11 @@ catkin_install_python(PROGRAMS
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(hand_teleop_common REQUIRED)  # hand_teleop_add_pytest()
+  find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
+  hand_teleop_add_pytest(test/unit)
+  roslaunch_add_file_check(launch)
   # Node-level integration tests: every test/*.test file is a rostest.
   file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   foreach(t ${ROSTESTS})

@@ -16,6 +16,8 @@
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>hand_teleop_testing</test_depend>
+  <test_depend>hand_teleop_common</test_depend>   <!-- hand_teleop_add_pytest() (CMake) -->
+  <test_depend>roslaunch</test_depend>
   <export>
     <architecture_independent/>
   </export>

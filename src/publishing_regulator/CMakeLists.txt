@@ -24,7 +24,7 @@ add_executable(regulator_probe bench/regulator_probe.cpp)
 add_dependencies(regulator_probe ${catkin_EXPORTED_TARGETS})
 target_link_libraries(regulator_probe ${catkin_LIBRARIES})
 
-install(TARGETS ${PROJECT_NAME}_node regulator_probe regulator_policy
+install(TARGETS ${PROJECT_NAME}_node regulator_policy regulator_probe
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -32,7 +32,9 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
+  roslaunch_add_file_check(launch)
   catkin_add_gtest(test_regulator_policy test/test_regulator_policy.cpp)
   target_link_libraries(test_regulator_policy regulator_policy)
   add_rostest(test/regulator.test)

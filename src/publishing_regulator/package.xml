@@ -15,4 +15,6 @@
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>roslaunch</test_depend>
+  <test_depend>clang-format</test_depend>   <!-- run_tests.sh static checks (.clang-format) -->
 </package>

@@ -27,6 +27,8 @@
   <exec_depend>python3-pil</exec_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>robot_state_publisher</test_depend>   <!-- test/sim.test -->
+  <test_depend>hand_teleop_common</test_depend>   <!-- hand_teleop_add_pytest() (CMake) -->
+  <test_depend>roslaunch</test_depend>
   <export>
     <architecture_independent/>
   </export>
