@@ -1,3 +1,4 @@
+#!/usr/bin/env python3
 """Grasping control node (the paper's Algorithm 3): the ROS wiring of hand_teleop_control.grasp_policy,
 which decides what is sent. While /system_mode is "manipulating/grasping", each new hand frame maps
 grab_strength to the finger position request (rPRA=rPRB=rPRC = f_P) and the grab speed to the
