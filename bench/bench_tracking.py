@@ -154,16 +154,12 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
     that evaluate() takes."""
     import types
     import rospy
-    import yaml
     from hand_teleop_msgs.msg import Human_Orion
     from hand_teleop_control import control_params as cp
     from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.arm_node import HandPipeline
     from hand_teleop_control.control_laws import ArmController
-    cfg_file = os.path.join(WS, 'src', 'hand_teleop_control', 'config',
-                            'reaching.yaml' if law == REACHING else 'manipulating.yaml')
-    with open(cfg_file) as f:
-        y = yaml.safe_load(f)
+    y = cp.arm_yaml(law)
     y.update(overrides or {})
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
     cfg = cp.arm_config_from(ns, law)
@@ -322,21 +318,19 @@ class SyntheticHand:
 
 
 class EventCounter:
-    """Sums the events of the arm nodes' ~status JSON (per-interval counts) between take() calls."""
+    """Sums the events of the arm nodes' ~status (ArmStatus, per-interval counts) between take() calls."""
 
     def __init__(self, rospy):
-        import json
-        from std_msgs.msg import String
+        from hand_teleop_msgs.msg import ArmStatus
         self.lock = threading.Lock()
         self.counts = {REACHING: {}, MANIPULATING: {}}
         for law, node in ((REACHING, '/reaching_node'), (MANIPULATING, '/manipulating_node')):
-            rospy.Subscriber(node + '/status', String, lambda m, l=law: self._add(l, json.loads(m.data)),
-                             queue_size=20)
+            rospy.Subscriber(node + '/status', ArmStatus, lambda m, law=law: self._add(law, m), queue_size=20)
 
     def _add(self, law, st):
         with self.lock:
-            for k, v in (st.get('events') or {}).items():
-                self.counts[law][k] = self.counts[law].get(k, 0) + int(v)
+            for e in st.events:
+                self.counts[law][e.name] = self.counts[law].get(e.name, 0) + int(e.count)
 
     def take(self, law):
         """'name=count ...' of the notable events since the last call (clutch/tick noise left out)."""

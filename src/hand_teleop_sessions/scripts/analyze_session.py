@@ -21,24 +21,18 @@ import os
 import sys
 
 from hand_teleop_common.paths import package_dir
+from hand_teleop_control import control_params
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_control.hand_mapping import HandMapping
 from hand_teleop_sessions import run_analysis as ra
-from hand_teleop_sessions import session_plan
+from hand_teleop_sessions.scene import load_scene
 
 DEFAULT_SCENE = str(package_dir('hand_teleop_description') / 'config' / 'scene.yaml')
 DEFAULT_CONFIG = str(package_dir('hand_teleop_control') / 'config')
 
 
-def _yaml(path):
-    import yaml
-    if not os.path.isfile(path):
-        return {}
-    with open(path) as f:
-        return yaml.safe_load(f) or {}
-
-
 def run_config(config_dir, scene_path=None, place=None) -> ra.RunConfig:
-    r = _yaml(os.path.join(config_dir, 'reaching.yaml'))
+    r = control_params.arm_yaml(REACHING, config_dir)     # arm.yaml + reaching.yaml
     cfg = ra.RunConfig()
     if 'unity_to_base' in r:
         cfg.mapping = HandMapping.from_params(r['unity_to_base'], float(r.get('motion_scale', 1.0)))
@@ -51,7 +45,7 @@ def run_config(config_dir, scene_path=None, place=None) -> ra.RunConfig:
     if 'a_max' in r:
         cfg.a_max = tuple(float(x) for x in r['a_max'])
     if scene_path and os.path.isfile(scene_path):
-        sc = session_plan.load_scene(scene_path)
+        sc = load_scene(scene_path)
         cfg.place_xy, cfg.canister_xy, cfg.table_top_z = sc.place_xy, sc.canister_xy, sc.table_top_z
     if place:
         cfg.place_xy = tuple(place)

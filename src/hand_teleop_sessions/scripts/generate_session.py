@@ -20,8 +20,14 @@ import os
 import sys
 
 from hand_teleop_common.paths import package_dir
+from hand_teleop_control import control_params
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_control.hand_mapping import HandMapping
-from hand_teleop_sessions import session_bag, session_plan
+from hand_teleop_sessions import session_bag
+from hand_teleop_sessions.plan import plan_session
+from hand_teleop_sessions.plan_params import PlanParams
+from hand_teleop_sessions.scene import Scene, load_scene
+from hand_teleop_sessions.verify import verify
 
 DEFAULT_START = 1565000000.0   # s, fixed session start stamp (bags are reproducible byte for byte)
 
@@ -54,12 +60,10 @@ def load_mapping(path):
 def control_defaults(config_dir):
     """(mapping, arm hand, gesture hand) from the control nodes' YAMLs, where present."""
     import yaml
-    out = [HandMapping(), session_plan.PlanParams.arm_hand, session_plan.PlanParams.gesture_hand]
-    r = os.path.join(config_dir, 'reaching.yaml')
+    out = [HandMapping(), PlanParams.arm_hand, PlanParams.gesture_hand]
     g = os.path.join(config_dir, 'gesture_mode.yaml')
-    if os.path.isfile(r):
-        with open(r) as f:
-            d = yaml.safe_load(f) or {}
+    d = control_params.arm_yaml(REACHING, config_dir)     # arm.yaml + reaching.yaml, where present
+    if d:
         if 'unity_to_base' in d:
             out[0] = HandMapping.from_params(d['unity_to_base'], float(d.get('motion_scale', 1.0)))
         out[1] = d.get('hand', out[1])
@@ -75,14 +79,14 @@ def main(argv=None):
     ap.add_argument('--scene', help='scene YAML of the simulator (default: built-in scene)')
     ap.add_argument('--out', required=True, help='output .bag')
     ap.add_argument('--mapping', help='YAML with unity_to_base (9 floats) and scale/motion_scale '
-                    '(default: the control nodes\' config/reaching.yaml)')
+                    '(default: the control nodes\' config/arm.yaml + reaching.yaml)')
     ap.add_argument('--config-dir', default=str(package_dir('hand_teleop_control') / 'config'),
                     help='control node YAMLs: hand mapping, arm hand, gesture hand')
     ap.add_argument('--canister', nargs=2, type=float, metavar=('X', 'Y'),
                     help='override the canister position, base_link m')
     ap.add_argument('--place', nargs=2, type=float, metavar=('X', 'Y'),
                     help='override the place target, base_link m')
-    ap.add_argument('--arm-hand', choices=('left', 'right'), help='default: reaching.yaml hand')
+    ap.add_argument('--arm-hand', choices=('left', 'right'), help='default: arm.yaml / reaching.yaml hand')
     ap.add_argument('--gesture-hand', choices=('left', 'right'), help='default: gesture_mode.yaml hand')
     ap.add_argument('--compression', choices=('bz2', 'lz4', 'none'), default='bz2')
     ap.add_argument('--start-time', type=float, default=DEFAULT_START, help='session start stamp, s')
@@ -91,7 +95,7 @@ def main(argv=None):
     ap.add_argument('--force', action='store_true', help='write even if the plan check fails')
     a = ap.parse_args(argv)
 
-    scene = session_plan.load_scene(a.scene) if a.scene else session_plan.Scene()
+    scene = load_scene(a.scene) if a.scene else Scene()
     if a.canister:
         scene.canister_xy = tuple(a.canister)
     if a.place:
@@ -99,10 +103,10 @@ def main(argv=None):
     mapping, arm_hand, gesture_hand = control_defaults(a.config_dir)
     if a.mapping:
         mapping = load_mapping(a.mapping)
-    params = session_plan.PlanParams(arm_hand=a.arm_hand or arm_hand,
-                                     gesture_hand=a.gesture_hand or gesture_hand)
-    session = session_plan.plan_session(scene, a.seed, mapping, params)
-    problems = session_plan.verify(session)
+    params = PlanParams(arm_hand=a.arm_hand or arm_hand,
+                        gesture_hand=a.gesture_hand or gesture_hand)
+    session = plan_session(scene, a.seed, mapping, params)
+    problems = verify(session)
     for p in problems:
         print(f'plan check: {p}', file=sys.stderr)
     if problems and not a.force:

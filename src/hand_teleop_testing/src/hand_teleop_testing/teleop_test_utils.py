@@ -16,7 +16,7 @@ from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
-A_MAX, DT = 3.0, 0.008              # config/reaching.yaml, manipulating.yaml: a_max, 1 / rate
+A_MAX, DT = 3.0, 0.008              # config/arm.yaml: a_max, 1 / rate
 STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
 
 
@@ -190,8 +190,13 @@ def rotvec_between(Ra, Rb):
 
 
 def status_of(recorder, t0):
-    import json
-    return [json.loads(m.data) for m in recorder.since(t0)]
+    """The ~status messages (ArmStatus, GraspStatus, ...) a Recorder got since t0."""
+    return recorder.since(t0)
+
+
+def events_of(status):
+    """{name: count} of a status message's events (EventCount[])."""
+    return {e.name: e.count for e in status.events}
 
 
 def hand_publisher():
