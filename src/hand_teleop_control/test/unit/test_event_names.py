@@ -30,16 +30,21 @@ def _strings(node):
 
 
 def emitted_event_names(tree):
+    """Event names in count('x') / _count('x'), *events.append('x'), events['x'], the event lists given
+    to _command / _ramp_down, and the strings returned by _reason_* methods."""
     names = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.args:
             f, recv = node.func.attr, _name(node.func.value)
-            if f == '_count' or (f == 'append' and recv.endswith('events')):
+            if f in ('count', '_count') or (f == 'append' and recv.endswith('events')):
                 names.update(_strings(node.args[0]))
-            elif f == '_command' and len(node.args) >= 3:
-                names.update(_strings(node.args[2]))
+            elif f in ('_command', '_ramp_down'):
+                names.update(s for a in node.args if isinstance(a, ast.List) for s in _strings(a))
         elif isinstance(node, ast.Subscript) and _name(node.value) == 'events':
             names.update(_strings(node.slice))
+        elif isinstance(node, ast.FunctionDef) and node.name.startswith('_reason'):
+            names.update(s for r in ast.walk(node) if isinstance(r, ast.Return) and r.value is not None
+                         for s in _strings(r.value) if s)
     return names
 
 
