@@ -16,6 +16,7 @@ CPU: per-core utilisation of the machine and the bridge process's CPU over each 
 
 Usage: source scripts/env.sh && python3 bench/bench_bridge.py [--duration 10] [--runs 2]
 """
+
 import argparse
 import asyncio
 import json
@@ -40,6 +41,7 @@ def camera_main(rate):
     import rospy
     from PIL import Image, ImageDraw
     from sensor_msgs.msg import CompressedImage
+
     rospy.init_node('bench_cameras')
     pubs = [rospy.Publisher(f'/camera{i}/image/compressed', CompressedImage, queue_size=2) for i in (1, 2, 3)]
     rnd = random.Random(7)
@@ -49,8 +51,10 @@ def camera_main(rate):
         d = ImageDraw.Draw(img)
         for _ in range(400):
             x, y = rnd.randrange(320), rnd.randrange(240)
-            d.rectangle([x, y, x + rnd.randrange(4, 30), y + rnd.randrange(4, 30)],
-                        fill=(rnd.randrange(256), rnd.randrange(256), rnd.randrange(256)))
+            d.rectangle(
+                [x, y, x + rnd.randrange(4, 30), y + rnd.randrange(4, 30)],
+                fill=(rnd.randrange(256), rnd.randrange(256), rnd.randrange(256)),
+            )
         buf = io.BytesIO()
         img.save(buf, 'JPEG', quality=80)
         frames.append(buf.getvalue())
@@ -72,6 +76,7 @@ def floor_main(duration):
     """Same machine, no bridge: rospy publisher -> TCPROS -> rospy subscriber, JointState at 125 Hz."""
     import rospy
     from sensor_msgs.msg import JointState
+
     rospy.init_node('bench_floor', anonymous=True)
     stalls = StallDetector(0.010)
     stalls.start()
@@ -80,6 +85,7 @@ def floor_main(duration):
     def cb(m):
         n = int(m.header.frame_id)
         lat.append((sent[n], time.perf_counter() - sent[n]))
+
     pub = rospy.Publisher('/bench/floor', JointState, queue_size=10, tcp_nodelay=True)
     rospy.Subscriber('/bench/floor', JointState, cb, tcp_nodelay=True)
     time.sleep(1.5)
@@ -91,15 +97,29 @@ def floor_main(duration):
         if d > 0:
             time.sleep(d)
         sent[n] = time.perf_counter()
-        pub.publish(JointState(header=rospy.Header(frame_id=str(n)), **{k: v for k, v in joint_state(0, n).items()
-                                                                         if k != 'header'}))
+        pub.publish(
+            JointState(
+                header=rospy.Header(frame_id=str(n)), **{k: v for k, v in joint_state(0, n).items() if k != 'header'}
+            )
+        )
         n += 1
     time.sleep(0.3)
     d = sorted(x for _, x in lat)
     ok = sorted(x for ts, x in lat if not stalls.overlaps(ts, ts + x))
-    print(json.dumps({'sent': n, 'recv': len(d), 'p50': pct(d, 0.5) * 1e3, 'p99': pct(d, 0.99) * 1e3,
-                      'p99_nostall': pct(ok, 0.99) * 1e3, 'max': d[-1] * 1e3 if d else float('nan'),
-                      'stalls': len(stalls.stalls)}), flush=True)
+    print(
+        json.dumps(
+            {
+                'sent': n,
+                'recv': len(d),
+                'p50': pct(d, 0.5) * 1e3,
+                'p99': pct(d, 0.99) * 1e3,
+                'p99_nostall': pct(ok, 0.99) * 1e3,
+                'max': d[-1] * 1e3 if d else float('nan'),
+                'stalls': len(stalls.stalls),
+            }
+        ),
+        flush=True,
+    )
 
 
 # ---------------------------------------------------------------- stall detector
@@ -125,21 +145,50 @@ class StallDetector(threading.Thread):
 
 # ---------------------------------------------------------------- clients
 def human_orion(k, n):
-    hand = {'is_present': True, 'confidence': 0.9, 'grab_strength': 0.3, 'pinch_strength': 0.1,
-            'roll': 0.1, 'pitch': 0.2, 'yaw': 0.3, 'palm_velocity': [0.01, 0.02, 0.03],
-            'palm_center': {'x': 0.1, 'y': 0.2, 'z': 0.3}, 'palm_width': 0.08, 'sphere_radius': 0.05,
-            'sphere_center': [0.1, 0.2, 0.3], 'wrist_position': [0.1, 0.15, 0.3],
-            'palm_normal': {'x': 0.0, 'y': -1.0, 'z': 0.0}, 'palm_direction': {'x': 0.0, 'y': 0.0, 'z': 1.0},
-            'header': {'frame_id': 'Unity'}}
-    return {'header': {'frame_id': 'Unity'}, 'lmc_frame_id': n, 'nr_of_hands': 1, 'nr_of_fingers': 5,
-            'current_frames_per_second': 120.0, 'right_hand': hand, 'left_hand': {'is_present': False}}
+    hand = {
+        'is_present': True,
+        'confidence': 0.9,
+        'grab_strength': 0.3,
+        'pinch_strength': 0.1,
+        'roll': 0.1,
+        'pitch': 0.2,
+        'yaw': 0.3,
+        'palm_velocity': [0.01, 0.02, 0.03],
+        'palm_center': {'x': 0.1, 'y': 0.2, 'z': 0.3},
+        'palm_width': 0.08,
+        'sphere_radius': 0.05,
+        'sphere_center': [0.1, 0.2, 0.3],
+        'wrist_position': [0.1, 0.15, 0.3],
+        'palm_normal': {'x': 0.0, 'y': -1.0, 'z': 0.0},
+        'palm_direction': {'x': 0.0, 'y': 0.0, 'z': 1.0},
+        'header': {'frame_id': 'Unity'},
+    }
+    return {
+        'header': {'frame_id': 'Unity'},
+        'lmc_frame_id': n,
+        'nr_of_hands': 1,
+        'nr_of_fingers': 5,
+        'current_frames_per_second': 120.0,
+        'right_hand': hand,
+        'left_hand': {'is_present': False},
+    }
 
 
 def joint_state(k, n):
-    return {'header': {'frame_id': str(n)},
-            'name': ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
-                     'wrist_2_joint', 'wrist_3_joint'],
-            'position': [0.1 * i + n * 1e-5 for i in range(6)], 'velocity': [0.01] * 6, 'effort': [1.5] * 6}
+    return {
+        'header': {'frame_id': str(n)},
+        'name': [
+            'shoulder_pan_joint',
+            'shoulder_lift_joint',
+            'elbow_joint',
+            'wrist_1_joint',
+            'wrist_2_joint',
+            'wrist_3_joint',
+        ],
+        'position': [0.1 * i + n * 1e-5 for i in range(6)],
+        'velocity': [0.01] * 6,
+        'effort': [1.5] * 6,
+    }
 
 
 def ros_sharp_frame(d):
@@ -160,25 +209,52 @@ class Client:
 
     async def run(self, duration, warmup):
         import websockets
+
         async with websockets.connect(f'ws://127.0.0.1:{self.port}', max_size=None, compression=None) as ws:
             k = self.k
-            self.topics = {f'/bench/hand_{k}': ('Human_Orion', 'hand_teleop_msgs/Human_Orion', 120.0, human_orion),
-                           f'/bench/joints_{k}': ('JointState', 'sensor_msgs/JointState', 125.0, joint_state)}
+            self.topics = {
+                f'/bench/hand_{k}': ('Human_Orion', 'hand_teleop_msgs/Human_Orion', 120.0, human_orion),
+                f'/bench/joints_{k}': ('JointState', 'sensor_msgs/JointState', 125.0, joint_state),
+            }
             for topic, (_, ty, _, _) in self.topics.items():
                 await ws.send(ros_sharp_frame({'topic': topic, 'type': ty, 'op': 'advertise', 'id': topic}))
-                await ws.send(ros_sharp_frame({'topic': topic, 'type': ty, 'throttle_rate': 0, 'queue_length': 1,
-                                               'fragment_size': 2147483647, 'compression': 'none',
-                                               'op': 'subscribe', 'id': topic + ':1'}))
+                await ws.send(
+                    ros_sharp_frame(
+                        {
+                            'topic': topic,
+                            'type': ty,
+                            'throttle_rate': 0,
+                            'queue_length': 1,
+                            'fragment_size': 2147483647,
+                            'compression': 'none',
+                            'op': 'subscribe',
+                            'id': topic + ':1',
+                        }
+                    )
+                )
             for c in range(1, 4) if self.cameras else ():
                 t = f'/camera{c}/image/compressed'
-                await ws.send(ros_sharp_frame({'topic': t, 'type': 'sensor_msgs/CompressedImage', 'throttle_rate': 0,
-                                               'queue_length': 1, 'fragment_size': 2147483647,
-                                               'compression': 'none', 'op': 'subscribe', 'id': t + ':1'}))
+                await ws.send(
+                    ros_sharp_frame(
+                        {
+                            'topic': t,
+                            'type': 'sensor_msgs/CompressedImage',
+                            'throttle_rate': 0,
+                            'queue_length': 1,
+                            'fragment_size': 2147483647,
+                            'compression': 'none',
+                            'op': 'subscribe',
+                            'id': t + ':1',
+                        }
+                    )
+                )
             await asyncio.sleep(1.0)  # let ROS connections form
             recv = asyncio.ensure_future(self.receiver(ws))
             t0 = time.perf_counter()
-            senders = [asyncio.ensure_future(self.sender(ws, topic, spec, t0, duration + warmup))
-                       for topic, spec in self.topics.items()]
+            senders = [
+                asyncio.ensure_future(self.sender(ws, topic, spec, t0, duration + warmup))
+                for topic, spec in self.topics.items()
+            ]
             await asyncio.gather(*senders)
             await asyncio.sleep(0.3)
             self.stop = True
@@ -259,16 +335,27 @@ def scenario(n_clients, port, cams, duration, warmup, bridge_pid):
             lat_ok += [d for ts, d in ins if not stalls.overlaps(ts, ts + d)]
         lat.sort()
         lat_ok.sort()
-        rows.append({'clients': n_clients, 'type': name, 'rate': rate, 'sent_per_s': sent / duration,
-                     'recv_per_s': len(lat) / duration, 'lost': lost, 'p50_ms': pct(lat, 0.5) * 1e3,
-                     'p99_ms': pct(lat, 0.99) * 1e3, 'p99_nostall_ms': pct(lat_ok, 0.99) * 1e3,
-                     'max_ms': (lat[-1] * 1e3 if lat else float('nan'))})
+        rows.append(
+            {
+                'clients': n_clients,
+                'type': name,
+                'rate': rate,
+                'sent_per_s': sent / duration,
+                'recv_per_s': len(lat) / duration,
+                'lost': lost,
+                'p50_ms': pct(lat, 0.5) * 1e3,
+                'p99_ms': pct(lat, 0.99) * 1e3,
+                'p99_nostall_ms': pct(lat_ok, 0.99) * 1e3,
+                'max_ms': (lat[-1] * 1e3 if lat else float('nan')),
+            }
+        )
     cam_fps = sum(c.camera_frames for c in clients) / (duration + warmup)
     return rows, cores, (bridge_cpu, client_cpu), stalls.stalls, cam_fps
 
 
 def wait_param(name, timeout=20.0):
     import rosgraph
+
     m = rosgraph.Master('/bench')
     t = time.time() + timeout
     while time.time() < t:
@@ -301,43 +388,87 @@ def main():
     os.environ['ROS_MASTER_URI'] = env['ROS_MASTER_URI']
     procs = []
     try:
-        procs.append(subprocess.Popen(['roscore', '-p', str(MASTER_PORT)], env=env, stdout=subprocess.DEVNULL,
-                                      stderr=subprocess.DEVNULL, start_new_session=True))
+        procs.append(
+            subprocess.Popen(
+                ['roscore', '-p', str(MASTER_PORT)],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+        )
         time.sleep(3.0)
-        bridge = subprocess.Popen(['rosrun', 'hand_teleop_bridge', 'bridge_node.py', '__name:=bench_bridge',
-                                   '_port:=0', '_publish_globs:=[/bench/*]',
-                                   '_subscribe_globs:=[/bench/*, /camera*/image/compressed]',
-                                   '_rosapi_ros_services:=false'], env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL, start_new_session=True)
+        bridge = subprocess.Popen(
+            [
+                'rosrun',
+                'hand_teleop_bridge',
+                'bridge_node.py',
+                '__name:=bench_bridge',
+                '_port:=0',
+                '_publish_globs:=[/bench/*]',
+                '_subscribe_globs:=[/bench/*, /camera*/image/compressed]',
+                '_rosapi_ros_services:=false',
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
         procs.append(bridge)
         port = wait_param('/bench_bridge/actual_port')
-        procs.append(subprocess.Popen([sys.executable, os.path.abspath(__file__), '--camera',
-                                       '--camera-rate', str(a.camera_rate)], env=env, start_new_session=True))
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, os.path.abspath(__file__), '--camera', '--camera-rate', str(a.camera_rate)],
+                env=env,
+                start_new_session=True,
+            )
+        )
         time.sleep(2.0)
-        bridge_pid = next(c.pid for c in psutil.Process(bridge.pid).children(recursive=True)
-                          if 'bridge_node' in ' '.join(c.cmdline())) if not _is_bridge(bridge.pid) else bridge.pid
-        print(f'bridge on port {port} (pid {bridge_pid}); cameras 3 x 320x240 JPEG at {a.camera_rate:g} Hz; '
-              f'{a.duration:g} s per scenario; {os.cpu_count()} cores\n')
+        bridge_pid = (
+            next(
+                c.pid
+                for c in psutil.Process(bridge.pid).children(recursive=True)
+                if 'bridge_node' in ' '.join(c.cmdline())
+            )
+            if not _is_bridge(bridge.pid)
+            else bridge.pid
+        )
+        print(
+            f'bridge on port {port} (pid {bridge_pid}); cameras 3 x 320x240 JPEG at {a.camera_rate:g} Hz; '
+            f'{a.duration:g} s per scenario; {os.cpu_count()} cores\n'
+        )
         for run in range(1, a.runs + 1):
             print(f'## run {run}\n')
-            print('| clients | msg | rate Hz | sent msg/s | recv msg/s | lost | p50 ms | p99 ms | '
-                  'p99 excl. stalls ms | max ms | CPU per core % | bridge / clients CPU % | stalls | cam frames/s |')
+            print(
+                '| clients | msg | rate Hz | sent msg/s | recv msg/s | lost | p50 ms | p99 ms | '
+                'p99 excl. stalls ms | max ms | CPU per core % | bridge / clients CPU % | stalls | cam frames/s |'
+            )
             print('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
             for n in [int(x) for x in a.clients.split(',')]:
-                rows, cores, bcpu, stalls, cam_fps = scenario(n, port, a.camera_subscribers, a.duration,
-                                                             a.warmup, bridge_pid)
+                rows, cores, bcpu, stalls, cam_fps = scenario(
+                    n, port, a.camera_subscribers, a.duration, a.warmup, bridge_pid
+                )
                 for r in rows:
-                    print(f"| {r['clients']} | {r['type']} | {r['rate']:g} | {r['sent_per_s']:.1f} | "
-                          f"{r['recv_per_s']:.1f} | {r['lost']} | {r['p50_ms']:.2f} | {r['p99_ms']:.2f} | "
-                          f"{r['p99_nostall_ms']:.2f} | {r['max_ms']:.1f} | "
-                          f"{' / '.join(f'{c:.0f}' for c in cores)} | {bcpu[0]:.0f} / {bcpu[1]:.0f} | {len(stalls)} | {cam_fps:.0f} |",
-                          flush=True)
-            out = subprocess.run([sys.executable, os.path.abspath(__file__), '--floor', '--duration',
-                                  str(a.duration)], env=env, capture_output=True, text=True).stdout
+                    print(
+                        f"| {r['clients']} | {r['type']} | {r['rate']:g} | {r['sent_per_s']:.1f} | "
+                        f"{r['recv_per_s']:.1f} | {r['lost']} | {r['p50_ms']:.2f} | {r['p99_ms']:.2f} | "
+                        f"{r['p99_nostall_ms']:.2f} | {r['max_ms']:.1f} | "
+                        f"{' / '.join(f'{c:.0f}' for c in cores)} | {bcpu[0]:.0f} / {bcpu[1]:.0f} | "
+                        f"{len(stalls)} | {cam_fps:.0f} |",
+                        flush=True,
+                    )
+            out = subprocess.run(
+                [sys.executable, os.path.abspath(__file__), '--floor', '--duration', str(a.duration)],
+                env=env,
+                capture_output=True,
+                text=True,
+            ).stdout
             f = json.loads(out.strip().splitlines()[-1])
-            print(f"| floor: rospy->TCPROS->rospy, no bridge | JointState | 125 | {f['sent'] / a.duration:.1f} | "
-                  f"{f['recv'] / a.duration:.1f} | {f['sent'] - f['recv']} | {f['p50']:.2f} | {f['p99']:.2f} | "
-                  f"{f['p99_nostall']:.2f} | {f['max']:.1f} | | | {f['stalls']} | |")
+            print(
+                f"| floor: rospy->TCPROS->rospy, no bridge | JointState | 125 | {f['sent'] / a.duration:.1f} | "
+                f"{f['recv'] / a.duration:.1f} | {f['sent'] - f['recv']} | {f['p50']:.2f} | {f['p99']:.2f} | "
+                f"{f['p99_nostall']:.2f} | {f['max']:.1f} | | | {f['stalls']} | |"
+            )
             print(f"\nload average before/after run {run}: {os.getloadavg()[0]:.2f}\n", flush=True)
     finally:
         for p in reversed(procs):

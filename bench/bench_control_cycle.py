@@ -13,9 +13,10 @@ under SCHED_FIFO P, as the arm nodes' sched_fifo_priority does, so other process
 it. Goal: p99 <= 0.3 ms.
 Usage: python3 bench/bench_control_cycle.py [n_cycles] [--fifo P]
 """
+
 import gc
-import os
 import math
+import os
 import sys
 import time
 
@@ -23,12 +24,13 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchlib import ProcessStallDetector, StallDetector  # noqa: E402
-from hand_teleop_control import control_params as cp
-from hand_teleop_kinematics import ur5_kinematics as kin
+
 from hand_teleop_common.vocabulary import MANIPULATING, REACHING
+from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import HandSample, map_hand
+from hand_teleop_kinematics import ur5_kinematics as kin
 
 
 def pct(xs, p):
@@ -52,8 +54,16 @@ def run(law, n):
         t = i * 0.01
         a = 2 * math.pi * 0.5 * t
         yaw = 0.3 * math.sin(a)
-        s = HandSample('left', True, 1.0, 0.0, np.array([0.05 * math.cos(a), 0.2 + 0.05 * math.sin(a), 0.0]),
-                       np.array([0.0, -1.0, 0.0]), np.array([math.sin(yaw), 0.0, math.cos(yaw)]), stamp=t)
+        s = HandSample(
+            'left',
+            True,
+            1.0,
+            0.0,
+            np.array([0.05 * math.cos(a), 0.2 + 0.05 * math.sin(a), 0.0]),
+            np.array([0.0, -1.0, 0.0]),
+            np.array([math.sin(yaw), 0.0, math.cos(yaw)]),
+            stamp=t,
+        )
         u0 = time.thread_time_ns()
         m0 = time.monotonic()
         c0 = time.perf_counter_ns()
@@ -80,8 +90,9 @@ def run(law, n):
         t_law.append((c3 - c2) / 1e3)
         t_tick.append((c5 - c4) / 1e3)
     gc.enable()
-    return dict(total=total, mapping=t_map, filters=t_filt, law=t_law, tick=t_tick, cpu=cpu,
-                windows=windows), ctrl.counters
+    return dict(
+        total=total, mapping=t_map, filters=t_filt, law=t_law, tick=t_tick, cpu=cpu, windows=windows
+    ), ctrl.counters
 
 
 def main():
@@ -90,25 +101,30 @@ def main():
     if '--fifo' in args:
         i = args.index('--fifo')
         fifo = int(args[i + 1])
-        del args[i:i + 2]
+        del args[i : i + 2]
     n = int(args[0]) if args else 20000
-    sys.setswitchinterval(0.0005)     # the stall detector thread must not wait 5 ms for the GIL
+    sys.setswitchinterval(0.0005)  # the stall detector thread must not wait 5 ms for the GIL
     if fifo:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo))   # threads made later inherit it
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo))  # threads made later inherit it
     # Single-call references.
     q = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
     T = kin.forward(q)
     ref = {}
-    for name, fn in (('FK', lambda: kin.forward(q)), ('IK nearest', lambda: kin.inverse_nearest(T, q)),
-                     ('manipulability', lambda: kin.manipulability(q))):
+    for name, fn in (
+        ('FK', lambda: kin.forward(q)),
+        ('IK nearest', lambda: kin.inverse_nearest(T, q)),
+        ('manipulability', lambda: kin.manipulability(q)),
+    ):
         xs = []
         for _ in range(5000):
             c0 = time.perf_counter_ns()
             fn()
             xs.append((time.perf_counter_ns() - c0) / 1e3)
         ref[name] = xs
-    print(f'control cycle compute, {n} frame cycles per law (python {sys.version.split()[0]}, '
-          f'{"SCHED_FIFO %d" % fifo if fifo else "normal scheduling"})')
+    print(
+        f'control cycle compute, {n} frame cycles per law (python {sys.version.split()[0]}, '
+        f'{"SCHED_FIFO %d" % fifo if fifo else "normal scheduling"})'
+    )
     print(f'{"part":<34}{"p50 us":>10}{"p99 us":>10}{"max us":>10}')
     for name, xs in ref.items():
         print(f'{"  " + name:<34}{pct(xs, 50):>10.1f}{pct(xs, 99):>10.1f}{max(xs):>10.1f}')
@@ -118,23 +134,38 @@ def main():
             res, counters = run(law, n)
         res['clean'] = stalls.excluding_stalls(res['windows'], res['total']).tolist()
         res['vm'] = vm.excluding_stalls(res['windows'], res['total']).tolist()
-        print(f'{law}: {len(res["clean"])}/{n} frame cycles clear of detector-thread stalls ({stalls.summary()}), '
-              f'{len(res["vm"])}/{n} clear of VM stalls ({vm.summary()}{"" if vm.fifo else ", detector NOT FIFO"})')
+        print(
+            f'{law}: {len(res["clean"])}/{n} frame cycles clear of detector-thread stalls ({stalls.summary()}), '
+            f'{len(res["vm"])}/{n} clear of VM stalls ({vm.summary()}{"" if vm.fifo else ", detector NOT FIFO"})'
+        )
         print(f'{law}  (events: {dict(counters)})')
         for part in ('mapping', 'filters', 'law', 'total', 'cpu', 'clean', 'vm', 'tick'):
             xs = res[part]
-            label = {'law': 'step: FK+IK+limits (frame)', 'total': 'TOTAL frame cycle',
-                     'tick': 'tick cycle (no new frame)', 'mapping': 'hand mapping + checks',
-                     'filters': 'One-Euro pos + rot', 'cpu': 'TOTAL frame cycle, thread CPU',
-                     'clean': 'TOTAL frame cycle, excl. stalls', 'vm': 'TOTAL frame cycle, excl. VM stalls'}[part]
+            label = {
+                'law': 'step: FK+IK+limits (frame)',
+                'total': 'TOTAL frame cycle',
+                'tick': 'tick cycle (no new frame)',
+                'mapping': 'hand mapping + checks',
+                'filters': 'One-Euro pos + rot',
+                'cpu': 'TOTAL frame cycle, thread CPU',
+                'clean': 'TOTAL frame cycle, excl. stalls',
+                'vm': 'TOTAL frame cycle, excl. VM stalls',
+            }[part]
             print(f'{"  " + label:<34}{pct(xs, 50):>10.1f}{pct(xs, 99):>10.1f}{max(xs):>10.1f}')
         ok &= pct(res['total'], 99) <= 300.0
         ok_cpu &= pct(res['cpu'], 99) <= 300.0
         ok_clean &= pct(res['clean'], 99) <= 300.0
         ok_vm &= pct(res['vm'], 99) <= 300.0
-    print('goal p99 <= 300 us per frame cycle: wall', 'MET' if ok else 'NOT MET',
-          '| thread CPU', 'MET' if ok_cpu else 'NOT MET', '| excl. stalls', 'MET' if ok_clean else 'NOT MET',
-          '| excl. VM stalls', 'MET' if ok_vm else 'NOT MET')
+    print(
+        'goal p99 <= 300 us per frame cycle: wall',
+        'MET' if ok else 'NOT MET',
+        '| thread CPU',
+        'MET' if ok_cpu else 'NOT MET',
+        '| excl. stalls',
+        'MET' if ok_clean else 'NOT MET',
+        '| excl. VM stalls',
+        'MET' if ok_vm else 'NOT MET',
+    )
     try:
         print('load average during the run: %.2f %.2f %.2f (2 cores)' % os.getloadavg())
     except OSError:

@@ -23,6 +23,7 @@ happens in publish()); by default rospy's queued publisher hands each frame to a
 so the time until that thread runs counts as latency too.
 Usage: bench_hand_to_command.py [--frames 10000] [--rate 200] [--repeat 2] [--fifo 50] [--sync-publish]
 """
+
 import argparse
 import math
 import os
@@ -35,9 +36,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
+
 from hand_teleop_common.vocabulary import HAND_TOPIC, REACHING, SYSTEM_MODE_TOPIC  # noqa: E402
-from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 from hand_teleop_control.arm_node import set_fifo_priority  # noqa: E402
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 
 PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src', 'hand_teleop_control')
 
@@ -47,24 +49,26 @@ class Bench:
 
     def __init__(self, sync_publish=False):
         import rospy
-        from hand_teleop_msgs.msg import ArmStatus, Human_Orion
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
         from trajectory_msgs.msg import JointTrajectory
 
+        from hand_teleop_msgs.msg import ArmStatus, Human_Orion
+
         rospy.init_node('bench_hand_to_command', disable_signals=True)
         self.rospy = rospy
         self.lock = threading.Lock()
-        self.received = []                     # (wall receive time, stamp seconds)
-        self.node_lat = []                     # the node's own arrival -> published latency (~status)
-        self.node_parts = []                   # (wake, compute, publish) p50 ms per ~status
+        self.received = []  # (wall receive time, stamp seconds)
+        self.node_lat = []  # the node's own arrival -> published latency (~status)
+        self.node_parts = []  # (wake, compute, publish) p50 ms per ~status
         self.q = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])
         self.qd = np.zeros(6)
         self.Human_Orion, self.JointState, self.String = Human_Orion, JointState, String
         rospy.Subscriber('/joint_speed_temp', JointTrajectory, self._on_cmd, tcp_nodelay=True, queue_size=100)
         rospy.Subscriber('/reaching_node/status', ArmStatus, self._on_status)
-        self.hand_pub = rospy.Publisher(HAND_TOPIC, Human_Orion, queue_size=None if sync_publish else 100,
-                                        tcp_nodelay=True)
+        self.hand_pub = rospy.Publisher(
+            HAND_TOPIC, Human_Orion, queue_size=None if sync_publish else 100, tcp_nodelay=True
+        )
         self.mode_pub = rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
         self.js_pub = rospy.Publisher('/joint_states', JointState, queue_size=10, tcp_nodelay=True)
         threading.Thread(target=self._arm, daemon=True).start()
@@ -80,7 +84,7 @@ class Bench:
             with self.lock:
                 self.node_lat.append((m.latency_p50_ms, m.latency_p99_ms))
                 if m.latency_parts_p50_ms[0] >= 0.0:
-                    self.node_parts.append(tuple(m.latency_parts_p50_ms))   # wake, compute, publish
+                    self.node_parts.append(tuple(m.latency_parts_p50_ms))  # wake, compute, publish
 
     def _arm(self):
         last = time.monotonic()
@@ -101,9 +105,16 @@ class Bench:
         rospy = self.rospy
         for name in ('arm.yaml', 'reaching.yaml'):
             subprocess.check_call(['rosparam', 'load', os.path.join(PKG, 'config', name), '/reaching_node'])
-        node = subprocess.Popen([sys.executable, os.path.join(PKG, 'nodes', 'reaching_node.py'),
-                                 '__name:=reaching_node', f'_sched_fifo_priority:={fifo}'],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        node = subprocess.Popen(
+            [
+                sys.executable,
+                os.path.join(PKG, 'nodes', 'reaching_node.py'),
+                '__name:=reaching_node',
+                f'_sched_fifo_priority:={fifo}',
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         try:
             deadline = time.monotonic() + 30
             while self.hand_pub.get_num_connections() == 0 or self.mode_pub.get_num_connections() == 0:
@@ -163,12 +174,23 @@ class Bench:
         clean = stalls.excluding_stalls(windows, lat)
         vm_clean = vm_stalls.excluding_stalls(windows, lat)
         parts = np.median(np.array(node_parts), axis=0) if node_parts else [math.nan] * 3
-        return dict(n=len(lat), merged=frames - len(lat), p50=pct(lat, 50), p99=pct(lat, 99), max=float(lat.max()),
-                    p99_clean=pct(clean, 99), n_clean=len(clean), stalls=stalls.summary(),
-                    p99_vm=pct(vm_clean, 99), n_vm=len(vm_clean), vm_stalls=vm_stalls.summary(), vm_fifo=vm_stalls.fifo,
-                    parts=parts,
-                    node_p50=float(np.median([x[0] for x in node_lat])) if node_lat else math.nan,
-                    node_p99=float(np.median([x[1] for x in node_lat])) if node_lat else math.nan)
+        return dict(
+            n=len(lat),
+            merged=frames - len(lat),
+            p50=pct(lat, 50),
+            p99=pct(lat, 99),
+            max=float(lat.max()),
+            p99_clean=pct(clean, 99),
+            n_clean=len(clean),
+            stalls=stalls.summary(),
+            p99_vm=pct(vm_clean, 99),
+            n_vm=len(vm_clean),
+            vm_stalls=vm_stalls.summary(),
+            vm_fifo=vm_stalls.fifo,
+            parts=parts,
+            node_p50=float(np.median([x[0] for x in node_lat])) if node_lat else math.nan,
+            node_p99=float(np.median([x[1] for x in node_lat])) if node_lat else math.nan,
+        )
 
 
 def set_normal_priority():
@@ -185,33 +207,78 @@ def main():
     ap.add_argument('--rate', type=float, default=200.0, help='hand frames per second')
     ap.add_argument('--repeat', type=int, default=2)
     ap.add_argument('--sync-publish', action='store_true', help='publish hand frames synchronously (queue_size=None)')
-    ap.add_argument('--fifo', type=int, default=50,
-                    help='SCHED_FIFO priority of the second scenario (node and bench threads); 0 = skip it')
+    ap.add_argument(
+        '--fifo',
+        type=int,
+        default=50,
+        help='SCHED_FIFO priority of the second scenario (node and bench threads); 0 = skip it',
+    )
     args = ap.parse_args()
-    sys.setswitchinterval(0.0005)     # the stall detector thread must not wait 5 ms for the GIL
+    sys.setswitchinterval(0.0005)  # the stall detector thread must not wait 5 ms for the GIL
     rows = []
     with private_roscore():
         bench = Bench(args.sync_publish)
         results = []
-        for fifo in ([0, args.fifo] if args.fifo else [0]):
-            results += [(f'fifo {fifo}' if fifo else 'normal', bench.run_once(args.frames, args.rate, fifo))
-                        for _ in range(args.repeat)]
+        for fifo in [0, args.fifo] if args.fifo else [0]:
+            results += [
+                (f'fifo {fifo}' if fifo else 'normal', bench.run_once(args.frames, args.rate, fifo))
+                for _ in range(args.repeat)
+            ]
     for r, (scen, res) in enumerate(results):
         s, v = res['stalls'], res['vm_stalls']
-        rows.append([r + 1, scen, res['n'], res['merged'], f"{res['p50']:.3f}", f"{res['p99']:.3f}", f"{res['max']:.1f}",
-                     f"{res['p99_clean']:.3f}", res['n_clean'], s['count'],
-                     f"{res['p99_vm']:.3f}", res['n_vm'], v['count'], f"{v['max_ms']:.0f}",
-                     f"{res['node_p50']:.3f}", f"{res['node_p99']:.3f}",
-                     '/'.join(f'{x:.2f}' for x in res['parts']),
-                     'MET' if res['p99_vm'] <= 2.0 else 'NOT MET'])
-    fifo_note = '' if all(res['vm_fifo'] for _, res in results) else ' (VM detector WITHOUT SCHED_FIFO: it also counts contention)'
-    print_table(f'/leap_motion_input -> /joint_speed_temp latency through reaching_node, ms '
-                f'({args.frames} frames at {args.rate:.0f} Hz, {"synchronous" if args.sync_publish else "queued"} '
-                f'hand publisher; load avg {os.getloadavg()[0]:.2f} on 2 cores){fifo_note}',
-                ['run', 'scheduling', 'n', 'merged', 'p50', 'p99', 'max',
-                 'p99 excl. thread-det. stalls', 'n excl.', 'stalls',
-                 'p99 excl. VM stalls', 'n excl.', 'VM stalls', 'VM stall max ms',
-                 'in-node p50', 'in-node p99', 'in-node wake/compute/publish p50', 'goal p99<=2ms (excl. VM)'], rows)
+        rows.append(
+            [
+                r + 1,
+                scen,
+                res['n'],
+                res['merged'],
+                f"{res['p50']:.3f}",
+                f"{res['p99']:.3f}",
+                f"{res['max']:.1f}",
+                f"{res['p99_clean']:.3f}",
+                res['n_clean'],
+                s['count'],
+                f"{res['p99_vm']:.3f}",
+                res['n_vm'],
+                v['count'],
+                f"{v['max_ms']:.0f}",
+                f"{res['node_p50']:.3f}",
+                f"{res['node_p99']:.3f}",
+                '/'.join(f'{x:.2f}' for x in res['parts']),
+                'MET' if res['p99_vm'] <= 2.0 else 'NOT MET',
+            ]
+        )
+    fifo_note = (
+        ''
+        if all(res['vm_fifo'] for _, res in results)
+        else ' (VM detector WITHOUT SCHED_FIFO: it also counts contention)'
+    )
+    print_table(
+        f'/leap_motion_input -> /joint_speed_temp latency through reaching_node, ms '
+        f'({args.frames} frames at {args.rate:.0f} Hz, {"synchronous" if args.sync_publish else "queued"} '
+        f'hand publisher; load avg {os.getloadavg()[0]:.2f} on 2 cores){fifo_note}',
+        [
+            'run',
+            'scheduling',
+            'n',
+            'merged',
+            'p50',
+            'p99',
+            'max',
+            'p99 excl. thread-det. stalls',
+            'n excl.',
+            'stalls',
+            'p99 excl. VM stalls',
+            'n excl.',
+            'VM stalls',
+            'VM stall max ms',
+            'in-node p50',
+            'in-node p99',
+            'in-node wake/compute/publish p50',
+            'goal p99<=2ms (excl. VM)',
+        ],
+        rows,
+    )
 
 
 if __name__ == '__main__':

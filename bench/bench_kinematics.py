@@ -10,11 +10,11 @@ why the module uses scalar `math`. Prints one table per round (default 2 rounds)
 
 Usage: source scripts/env.sh && python3 bench/bench_kinematics.py [--poses 5000] [--rounds 2]
 """
+
 import argparse
 import math
 import os
 import platform
-import sys
 import tempfile
 import time
 
@@ -55,19 +55,27 @@ def _f(v):
 def ur5_urdf() -> str:
     out = ['<?xml version="1.0"?>', '<robot name="ur5_bench">']
     for name, (m, ixx, izz, xyz) in _LINKS.items():
-        out.append('<link name="%s"><inertial><mass value="%g"/><origin xyz="%s" rpy="0 0 0"/>'
-                   '<inertia ixx="%g" ixy="0" ixz="0" iyy="%g" iyz="0" izz="%g"/></inertial></link>'
-                   % (name, m, _f(xyz), ixx, ixx, izz))
-    out.append('<link name="tool0"><inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" '
-               'iyy="0" iyz="0" izz="0"/></inertial></link>')
+        out.append(
+            '<link name="%s"><inertial><mass value="%g"/><origin xyz="%s" rpy="0 0 0"/>'
+            '<inertia ixx="%g" ixy="0" ixz="0" iyy="%g" iyz="0" izz="%g"/></inertial></link>'
+            % (name, m, _f(xyz), ixx, ixx, izz)
+        )
+    out.append(
+        '<link name="tool0"><inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" '
+        'iyy="0" iyz="0" izz="0"/></inertial></link>'
+    )
     for j, parent, child, xyz, rpy, axis, vel, eff in _JOINTS:
         lo, hi = (-PI, PI) if j == 'elbow_joint' else (-2 * PI, 2 * PI)
-        out.append('<joint name="%s" type="revolute"><parent link="%s"/><child link="%s"/>'
-                   '<origin xyz="%s" rpy="%s"/><axis xyz="%s"/>'
-                   '<limit lower="%.10g" upper="%.10g" velocity="%g" effort="%g"/></joint>'
-                   % (j, parent, child, _f(xyz), _f(rpy), _AXIS[axis], lo, hi, vel, eff))
-    out.append('<joint name="wrist_3_link-tool0_fixed_joint" type="fixed"><parent link="wrist_3_link"/>'
-               '<child link="tool0"/><origin xyz="0 0.0823 0" rpy="%s"/></joint>' % _f((-PI / 2, 0, 0)))
+        out.append(
+            '<joint name="%s" type="revolute"><parent link="%s"/><child link="%s"/>'
+            '<origin xyz="%s" rpy="%s"/><axis xyz="%s"/>'
+            '<limit lower="%.10g" upper="%.10g" velocity="%g" effort="%g"/></joint>'
+            % (j, parent, child, _f(xyz), _f(rpy), _AXIS[axis], lo, hi, vel, eff)
+        )
+    out.append(
+        '<joint name="wrist_3_link-tool0_fixed_joint" type="fixed"><parent link="wrist_3_link"/>'
+        '<child link="tool0"/><origin xyz="0 0.0823 0" rpy="%s"/></joint>' % _f((-PI / 2, 0, 0))
+    )
     out.append('</robot>')
     return '\n'.join(out)
 
@@ -78,7 +86,7 @@ def inverse_nearest_numpy(T, q_ref):
     Tb = K.base_link_to_base(np.asarray(T))
     n, o, a, p = Tb[:3, 0], Tb[:3, 1], Tb[:3, 2], Tb[:3, 3]
     w = p - K.D6 * a
-    h = math.sqrt(max(w[0] ** 2 + w[1] ** 2 - K.D4 ** 2, 0.0))
+    h = math.sqrt(max(w[0] ** 2 + w[1] ** 2 - K.D4**2, 0.0))
     phi, dphi = math.atan2(w[1], w[0]), math.atan2(K.D4, h)
     q1 = np.repeat(np.array([phi + dphi, phi + PI - dphi]), 4)
     s1, c1 = np.sin(q1), np.cos(q1)
@@ -93,7 +101,7 @@ def inverse_nearest_numpy(T, q_ref):
     q234 = np.arctan2(ea * n[2] - eb * nr1 + fa * o[2] - fb * or1, ea * nr1 + eb * n[2] + fa * or1 + fb * o[2])
     x = c1 * w[0] + s1 * w[1] - np.sin(q234) * K.D5
     y = w[2] - K.D1 + np.cos(q234) * K.D5
-    c3 = (x * x + y * y - K.A2 ** 2 - K.A3 ** 2) / (2 * K.A2 * K.A3)
+    c3 = (x * x + y * y - K.A2**2 - K.A3**2) / (2 * K.A2 * K.A3)
     ok = np.abs(c3) <= 1.0
     q3 = np.arccos(np.clip(c3, -1, 1)) * np.array([1, -1] * 4)
     q2 = np.arctan2(y, x) - np.arctan2(K.A3 * np.sin(q3), K.A2 + K.A3 * np.cos(q3))
@@ -132,9 +140,17 @@ def row(name, dur, errs, n_ok, n):
     dp = max((e[0] for e in errs), default=float('nan'))
     da = max((e[1] for e in errs), default=float('nan'))
     p50 = np.percentile(dur, 50)
-    return ('| %-46s | %6d | %10.0f | %7.2f | %7.2f | %7.2f | %5.1f%% | %9.2e | %9.2e |'
-            % (name, n, 1e6 / np.mean(dur), np.mean(dur), p50, np.percentile(dur, 99),
-               100.0 * n_ok / n, dp, da))
+    return '| %-46s | %6d | %10.0f | %7.2f | %7.2f | %7.2f | %5.1f%% | %9.2e | %9.2e |' % (
+        name,
+        n,
+        1e6 / np.mean(dur),
+        np.mean(dur),
+        p50,
+        np.percentile(dur, 99),
+        100.0 * n_ok / n,
+        dp,
+        da,
+    )
 
 
 def main():
@@ -146,6 +162,7 @@ def main():
     args = ap.parse_args()
 
     import pybullet as pb
+
     cid = pb.connect(pb.DIRECT)
     with tempfile.NamedTemporaryFile('w', suffix='.urdf', delete=False) as f:
         f.write(ur5_urdf())
@@ -154,7 +171,7 @@ def main():
         body = pb.loadURDF(urdf_path, useFixedBase=True, physicsClientId=cid)
     finally:
         os.unlink(urdf_path)
-    ee = 6   # tool0 (fixed joint index 6)
+    ee = 6  # tool0 (fixed joint index 6)
 
     rng = np.random.default_rng(args.seed)
     # URDF sanity: pybullet's tool0 vs our FK at random joints.
@@ -165,26 +182,30 @@ def main():
         ls = pb.getLinkState(body, ee, computeForwardKinematics=True, physicsClientId=cid)
         R = np.array(pb.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
         F = K.forward(q)
-        fk_diff = max(fk_diff, float(np.max(np.abs(F[:3, 3] - np.array(ls[4])))),
-                      float(np.max(np.abs(F[:3, :3] - R))))
+        fk_diff = max(fk_diff, float(np.max(np.abs(F[:3, 3] - np.array(ls[4])))), float(np.max(np.abs(F[:3, :3] - R))))
 
-    print('# UR5 kinematics bench  (%s, Python %s, numpy %s, pybullet API %s)'
-          % (platform.processor() or platform.machine(), platform.python_version(), np.__version__,
-             pb.getAPIVersion()))
-    print('generated URDF: pybullet tool0 vs ur5_kinematics.forward max |diff| over 50 poses = %.1e'
-          ' (pybullet keeps URDF origins in float32)' % fk_diff)
+    print(
+        '# UR5 kinematics bench  (%s, Python %s, numpy %s, pybullet API %s)'
+        % (platform.processor() or platform.machine(), platform.python_version(), np.__version__, pb.getAPIVersion())
+    )
+    print(
+        'generated URDF: pybullet tool0 vs ur5_kinematics.forward max |diff| over 50 poses = %.1e'
+        ' (pybullet keeps URDF origins in float32)' % fk_diff
+    )
     print('poses: random q in (-pi, pi]^6 -> target FK(q); seed = q + N(0, 0.05 rad); per-call timing\n')
 
     for rnd in range(1, args.rounds + 1):
         qs = rng.uniform(-PI, PI, (args.poses, 6))
         seeds = qs + rng.normal(0, 0.05, qs.shape)
         Ts = [K.forward(q) for q in qs]
-        for T, sd in zip(Ts[:300], seeds[:300]):     # warm-up (caches, branch predictors), untimed
+        for T, sd in zip(Ts[:300], seeds[:300]):  # warm-up (caches, branch predictors), untimed
             K.inverse_nearest(T, sd)
             K.forward(sd)
         print('## round %d' % rnd)
-        print('| %-46s | %6s | %10s | %7s | %7s | %7s | %6s | %9s | %9s |'
-              % ('method', 'N', 'solves/s', 'mean us', 'p50 us', 'p99 us', 'solved', 'max pos m', 'max rot'))
+        print(
+            '| %-46s | %6s | %10s | %7s | %7s | %7s | %6s | %9s | %9s |'
+            % ('method', 'N', 'solves/s', 'mean us', 'p50 us', 'p99 us', 'solved', 'max pos m', 'max rot')
+        )
         print('|' + '|'.join('-' * w for w in (48, 8, 12, 9, 9, 9, 8, 11, 11)) + '|')
 
         dur, res = time_calls(K.forward, [(q,) for q in qs])
@@ -196,29 +217,42 @@ def main():
 
         dur, res = time_calls(K.inverse_all, [(T,) for T in Ts])
         errs = [pose_error(s, T) for r, T in zip(res[:500], Ts[:500]) for s in r]
-        print(row('ur5_kinematics.inverse_all (all branches)', dur, errs,
-                  sum(len(r) > 0 for r in res), len(qs)))
+        print(row('ur5_kinematics.inverse_all (all branches)', dur, errs, sum(len(r) > 0 for r in res), len(qs)))
 
         dur, res = time_calls(inverse_nearest_numpy, list(zip(Ts, seeds)))
         ok = [(q, T) for q, T in zip(res, Ts) if q is not None]
-        print(row('same closed form, numpy-vectorised (bench)', dur, [pose_error(q, T) for q, T in ok],
-                  len(ok), len(qs)))
+        print(
+            row('same closed form, numpy-vectorised (bench)', dur, [pose_error(q, T) for q, T in ok], len(ok), len(qs))
+        )
 
         npb = min(args.pybullet_poses, len(qs))
         targets = [(T[:3, 3].tolist(), so3.quaternion_from_matrix(T[:3, :3])) for T in Ts[:npb]]
-        for label, iters, thr in (('pybullet calculateInverseKinematics (default)', 20, 1e-4),
-                                  ('pybullet calculateInverseKinematics (200 it)', 200, 1e-10)):
+        for label, iters, thr in (
+            ('pybullet calculateInverseKinematics (default)', 20, 1e-4),
+            ('pybullet calculateInverseKinematics (200 it)', 200, 1e-10),
+        ):
+
             def solve(pos, quat, seed, iters=iters, thr=thr):
-                return pb.calculateInverseKinematics(body, ee, pos, quat, currentPositions=seed.tolist(),
-                                                     maxNumIterations=iters, residualThreshold=thr,
-                                                     physicsClientId=cid)
+                return pb.calculateInverseKinematics(
+                    body,
+                    ee,
+                    pos,
+                    quat,
+                    currentPositions=seed.tolist(),
+                    maxNumIterations=iters,
+                    residualThreshold=thr,
+                    physicsClientId=cid,
+                )
+
             dur, res = time_calls(solve, [(p, qt, s) for (p, qt), s in zip(targets, seeds[:npb])])
             errs = [pose_error(np.array(q), T) for q, T in zip(res, Ts[:npb])]
             solved = sum(e[0] < 1e-4 and e[1] < 1e-3 for e in errs)
             print(row(label, dur, errs, solved, npb))
         print()
-    print('solved: analytic = status ok / >= 1 solution; pybullet = FK of its answer within 0.1 mm '
-          'and 1 mrad of the target. max pos/rot: worst FK error of the returned joints.')
+    print(
+        'solved: analytic = status ok / >= 1 solution; pybullet = FK of its answer within 0.1 mm '
+        'and 1 mrad of the target. max pos/rot: worst FK error of the returned joints.'
+    )
     pb.disconnect(cid)
 
 

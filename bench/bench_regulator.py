@@ -10,6 +10,7 @@ twice. Printed per run: p50 period, p50/p99/max |jitter| (period - 8 ms), missed
 (periods > 1.5 x 8 ms), and p99 |jitter| excluding periods that overlap a VM stall seen by a side
 thread. Usage: bench_regulator.py [--duration 30] [--repeat 2]
 """
+
 import argparse
 import os
 import subprocess
@@ -31,21 +32,45 @@ def run_once(duration, load, fifo):
     stress = None
     try:
         if load:
-            stress = subprocess.Popen(['stress-ng', '--cpu', '2', '--timeout', str(int(duration + 10))],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stress = subprocess.Popen(
+                ['stress-ng', '--cpu', '2', '--timeout', str(int(duration + 10))],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
             time.sleep(1.0)
-        procs.append(subprocess.Popen(
-            ['rosrun', 'publishing_regulator', 'publishing_regulator_node',
-             f'_sched_fifo_priority:={50 if fifo else 0}', '_stale_timeout:=1000.0'],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        procs.append(
+            subprocess.Popen(
+                [
+                    'rosrun',
+                    'publishing_regulator',
+                    'publishing_regulator_node',
+                    f'_sched_fifo_priority:={50 if fifo else 0}',
+                    '_stale_timeout:=1000.0',
+                ],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         time.sleep(1.0)
         # One command; from then on the output is the regulator repeating it every period.
-        subprocess.run(['rostopic', 'pub', '-1', '/joint_speed_temp', 'trajectory_msgs/JointTrajectory',
-                        '{joint_names: [a,b,c,d,e,f], points: [{velocities: [0,0,0,0,0,0]}]}'],
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
-        probe = subprocess.Popen(['rosrun', 'publishing_regulator', 'regulator_probe',
-                                  f'_duration:={duration}', f'_output:={out}'],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run(
+            [
+                'rostopic',
+                'pub',
+                '-1',
+                '/joint_speed_temp',
+                'trajectory_msgs/JointTrajectory',
+                '{joint_names: [a,b,c,d,e,f], points: [{velocities: [0,0,0,0,0,0]}]}',
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            timeout=30,
+        )
+        probe = subprocess.Popen(
+            ['rosrun', 'publishing_regulator', 'regulator_probe', f'_duration:={duration}', f'_output:={out}'],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         procs.append(probe)
         with StallDetector() as stalls:
             probe.wait(timeout=duration + 30)
@@ -65,9 +90,13 @@ def run_once(duration, load, fifo):
     windows = list(zip(t[:-1], t[1:]))
     clean = stalls.excluding_stalls(windows, jitter)
     return {
-        'n': len(periods), 'p50': pct(periods, 50) * 1e3, 'j50': pct(jitter, 50) * 1e3,
-        'j99': pct(jitter, 99) * 1e3, 'jmax': float(jitter.max()) * 1e3,
-        'missed': int((periods > 1.5 * PERIOD).sum()), 'j99_clean': pct(clean, 99) * 1e3,
+        'n': len(periods),
+        'p50': pct(periods, 50) * 1e3,
+        'j50': pct(jitter, 50) * 1e3,
+        'j99': pct(jitter, 99) * 1e3,
+        'jmax': float(jitter.max()) * 1e3,
+        'missed': int((periods > 1.5 * PERIOD).sum()),
+        'j99_clean': pct(clean, 99) * 1e3,
         'stalls': stalls.summary()['count'],
     }
 
@@ -83,13 +112,38 @@ def main():
         for scenario in args.scenarios.split(','):
             for k in range(args.repeat):
                 r = run_once(args.duration, load='loaded' in scenario, fifo='fifo' in scenario)
-                rows.append([scenario, k + 1, r['n'], f"{r['p50']:.4f}", f"{r['j50']:.4f}", f"{r['j99']:.4f}",
-                             f"{r['jmax']:.3f}", r['missed'], r['stalls'], f"{r['j99_clean']:.4f}"])
+                rows.append(
+                    [
+                        scenario,
+                        k + 1,
+                        r['n'],
+                        f"{r['p50']:.4f}",
+                        f"{r['j50']:.4f}",
+                        f"{r['j99']:.4f}",
+                        f"{r['jmax']:.3f}",
+                        r['missed'],
+                        r['stalls'],
+                        f"{r['j99_clean']:.4f}",
+                    ]
+                )
                 print(f'  done: {scenario} run {k + 1}', file=sys.stderr)
-    print_table(f'publishing_regulator output period, {args.duration:.0f} s per run (goal: p99 |jitter| '
-                '<= 0.1 ms idle, <= 0.5 ms loaded)',
-                ['scenario', 'run', 'periods', 'p50 period ms', 'p50 |jit| ms', 'p99 |jit| ms', 'max |jit| ms',
-                 'missed', 'VM stalls', 'p99 |jit| ms (stalls excl.)'], rows)
+    print_table(
+        f'publishing_regulator output period, {args.duration:.0f} s per run (goal: p99 |jitter| '
+        '<= 0.1 ms idle, <= 0.5 ms loaded)',
+        [
+            'scenario',
+            'run',
+            'periods',
+            'p50 period ms',
+            'p50 |jit| ms',
+            'p99 |jit| ms',
+            'max |jit| ms',
+            'missed',
+            'VM stalls',
+            'p99 |jit| ms (stalls excl.)',
+        ],
+        rows,
+    )
 
 
 if __name__ == '__main__':

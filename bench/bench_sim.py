@@ -10,6 +10,7 @@ Goals (issue 4): RTF >= 1.0 on <= 1 core; command->motion <= 16 ms; sim <= ~60 %
 
     source scripts/env.sh && python3 bench/bench_sim.py [--seconds 10]
 """
+
 import argparse
 import math
 import os
@@ -90,13 +91,14 @@ def cpu_of(procs, seconds):
 def run_case(cams, seconds, moving):
     ports = [free_port() for _ in range(4)]
     with tempfile.NamedTemporaryFile('w', suffix='.launch', delete=False) as f:
-        f.write(LAUNCH.format(pkg=PKG, p1=ports[0], p2=ports[1], p3=ports[2], p4=ports[3],
-                              cams='true' if cams else 'false'))
+        f.write(
+            LAUNCH.format(pkg=PKG, p1=ports[0], p2=ports[1], p3=ports[2], p4=ports[3], cams='true' if cams else 'false')
+        )
         launch = f.name
     proc = subprocess.Popen(['roslaunch', '--wait', launch], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         rt = RtClient(ports[2])
-        for _ in range(250):       # warm-up 2 s (camera process start-up)
+        for _ in range(250):  # warm-up 2 s (camera process start-up)
             rt.packet()
         node = [p for p in psutil.Process(proc.pid).children(recursive=True) if 'ur5_sim_node' in ' '.join(p.cmdline())]
         procs = node + [c for n in node for c in n.children(recursive=True)]
@@ -104,6 +106,7 @@ def run_case(cams, seconds, moving):
         arrivals, stamps = [], []
         with StallDetector() as sd:
             import threading
+
             cpu = {}
             th = threading.Thread(target=lambda: cpu.setdefault('v', cpu_of(procs, seconds)))
             th.start()
@@ -113,7 +116,7 @@ def run_case(cams, seconds, moving):
                 ta, tf, _ = rt.packet()
                 arrivals.append(ta)
                 stamps.append(tf)
-                if moving:       # stream speedj like the UR driver: one per packet, short t
+                if moving:  # stream speedj like the UR driver: one per packet, short t
                     w = 0.3 * math.sin(2 * math.pi * 0.2 * (ta - t_start))
                     rt.send('speedj([%.5f,0,0,%.5f,%.5f,%.5f], 4.0, 0.02)\n' % (w, -w, w, -w))
             th.join()
@@ -130,7 +133,7 @@ def run_case(cams, seconds, moving):
         with StallDetector() as sd2:
             for k in range(30):
                 for _ in range(40):
-                    _, _, q = rt.packet()           # at rest again (previous speedj braked)
+                    _, _, q = rt.packet()  # at rest again (previous speedj braked)
                 q_before = q[0]
                 sign = 1 if k % 2 == 0 else -1
                 time.sleep(rng.uniform(0.0, 0.008))  # random phase against the 8 ms packet clock
@@ -148,12 +151,25 @@ def run_case(cams, seconds, moving):
                         break
         delays_ns = sd2.excluding_stalls(dwin, delays)
         rt.close()
-        return dict(cams=cams, moving=moving, rtf=rtf, cpu=cpu.get('v', float('nan')), n=len(arrivals),
-                    rate=(len(arrivals) - 1) / wall, gap_p50=pct(gaps, 50), gap_p99=pct(gaps, 99),
-                    gap_max=float(gaps.max()), gap_p99_ns=pct(gaps_ns, 99), clock_ok=clock_ok,
-                    stalls=sd.summary()['count'], delay_p50=pct(delays, 50), delay_p95=pct(delays, 95),
-                    delay_max=float(np.nanmax(delays)), delay_p95_ns=pct(delays_ns, 95),
-                    delay_max_ns=float(np.nanmax(delays_ns)) if len(delays_ns) else float('nan'))
+        return dict(
+            cams=cams,
+            moving=moving,
+            rtf=rtf,
+            cpu=cpu.get('v', float('nan')),
+            n=len(arrivals),
+            rate=(len(arrivals) - 1) / wall,
+            gap_p50=pct(gaps, 50),
+            gap_p99=pct(gaps, 99),
+            gap_max=float(gaps.max()),
+            gap_p99_ns=pct(gaps_ns, 99),
+            clock_ok=clock_ok,
+            stalls=sd.summary()['count'],
+            delay_p50=pct(delays, 50),
+            delay_p95=pct(delays, 95),
+            delay_max=float(np.nanmax(delays)),
+            delay_p95_ns=pct(delays_ns, 95),
+            delay_max_ns=float(np.nanmax(delays_ns)) if len(delays_ns) else float('nan'),
+        )
     finally:
         proc.send_signal(2)
         try:
@@ -171,18 +187,55 @@ def main():
     with private_roscore():
         for cams, moving in ((False, True), (True, True), (True, False)):
             rows.append(run_case(cams, args.seconds, moving))
-    print_table('ur5_sim node (%.0f s per case; CPU in %% of one core, node + camera process)' % args.seconds,
-                ['cameras', 'arm', 'RTF', 'CPU %', 'RT Hz', 'gap p50 ms', 'gap p99 ms', 'gap p99 excl. stalls',
-                 'gap max ms', 'VM stalls', 'clock +8 ms', 'cmd->motion p50 ms', 'p95 ms', 'max ms', 'p95 excl. stalls', 'max excl. stalls'],
-                [['on' if r['cams'] else 'off', 'moving' if r['moving'] else 'at rest', '%.3f' % r['rtf'], '%.0f' % r['cpu'], '%.1f' % r['rate'],
-                  '%.2f' % r['gap_p50'], '%.2f' % r['gap_p99'], '%.2f' % r['gap_p99_ns'], '%.1f' % r['gap_max'],
-                  r['stalls'], 'yes' if r['clock_ok'] else 'NO', '%.1f' % r['delay_p50'], '%.1f' % r['delay_p95'],
-                  '%.1f' % r['delay_max'], '%.1f' % r['delay_p95_ns'], '%.1f' % r['delay_max_ns']] for r in rows])
-    print('\nGoals: RTF >= 1.0; command->motion <= 16 ms; CPU <= ~60 % of a core.\n'
-          'arm moving = speedj streamed on the realtime port after every packet (0.2 Hz sine, 4 joints);\n'
-          'at rest the cameras republish their last frames instead of rendering.\n'
-          'cmd->motion: speedj sent at a random phase of the packet clock, until the first packet whose\n'
-          'q_actual differs (includes waiting for that packet: 0-8 ms).')
+    print_table(
+        'ur5_sim node (%.0f s per case; CPU in %% of one core, node + camera process)' % args.seconds,
+        [
+            'cameras',
+            'arm',
+            'RTF',
+            'CPU %',
+            'RT Hz',
+            'gap p50 ms',
+            'gap p99 ms',
+            'gap p99 excl. stalls',
+            'gap max ms',
+            'VM stalls',
+            'clock +8 ms',
+            'cmd->motion p50 ms',
+            'p95 ms',
+            'max ms',
+            'p95 excl. stalls',
+            'max excl. stalls',
+        ],
+        [
+            [
+                'on' if r['cams'] else 'off',
+                'moving' if r['moving'] else 'at rest',
+                '%.3f' % r['rtf'],
+                '%.0f' % r['cpu'],
+                '%.1f' % r['rate'],
+                '%.2f' % r['gap_p50'],
+                '%.2f' % r['gap_p99'],
+                '%.2f' % r['gap_p99_ns'],
+                '%.1f' % r['gap_max'],
+                r['stalls'],
+                'yes' if r['clock_ok'] else 'NO',
+                '%.1f' % r['delay_p50'],
+                '%.1f' % r['delay_p95'],
+                '%.1f' % r['delay_max'],
+                '%.1f' % r['delay_p95_ns'],
+                '%.1f' % r['delay_max_ns'],
+            ]
+            for r in rows
+        ],
+    )
+    print(
+        '\nGoals: RTF >= 1.0; command->motion <= 16 ms; CPU <= ~60 % of a core.\n'
+        'arm moving = speedj streamed on the realtime port after every packet (0.2 Hz sine, 4 joints);\n'
+        'at rest the cameras republish their last frames instead of rendering.\n'
+        'cmd->motion: speedj sent at a random phase of the packet clock, until the first packet whose\n'
+        'q_actual differs (includes waiting for that packet: 0-8 ms).'
+    )
 
 
 if __name__ == '__main__':

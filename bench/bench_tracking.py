@@ -28,6 +28,7 @@ Goals (issue 6): RMS <= 1 mm and <= 1 deg at 0.25 m/s; delay p99 <= 16 ms.
     source scripts/env.sh && bench/bench_tracking.py [--speeds 0.1 0.25 0.5] [--laps 2] [--trials 60]
     bench/bench_tracking.py --offline-only [--prediction-time 0]    # ideal arm only (0: law without prediction)
 """
+
 import argparse
 import math
 import os
@@ -43,9 +44,10 @@ WS = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system'))
 from benchlib import ProcessStallDetector, StallDetector, pct, print_table, private_roscore  # noqa: E402
+
 from hand_teleop_common.vocabulary import HAND_TOPIC, MANIPULATING, REACHING, SYSTEM_MODE_TOPIC  # noqa: E402
-from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 from hand_teleop_kinematics import so3  # noqa: E402
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES  # noqa: E402
 
 
 def circle_step(phase, t, rest, ramp, total, w, rate, radius, yaw_amp):
@@ -73,9 +75,10 @@ class Truth:
     def __init__(self, rospy):
         from geometry_msgs.msg import PoseStamped
         from sensor_msgs.msg import JointState
+
         self.lock = threading.Lock()
-        self.tcp = []      # (t, p(3), R(3x3))
-        self.js = []       # (t, max |qd|)
+        self.tcp = []  # (t, p(3), R(3x3))
+        self.js = []  # (t, max |qd|)
         self._idx = None
         rospy.Subscriber('/sim/tcp_pose', PoseStamped, self._on_tcp, queue_size=500, tcp_nodelay=True)
         rospy.Subscriber('/sim/joint_states', JointState, self._on_js, queue_size=500, tcp_nodelay=True)
@@ -83,8 +86,9 @@ class Truth:
     def _on_tcp(self, m):
         p, o = m.pose.position, m.pose.orientation
         with self.lock:
-            self.tcp.append((m.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                             so3.matrix_from_quaternion((o.x, o.y, o.z, o.w))))
+            self.tcp.append(
+                (m.header.stamp.to_sec(), np.array([p.x, p.y, p.z]), so3.matrix_from_quaternion((o.x, o.y, o.z, o.w)))
+            )
 
     def _on_js(self, m):
         if self._idx is None:
@@ -111,6 +115,7 @@ def hand_message(Human_Orion, M, scale, home, off, yaw, grab, stamp, frame_id, f
     fingers along base_link +x turned by yaw about base_link z (the inverse of the control nodes'
     mapping v_base = M v_unity)."""
     from geometry_msgs.msg import Point, Vector3
+
     d_unity = M.T @ off / scale
     R = rot_z(yaw)
     n_u, f_u = M.T @ (R @ np.array([0.0, 0.0, -1.0])), M.T @ (R @ np.array([1.0, 0.0, 0.0]))
@@ -141,8 +146,21 @@ def hand_message(Human_Orion, M, scale, home, off, yaw, grab, stamp, frame_id, f
     return m
 
 
-def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, frame_steps=True,
-                filter_params=None, noise=0.0, seed=1, overrides=None):
+def offline_run(
+    law,
+    speed,
+    radius,
+    laps,
+    yaw_amp,
+    lift,
+    rate=110.0,
+    dt=0.008,
+    frame_steps=True,
+    filter_params=None,
+    noise=0.0,
+    seed=1,
+    overrides=None,
+):
     """The same circle through the real control law + hand pipeline of the node (shipped YAML)
     with an ideal arm (q integrates the commanded speed exactly) on a simulated clock: what the
     law itself costs, without the simulator, the transport or this VM's stalls. The loop is
@@ -153,12 +171,15 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
     YAML (e.g. prediction_time 0: the law without prediction). Returns the (hand log, EE samples, t_anchor, t_a, t_b)
     that evaluate() takes."""
     import types
+
     import rospy
-    from hand_teleop_msgs.msg import Human_Orion
+
     from hand_teleop_control import control_params as cp
-    from hand_teleop_kinematics import ur5_kinematics as kin
     from hand_teleop_control.arm_node import HandPipeline
     from hand_teleop_control.control_laws import ArmController
+    from hand_teleop_kinematics import ur5_kinematics as kin
+    from hand_teleop_msgs.msg import Human_Orion
+
     y = cp.arm_yaml(law)
     y.update(overrides or {})
     ns = types.SimpleNamespace(**{p.name: y.get(p.name, p.default) for p in cp.arm_param_specs(law)})
@@ -181,12 +202,14 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
         if t_frame <= t_tick:
             q = q + qd * (t_frame - t)
             t = t_frame
-            phase, off, yaw = circle_step(phase, t, rest, ramp, total, w, rate, radius,
-                                          yaw_amp if law == MANIPULATING else 0.0)
+            phase, off, yaw = circle_step(
+                phase, t, rest, ramp, total, w, rate, radius, yaw_amp if law == MANIPULATING else 0.0
+            )
             k += 1
             seen = off + rng.normal(0.0, noise, 3) if noise > 0.0 else off
-            msg = hand_message(Human_Orion, M, mapping.scale, home, seen, yaw, 1.0, rospy.Time.from_sec(1000.0 + t),
-                               k, rate)
+            msg = hand_message(
+                Human_Orion, M, mapping.scale, home, seen, yaw, 1.0, rospy.Time.from_sec(1000.0 + t), k, rate
+            )
             mh, why = pipe(msg, t)
             ctrl.hand_frame(mh, t, why)
             log.append((t, off, yaw))
@@ -208,7 +231,7 @@ def offline_run(law, speed, radius, laps, yaw_amp, lift, rate=110.0, dt=0.008, f
     return log, samples, rest - 0.01, t_a, t_b
 
 
-Q0 = (-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324)   # rad, the scene's initial joints
+Q0 = (-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324)  # rad, the scene's initial joints
 
 
 def start_q(lift):
@@ -216,6 +239,7 @@ def start_q(lift):
     point is only 6 cm above the control nodes' workspace floor, whose braking cap would limit
     horizontal motion too."""
     from hand_teleop_kinematics import ur5_kinematics as kin
+
     B = kin.forward(np.array(Q0))
     B[2, 3] += lift
     r = kin.inverse_nearest(B, np.array(Q0))
@@ -228,6 +252,7 @@ def lift_arm(rospy, hand, mode_pub, lift, speed=0.04):
     """Reaching, clutched fist moved straight up by `lift` m (min-jerk, peak ~speed m/s), then the
     hand offset is zeroed with the clutch open (re-anchoring) so the runs start from offset 0."""
     from std_msgs.msg import String
+
     mode_pub.publish(String(REACHING))
     hand.set(offset_base=np.zeros(3), yaw=0.0, grab=1.0)
     time.sleep(1.0)
@@ -235,7 +260,7 @@ def lift_arm(rospy, hand, mode_pub, lift, speed=0.04):
     t0 = time.monotonic()
     while True:
         s = min(1.0, (time.monotonic() - t0) / T)
-        hand.set(offset_base=np.array([0.0, 0.0, lift * (10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5)]))
+        hand.set(offset_base=np.array([0.0, 0.0, lift * (10 * s**3 - 15 * s**4 + 6 * s**5)]))
         if s >= 1.0:
             break
         time.sleep(0.005)
@@ -258,6 +283,7 @@ class SyntheticHand:
 
     def __init__(self, rospy, mapping, rate=110.0):
         from hand_teleop_msgs.msg import Human_Orion
+
         self.rospy = rospy
         self.Human_Orion = Human_Orion
         self.M = np.asarray(mapping.unity_to_base, dtype=float).reshape(3, 3)
@@ -265,13 +291,13 @@ class SyntheticHand:
         self.pub = rospy.Publisher(HAND_TOPIC, Human_Orion, queue_size=1, tcp_nodelay=True)
         self.period = 1.0 / rate
         self.lock = threading.Lock()
-        self.offset_base = np.zeros(3)   # m, base_link palm displacement from home (after mapping)
-        self.yaw = 0.0                   # rad, hand yaw about base_link z
+        self.offset_base = np.zeros(3)  # m, base_link palm displacement from home (after mapping)
+        self.yaw = 0.0  # rad, hand yaw about base_link z
         self.grab = 1.0
         self.present = True
-        self.home = np.array([-0.12, 1.0, 0.35])   # Unity m
+        self.home = np.array([-0.12, 1.0, 0.35])  # Unity m
         self.frame_id = 0
-        self.log = []                    # (publish time, offset_base, yaw)
+        self.log = []  # (publish time, offset_base, yaw)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -303,8 +329,21 @@ class SyntheticHand:
             off, yaw, grab, present = self.offset_base.copy(), self.yaw, self.grab, self.present
         self.frame_id += 1
         now = self.rospy.Time.now()
-        self.pub.publish(hand_message(self.Human_Orion, self.M, self.scale, self.home, off, yaw, grab, now,
-                                      self.frame_id, 1.0 / self.period, present))
+        self.pub.publish(
+            hand_message(
+                self.Human_Orion,
+                self.M,
+                self.scale,
+                self.home,
+                off,
+                yaw,
+                grab,
+                now,
+                self.frame_id,
+                1.0 / self.period,
+                present,
+            )
+        )
         t = now.to_sec()
         self.log.append((t, off, yaw))
         return t
@@ -322,6 +361,7 @@ class EventCounter:
 
     def __init__(self, rospy):
         from hand_teleop_msgs.msg import ArmStatus
+
         self.lock = threading.Lock()
         self.counts = {REACHING: {}, MANIPULATING: {}}
         for law, node in ((REACHING, '/reaching_node'), (MANIPULATING, '/manipulating_node')):
@@ -348,18 +388,18 @@ def interp_path(log_t, log_off, log_yaw, t):
 
 def tracking_run(rospy, hand, truth, mode_pub, law, speed, radius, laps, yaw_amp):
     from std_msgs.msg import String
+
     mode_pub.publish(String(law))
-    reset_hand(hand)                                  # arm at rest, hand back at offset 0
+    reset_hand(hand)  # arm at rest, hand back at offset 0
     t_anchor = rospy.Time.now().to_sec()
     w = speed / radius
-    ramp = 1.0                                        # s, speed ramp-in
+    ramp = 1.0  # s, speed ramp-in
     T_lap = 2 * math.pi / w
     t0 = time.monotonic()
     total = ramp + laps * T_lap + ramp
     phase = 0.0
     last = t0
     measure = None
-    start_pose = None
     while True:
         now = time.monotonic()
         el = now - t0
@@ -368,7 +408,7 @@ def tracking_run(rospy, hand, truth, mode_pub, law, speed, radius, laps, yaw_amp
         k = min(1.0, el / ramp, max(0.0, (total - el) / ramp))
         phase += w * k * (now - last)
         last = now
-        off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])   # ahead of q0: away from the base
+        off = radius * np.array([1.0 - math.cos(phase), math.sin(phase), 0.0])  # ahead of q0: away from the base
         yaw = yaw_amp * math.sin(phase) if law == MANIPULATING else 0.0
         hand.set(offset_base=off, yaw=yaw)
         if measure is None and el >= ramp + 0.3 * T_lap:
@@ -382,7 +422,7 @@ def tracking_run(rospy, hand, truth, mode_pub, law, speed, radius, laps, yaw_amp
 
 def evaluate(hand_log, samples, t_anchor, t_a, t_b):
     """Errors of the EE vs the commanded path over [t_a, t_b]."""
-    hand_log = list(hand_log)          # snapshot: the publisher thread keeps appending
+    hand_log = list(hand_log)  # snapshot: the publisher thread keeps appending
     lt = np.array([x[0] for x in hand_log])
     lo = np.array([x[1] for x in hand_log])
     ly = np.array([x[2] for x in hand_log])
@@ -413,15 +453,25 @@ def evaluate(hand_log, samples, t_anchor, t_a, t_b):
     # follows the shape of the path once motion lost or gained earlier (drift) is taken out.
     ts = st[sel]
     local = np.array([np.linalg.norm(v1[i] - v1[np.abs(ts - ts[i]) <= 0.5].mean(axis=0)) for i in range(len(ts))])
-    return dict(rms=np.sqrt(np.mean(e0 ** 2)), max=e0.max(), lag=best, rms_lag=np.sqrt(np.mean(e1 ** 2)),
-                max_lag=e1.max(), local=np.sqrt(np.mean(local ** 2)), drift=np.linalg.norm(v1[-1]),
-                ang_rms=np.degrees(np.sqrt(np.mean(a0 ** 2))), ang_max=np.degrees(a0.max()),
-                ang_rms_lag=np.degrees(np.sqrt(np.mean(a1 ** 2))), n=int(sel.sum()))
+    return dict(
+        rms=np.sqrt(np.mean(e0**2)),
+        max=e0.max(),
+        lag=best,
+        rms_lag=np.sqrt(np.mean(e1**2)),
+        max_lag=e1.max(),
+        local=np.sqrt(np.mean(local**2)),
+        drift=np.linalg.norm(v1[-1]),
+        ang_rms=np.degrees(np.sqrt(np.mean(a0**2))),
+        ang_max=np.degrees(a0.max()),
+        ang_rms_lag=np.degrees(np.sqrt(np.mean(a1**2))),
+        n=int(sel.sum()),
+    )
 
 
 def delay_trials(rospy, hand, truth, mode_pub, n, step, onset):
     """[(delay s, monotonic publish time)] of the trials that saw the arm move."""
     from std_msgs.msg import String
+
     mode_pub.publish(String(REACHING))
     reset_hand(hand)
     out = []
@@ -459,11 +509,18 @@ def main():
     ap.add_argument('--truth-rate', type=float, default=250.0, help='Hz, /sim ground truth rate')
     ap.add_argument('--lift', type=float, default=0.15, help='m, tool0 raised above its q0 position first')
     ap.add_argument('--offline-only', action='store_true', help='only the ideal-arm table (no ROS graph)')
-    ap.add_argument('--fifo', type=int, default=10,
-                    help='SCHED_FIFO priority of the control graph and this bench (as the main job and the '
-                         'system tests run them; needs CAP_SYS_NICE); 0 = normal scheduling')
-    ap.add_argument('--prediction-time', type=float,
-                    help='s, prediction lead of the ideal-arm table instead of the YAML\'s (0 = off)')
+    ap.add_argument(
+        '--fifo',
+        type=int,
+        default=10,
+        help='SCHED_FIFO priority of the control graph and this bench (as the main job and the '
+        'system tests run them; needs CAP_SYS_NICE); 0 = normal scheduling',
+    )
+    ap.add_argument(
+        '--prediction-time',
+        type=float,
+        help='s, prediction lead of the ideal-arm table instead of the YAML\'s (0 = off)',
+    )
     a = ap.parse_args()
 
     rows = []
@@ -472,12 +529,36 @@ def main():
         for v in a.speeds:
             log, samples, t0, t_a, t_b = offline_run(law, v, a.radius, a.laps, a.yaw, a.lift, overrides=over)
             r = evaluate(log, samples, t0, t_a, t_b)
-            rows.append((law.split('/')[0], '%.2f' % v, '%.2f' % (1e3 * r['rms']), '%.2f' % (1e3 * r['max']),
-                         '%.0f' % (1e3 * r['lag']), '%.2f' % (1e3 * r['rms_lag']), '%.2f' % (1e3 * r['local']),
-                         '%.1f' % (1e3 * r['drift']), '%.2f' % r['ang_rms'], '%.2f' % r['ang_rms_lag']))
-    print_table('Control law alone: real hand pipeline + ArmController, ideal arm, 110 Hz frames, 125 Hz ticks '
-                '(same circle)', ['loop', 'v m/s', 'RMS mm', 'max mm', 'lag ms', 'RMS-lag mm', 'local mm',
-                                  'drift mm', 'ang RMS deg', 'ang RMS-lag deg'], rows)
+            rows.append(
+                (
+                    law.split('/')[0],
+                    '%.2f' % v,
+                    '%.2f' % (1e3 * r['rms']),
+                    '%.2f' % (1e3 * r['max']),
+                    '%.0f' % (1e3 * r['lag']),
+                    '%.2f' % (1e3 * r['rms_lag']),
+                    '%.2f' % (1e3 * r['local']),
+                    '%.1f' % (1e3 * r['drift']),
+                    '%.2f' % r['ang_rms'],
+                    '%.2f' % r['ang_rms_lag'],
+                )
+            )
+    print_table(
+        'Control law alone: real hand pipeline + ArmController, ideal arm, 110 Hz frames, 125 Hz ticks (same circle)',
+        [
+            'loop',
+            'v m/s',
+            'RMS mm',
+            'max mm',
+            'lag ms',
+            'RMS-lag mm',
+            'local mm',
+            'drift mm',
+            'ang RMS deg',
+            'ang RMS-lag deg',
+        ],
+        rows,
+    )
     if a.offline_only:
         return
 
@@ -486,13 +567,22 @@ def main():
         f.write('ur5_sim: {truth_rate: %r}\n' % float(a.truth_rate))
     with private_roscore() as env:
         launch = subprocess.Popen(
-            ['roslaunch', os.path.join(WS, 'tests', 'system', 'launch', 'bringup_under_test.launch'),
-             'extra_config:=' + extra],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+            [
+                'roslaunch',
+                os.path.join(WS, 'tests', 'system', 'launch', 'bringup_under_test.launch'),
+                'extra_config:=' + extra,
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
         try:
             import rospy
             from std_msgs.msg import String
+
             from hand_teleop_control.hand_mapping import HandMapping
+
             rospy.init_node('bench_tracking', disable_signals=True)
             deadline = time.monotonic() + 60
             truth = Truth(rospy)
@@ -500,14 +590,16 @@ def main():
                 time.sleep(0.2)
             if not truth.latest_tcp():
                 raise SystemExit('the simulated cell did not come up')
-            mapping = HandMapping.from_params(rospy.get_param('/reaching_node/unity_to_base'),
-                                              rospy.get_param('/reaching_node/motion_scale'))
+            mapping = HandMapping.from_params(
+                rospy.get_param('/reaching_node/unity_to_base'), rospy.get_param('/reaching_node/motion_scale')
+            )
             mode_pub = rospy.Publisher(SYSTEM_MODE_TOPIC, String, queue_size=1, latch=True)
             hand = SyntheticHand(rospy, mapping).start()
             events = EventCounter(rospy)
-            time.sleep(3.0)            # nodes connect, gripper activates
+            time.sleep(3.0)  # nodes connect, gripper activates
             if a.fifo > 0:
                 from hand_teleop_common import realtime
+
                 fifo = realtime.prioritise_graph(rospy.get_name(), a.fifo)
                 missing = set(realtime.GRAPH_NODES) - {n.rsplit('/', 1)[-1] for n in fifo}
                 if missing:
@@ -526,39 +618,94 @@ def main():
                         r = evaluate(log, samples, t0, t_a, t_b)
                         if a.dump:
                             os.makedirs(a.dump, exist_ok=True)
-                            np.savez(os.path.join(a.dump, '%s_%.2f.npz' % (law.split('/')[0], v)),
-                                     hand_t=[x[0] for x in log], hand_off=[x[1] for x in log],
-                                     hand_yaw=[x[2] for x in log], ee_t=[s_[0] for s_ in samples],
-                                     ee_p=[s_[1] for s_ in samples], ee_R=[s_[2] for s_ in samples],
-                                     window=[t0, t_a, t_b])
-                        rows.append((law.split('/')[0], '%.2f' % v, '%.2f' % (1e3 * r['rms']), '%.2f' % (1e3 * r['max']),
-                                     '%.0f' % (1e3 * r['lag']), '%.2f' % (1e3 * r['rms_lag']),
-                                     '%.2f' % (1e3 * r['max_lag']), '%.2f' % (1e3 * r['local']),
-                                     '%.1f' % (1e3 * r['drift']), events.take(law),
-                                     '%.2f' % r['ang_rms'], '%.2f' % r['ang_max'], '%.2f' % r['ang_rms_lag'], r['n']))
+                            np.savez(
+                                os.path.join(a.dump, '%s_%.2f.npz' % (law.split('/')[0], v)),
+                                hand_t=[x[0] for x in log],
+                                hand_off=[x[1] for x in log],
+                                hand_yaw=[x[2] for x in log],
+                                ee_t=[s_[0] for s_ in samples],
+                                ee_p=[s_[1] for s_ in samples],
+                                ee_R=[s_[2] for s_ in samples],
+                                window=[t0, t_a, t_b],
+                            )
+                        rows.append(
+                            (
+                                law.split('/')[0],
+                                '%.2f' % v,
+                                '%.2f' % (1e3 * r['rms']),
+                                '%.2f' % (1e3 * r['max']),
+                                '%.0f' % (1e3 * r['lag']),
+                                '%.2f' % (1e3 * r['rms_lag']),
+                                '%.2f' % (1e3 * r['max_lag']),
+                                '%.2f' % (1e3 * r['local']),
+                                '%.1f' % (1e3 * r['drift']),
+                                events.take(law),
+                                '%.2f' % r['ang_rms'],
+                                '%.2f' % r['ang_max'],
+                                '%.2f' % r['ang_rms_lag'],
+                                r['n'],
+                            )
+                        )
                         print('.', end='', flush=True)
                 delays = delay_trials(rospy, hand, truth, mode_pub, a.trials, a.step, a.onset)
             stall_summary = stalls.summary()
             hand.stop()
-            print_table('Tracking on the simulator (EE = tool0 from /sim/tcp_pose vs the commanded path; '
-                        'circle r = %.2f m%s)' % (a.radius, ', yaw +-%.2f rad in manipulating' % a.yaw),
-                        ['loop', 'v m/s', 'RMS mm', 'max mm', 'lag ms', 'RMS-lag mm', 'max-lag mm', 'local mm',
-                         'drift mm', 'controller events', 'ang RMS deg', 'ang max deg', 'ang RMS-lag deg', 'samples'], rows)
+            print_table(
+                'Tracking on the simulator (EE = tool0 from /sim/tcp_pose vs the commanded path; '
+                'circle r = %.2f m%s)' % (a.radius, ', yaw +-%.2f rad in manipulating' % a.yaw),
+                [
+                    'loop',
+                    'v m/s',
+                    'RMS mm',
+                    'max mm',
+                    'lag ms',
+                    'RMS-lag mm',
+                    'max-lag mm',
+                    'local mm',
+                    'drift mm',
+                    'controller events',
+                    'ang RMS deg',
+                    'ang max deg',
+                    'ang RMS-lag deg',
+                    'samples',
+                ],
+                rows,
+            )
             d_all = [1e3 * d for d, _ in delays]
             d_ok = [1e3 * d for d, t in delays if not stalls.overlaps(t, t + d)]
             d_vm = [1e3 * d for d, t in delays if not vm_stalls.overlaps(t, t + d)]
-            print_table('Hand message -> sim joint motion delay (onset %.3f rad/s, truth %.0f Hz)'
-                        % (a.onset, a.truth_rate),
-                        ['set', 'n', 'p50 ms', 'p99 ms', 'max ms'],
-                        [('raw', len(d_all), '%.1f' % pct(d_all, 50), '%.1f' % pct(d_all, 99),
-                          '%.1f' % (max(d_all) if d_all else float('nan'))),
-                         ('without detector-thread stalls', len(d_ok), '%.1f' % pct(d_ok, 50), '%.1f' % pct(d_ok, 99),
-                          '%.1f' % (max(d_ok) if d_ok else float('nan'))),
-                         ('without VM stalls (FIFO detector)', len(d_vm), '%.1f' % pct(d_vm, 50), '%.1f' % pct(d_vm, 99),
-                          '%.1f' % (max(d_vm) if d_vm else float('nan')))])
-            print('\nStalls during the bench: detector thread %s; VM (SCHED_FIFO detector process%s) %s; '
-                  'load avg %.2f' % (stall_summary, '' if vm_stalls.fifo else ', NOT FIFO', vm_stalls.summary(),
-                                     os.getloadavg()[0]))
+            print_table(
+                'Hand message -> sim joint motion delay (onset %.3f rad/s, truth %.0f Hz)' % (a.onset, a.truth_rate),
+                ['set', 'n', 'p50 ms', 'p99 ms', 'max ms'],
+                [
+                    (
+                        'raw',
+                        len(d_all),
+                        '%.1f' % pct(d_all, 50),
+                        '%.1f' % pct(d_all, 99),
+                        '%.1f' % (max(d_all) if d_all else float('nan')),
+                    ),
+                    (
+                        'without detector-thread stalls',
+                        len(d_ok),
+                        '%.1f' % pct(d_ok, 50),
+                        '%.1f' % pct(d_ok, 99),
+                        '%.1f' % (max(d_ok) if d_ok else float('nan')),
+                    ),
+                    (
+                        'without VM stalls (FIFO detector)',
+                        len(d_vm),
+                        '%.1f' % pct(d_vm, 50),
+                        '%.1f' % pct(d_vm, 99),
+                        '%.1f' % (max(d_vm) if d_vm else float('nan')),
+                    ),
+                ],
+            )
+            print(
+                '\nStalls during the bench: detector thread %s; VM (SCHED_FIFO detector process%s) %s; '
+                'load avg %.2f'
+                % (stall_summary, '' if vm_stalls.fifo else ', NOT FIFO', vm_stalls.summary(), os.getloadavg()[0])
+            )
             print('Goals: RMS <= 1 mm and <= 1 deg at 0.25 m/s; delay p99 <= 16 ms.')
         finally:
             os.killpg(launch.pid, 2)

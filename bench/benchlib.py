@@ -13,6 +13,7 @@ separate process under SCHED_FIFO 99 (falls back to normal scheduling without CA
 only a frozen VM (or the kernel) delays it: its gaps are the VM freezes alone. Both use
 CLOCK_MONOTONIC, which is the same in every process.
 """
+
 import contextlib
 import os
 import socket
@@ -57,8 +58,7 @@ class StallDetector:
 
     def summary(self):
         d = np.array([e - s for s, e in self.stalls]) if self.stalls else np.zeros(0)
-        return {'count': len(d), 'max_ms': float(d.max() * 1e3) if len(d) else 0.0,
-                'total_ms': float(d.sum() * 1e3)}
+        return {'count': len(d), 'max_ms': float(d.max() * 1e3) if len(d) else 0.0, 'total_ms': float(d.sum() * 1e3)}
 
 
 _DETECTOR_CODE = r"""
@@ -107,9 +107,12 @@ class ProcessStallDetector(StallDetector):
     def __enter__(self):
         import signal
         import sys
-        self._proc = subprocess.Popen([sys.executable, '-c', _DETECTOR_CODE, str(self.threshold),
-                                       str(self.tick), str(self.priority)],
-                                      stdout=subprocess.PIPE, text=True)
+
+        self._proc = subprocess.Popen(
+            [sys.executable, '-c', _DETECTOR_CODE, str(self.threshold), str(self.tick), str(self.priority)],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         self.fifo = int(self._proc.stdout.readline().split()[1])
         self._signal = signal.SIGINT
         return self
@@ -131,11 +134,11 @@ def private_roscore():
     """Start a roscore on a free port; sets ROS_MASTER_URI in os.environ for children and rospy."""
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{port}')
-    proc = subprocess.Popen(['roscore', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(['roscore', '-p', str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     os.environ['ROS_MASTER_URI'] = env['ROS_MASTER_URI']
     try:
         import rosgraph
+
         deadline = time.monotonic() + 20
         while not rosgraph.is_master_online(env['ROS_MASTER_URI']):
             if time.monotonic() > deadline:

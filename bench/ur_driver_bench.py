@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
 """Bench of the UR driver path; prints tables.
 
-  client mode (no ROS):  python3 bench/ur_driver_bench.py client [--seconds 5]
-      In-process fake controller streaming 1060-byte packets at 125 Hz on loopback, read by
-      hand_teleop_ur_driver.ur_client.RealtimeClient: packet rate, inter-arrival jitter, and the
-      send_script -> controller-socket latency of speedj lines.
-  ros mode (a running driver, e.g. against ur5_sim):
-      python3 bench/ur_driver_bench.py ros [--seconds 5] [--move]
-      /joint_states rate and jitter as received; with --move (SIMULATOR ONLY: moves the arm) a
-      0.1 rad/s step on wrist_3 published on /joint_speed and the delay until /joint_states shows
-      wrist_3 velocity above 0.01 rad/s (command -> motion through driver, sockets and sim).
+client mode (no ROS):  python3 bench/ur_driver_bench.py client [--seconds 5]
+    In-process fake controller streaming 1060-byte packets at 125 Hz on loopback, read by
+    hand_teleop_ur_driver.ur_client.RealtimeClient: packet rate, inter-arrival jitter, and the
+    send_script -> controller-socket latency of speedj lines.
+ros mode (a running driver, e.g. against ur5_sim):
+    python3 bench/ur_driver_bench.py ros [--seconds 5] [--move]
+    /joint_states rate and jitter as received; with --move (SIMULATOR ONLY: moves the arm) a
+    0.1 rad/s step on wrist_3 published on /joint_speed and the delay until /joint_states shows
+    wrist_3 velocity above 0.01 rad/s (command -> motion through driver, sockets and sim).
 """
+
 import argparse
 import socket
 import statistics
@@ -83,13 +84,18 @@ def client_bench(seconds):
     gaps = [1e3 * (b - a) for a, b in zip(arrivals, arrivals[1:])]
     lat = [1e3 * (t - s) for (t, _), s in zip(line_times, sent)]
     span = arrivals[-1] - arrivals[0]
-    table([
-        ('realtime packets received', '%d in %.2f s -> %.1f Hz' % (len(arrivals), span, (len(arrivals) - 1) / span)),
-        ('inter-arrival ms p50/p99/max', '%.2f / %.2f / %.2f' % (pct(gaps, 50), pct(gaps, 99), max(gaps))),
-        ('inter-arrival jitter ms (stdev)', '%.3f' % statistics.pstdev(gaps)),
-        ('speedj lines sent / received', '%d / %d' % (len(sent), len(line_times))),
-        ('send -> server ms p50/p99/max', '%.3f / %.3f / %.3f' % (pct(lat, 50), pct(lat, 99), max(lat))),
-    ])
+    table(
+        [
+            (
+                'realtime packets received',
+                '%d in %.2f s -> %.1f Hz' % (len(arrivals), span, (len(arrivals) - 1) / span),
+            ),
+            ('inter-arrival ms p50/p99/max', '%.2f / %.2f / %.2f' % (pct(gaps, 50), pct(gaps, 99), max(gaps))),
+            ('inter-arrival jitter ms (stdev)', '%.3f' % statistics.pstdev(gaps)),
+            ('speedj lines sent / received', '%d / %d' % (len(sent), len(line_times))),
+            ('send -> server ms p50/p99/max', '%.3f / %.3f / %.3f' % (pct(lat, 50), pct(lat, 99), max(lat))),
+        ]
+    )
 
 
 def ros_bench(seconds, move):
@@ -99,8 +105,7 @@ def ros_bench(seconds, move):
 
     rospy.init_node('ur_driver_bench', anonymous=True)
     got = []
-    sub = rospy.Subscriber('/joint_states', JointState, lambda m: got.append((time.monotonic(), m)),
-                           tcp_nodelay=True)
+    sub = rospy.Subscriber('/joint_states', JointState, lambda m: got.append((time.monotonic(), m)), tcp_nodelay=True)
     time.sleep(1.0)
     del got[:]
     time.sleep(seconds)
@@ -127,20 +132,24 @@ def ros_bench(seconds, move):
             t0 = time.monotonic()
             t_hit = None
             while time.monotonic() - t0 < 0.5:
-                pub.publish(JointTrajectory(points=[JointTrajectoryPoint(velocities=[0, 0, 0, 0, 0, 0.1],
-                                                                         accelerations=[10.0])]))
+                pub.publish(
+                    JointTrajectory(
+                        points=[JointTrajectoryPoint(velocities=[0, 0, 0, 0, 0, 0.1], accelerations=[10.0])]
+                    )
+                )
                 for t, m in list(got):
                     if t_hit is None and abs(m.velocity[5]) > 0.01:
                         t_hit = t
                 time.sleep(0.008)
-            for _ in range(40):          # brake, then wait for rest
+            for _ in range(40):  # brake, then wait for rest
                 pub.publish(JointTrajectory(points=[JointTrajectoryPoint(velocities=[0] * 6, accelerations=[10.0])]))
                 time.sleep(0.008)
             time.sleep(0.5)
             if t_hit is not None:
                 delays.append(1e3 * (t_hit - t0))
-        rows.append(('command -> motion ms (5 trials)',
-                     ', '.join('%.1f' % d for d in delays) if delays else 'no motion seen'))
+        rows.append(
+            ('command -> motion ms (5 trials)', ', '.join('%.1f' % d for d in delays) if delays else 'no motion seen')
+        )
     sub.unregister()
     table(rows)
     return 0

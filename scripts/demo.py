@@ -14,6 +14,7 @@ Exit status 0 only if the analyzer judges the pick-and-place successful and with
 tolerance); otherwise the analyzer's exit status, with a line saying which.
 Usage: scripts/run_demo.sh [--session BAG] [--report DIR] [--rate R] [--no-cameras]
 """
+
 import argparse
 import datetime
 import os
@@ -28,7 +29,7 @@ import xmlrpc.client
 
 WS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS = os.path.join(WS, 'src', 'hand_teleop_sessions', 'scripts')
-FIFO_PRIORITY = 10   # SCHED_FIFO priority of the control graph and the player during the run
+FIFO_PRIORITY = 10  # SCHED_FIFO priority of the control graph and the player during the run
 DEFAULT_SESSION = os.path.join(WS, 'src', 'hand_teleop_sessions', 'sessions', 'reference_session.bag')
 
 
@@ -49,14 +50,15 @@ def log_tail(path, n=25):
 
 def check_alive(launch, log_path):
     if launch.poll() is not None:
-        raise LaunchDied(f'roslaunch exited with status {launch.returncode}; the end of its log '
-                         f'({log_path}):\n{log_tail(log_path)}')
+        raise LaunchDied(
+            f'roslaunch exited with status {launch.returncode}; the end of its log ({log_path}):\n{log_tail(log_path)}'
+        )
 
 
 class _TimeoutTransport(xmlrpc.client.Transport):
     def make_connection(self, host):
         conn = super().make_connection(host)
-        conn.timeout = 2.0          # s; a master that accepts but does not answer cannot block us
+        conn.timeout = 2.0  # s; a master that accepts but does not answer cannot block us
         return conn
 
 
@@ -83,11 +85,17 @@ def wait_for_cell(launch, log_path, timeout):
         return False
     import rospy
     from sensor_msgs.msg import JointState
+
     from hand_teleop_msgs.msg import SModel_robot_input
+
     # init_node retries registering for ever if the master goes away (roslaunch shutting down):
     # run it in a thread and keep polling roslaunch.
-    init = threading.Thread(target=rospy.init_node, args=('demo_supervisor',),
-                            kwargs=dict(anonymous=True, disable_signals=True), daemon=True)
+    init = threading.Thread(
+        target=rospy.init_node,
+        args=('demo_supervisor',),
+        kwargs=dict(anonymous=True, disable_signals=True),
+        daemon=True,
+    )
     init.start()
     while init.is_alive():
         check_alive(launch, log_path)
@@ -115,8 +123,9 @@ def stop_recorder(run_bag, timeout=60.0):
     """Shut the recorder down first and wait for it to close the bag: on a loaded machine writing
     the index takes longer than roslaunch waits before its SIGKILL (the bag was left .active)."""
     try:
-        subprocess.run(['rosnode', 'kill', '/run_recorder'], stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL, timeout=30)
+        subprocess.run(
+            ['rosnode', 'kill', '/run_recorder'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30
+        )
     except (OSError, subprocess.TimeoutExpired):
         return
     deadline = time.monotonic() + timeout
@@ -144,7 +153,7 @@ def stop_group(launch):
         try:
             os.killpg(launch.pid, sig)
         except ProcessLookupError:
-            return                      # the whole group is gone
+            return  # the whole group is gone
         try:
             launch.wait(timeout=wait)
         except subprocess.TimeoutExpired:
@@ -157,9 +166,17 @@ def main():
     ap.add_argument('--report', default=None, help='report folder (default report/<timestamp>)')
     ap.add_argument('--rate', type=float, default=1.0, help='playback rate (1.0 = real time)')
     ap.add_argument('--no-cameras', action='store_true', help='do not render the three cameras')
-    ap.add_argument('--startup-timeout', type=float, default=60.0,
-                    help='s to wait for the master and the cell (roslaunch dying ends the wait at once)')
-    ap.add_argument('--launch', default=os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'demo.launch'), help=argparse.SUPPRESS)
+    ap.add_argument(
+        '--startup-timeout',
+        type=float,
+        default=60.0,
+        help='s to wait for the master and the cell (roslaunch dying ends the wait at once)',
+    )
+    ap.add_argument(
+        '--launch',
+        default=os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'demo.launch'),
+        help=argparse.SUPPRESS,
+    )
     args = ap.parse_args()
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%dT%H%M%SZ')
@@ -175,26 +192,41 @@ def main():
     log = open(os.path.join(report, 'roslaunch.log'), 'w')
     print(f'[demo] bringing up the simulated cell (log: {log.name})')
     launch = subprocess.Popen(
-        ['roslaunch', '--screen', '-p', str(port), args.launch, f'record_bag:={run_bag}',
-         f'cameras:={"false" if args.no_cameras else "true"}'],
-        stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        [
+            'roslaunch',
+            '--screen',
+            '-p',
+            str(port),
+            args.launch,
+            f'record_bag:={run_bag}',
+            f'cameras:={"false" if args.no_cameras else "true"}',
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     ok = False
     try:
         if not wait_for_cell(launch, log.name, args.startup_timeout):
             print(f'[demo] the end of the roslaunch log:\n{log_tail(log.name)}', file=sys.stderr)
             return 2
         import rospy
+
         from hand_teleop_common import realtime
+
         time.sleep(1.0)  # recorder subscriptions settle
         fifo = realtime.prioritise_graph(rospy.get_name(), FIFO_PRIORITY)
-        print(f'[demo] SCHED_FIFO {FIFO_PRIORITY} for the control graph: '
-              f'{sum(1 for n in fifo.values() if n)} of {len(fifo)} nodes (needs CAP_SYS_NICE)')
+        print(
+            f'[demo] SCHED_FIFO {FIFO_PRIORITY} for the control graph: '
+            f'{sum(1 for n in fifo.values() if n)} of {len(fifo)} nodes (needs CAP_SYS_NICE)'
+        )
         print(f'[demo] playing {os.path.relpath(args.session, WS)} at rate {args.rate}')
         # rosbag play's progress line is redrawn in place: fine on a terminal, a flood in a log.
         quiet = [] if sys.stdout.isatty() else ['--', '--quiet']
-        play = subprocess.Popen([sys.executable, os.path.join(TOOLS, 'play_session.py'), args.session,
-                                 '--rate', str(args.rate)] + quiet)
-        time.sleep(0.3)   # play_session execs rosbag play, which starts its threads
+        play = subprocess.Popen(
+            [sys.executable, os.path.join(TOOLS, 'play_session.py'), args.session, '--rate', str(args.rate)] + quiet
+        )
+        time.sleep(0.3)  # play_session execs rosbag play, which starts its threads
         realtime.set_fifo(play.pid, FIFO_PRIORITY)
         if wait_while_alive(play, launch, log.name) != 0:
             print('[demo] session playback failed', file=sys.stderr)
@@ -211,8 +243,7 @@ def main():
     if not ok:
         return 1
     print(f'[demo] analysing the run -> {os.path.relpath(report, WS)}/')
-    analysis = subprocess.run([sys.executable, os.path.join(TOOLS, 'analyze_session.py'), run_bag,
-                               '--out', report])
+    analysis = subprocess.run([sys.executable, os.path.join(TOOLS, 'analyze_session.py'), run_bag, '--out', report])
     if analysis.returncode == 3:
         print('[demo] FAIL: the run broke the limits (see the "limits" row above)', file=sys.stderr)
     elif analysis.returncode != 0:
@@ -223,7 +254,7 @@ def main():
 if __name__ == '__main__':
     try:
         status = main()
-    except BaseException:           # noqa: B902 -- report it, then the same hard exit
+    except BaseException:  # noqa: B902 -- report it, then the same hard exit
         traceback.print_exc()
         status = 1
     sys.stdout.flush()

@@ -6,6 +6,7 @@ they are equal and that the graph has no cycle).
 Usage: scripts/package_graph.py [--check | --write]
   (no option: print the block; --check: exit 1 if ARCHITECTURE.md differs; --write: update it)
 """
+
 import glob
 import os
 import sys
@@ -34,7 +35,7 @@ def edges(ws=WS):
     pkgs = manifests(ws)
     out = {}
     for name, root in pkgs.items():
-        for tags, kind in ((TEST_TAGS, 'test'), (RUN_TAGS, 'run')):   # run overrides test
+        for tags, kind in ((TEST_TAGS, 'test'), (RUN_TAGS, 'run')):  # run overrides test
             for tag in tags:
                 for el in root.findall(tag):
                     dep = (el.text or '').strip()
@@ -54,7 +55,7 @@ def cycles(graph_edges):
         state[n] = 'open'
         for m in sorted(adj.get(n, ())):
             if state.get(m) == 'open':
-                found.append(path[path.index(m):] + [m])
+                found.append(path[path.index(m) :] + [m])
             elif m not in state:
                 visit(m, path + [m])
         state[n] = 'done'

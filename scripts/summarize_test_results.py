@@ -4,9 +4,10 @@
 Prints the failing/erroring/skipped cases and a final line "N passed, N failed, N skipped".
 Exit status 1 if any test failed, errored or was skipped, if no test ran at all, or if an
 --extra check (name=0|1) failed. --part SUBDIR=LABEL also prints the counts of that subdirectory
-(e.g. the fresh-machine check's inner suite); they are part of the total. rostest reports a node that died before its test ran as an
-error or failure of the test case, so it is caught here too.
+(e.g. the fresh-machine check's inner suite); they are part of the total. rostest reports a node
+that died before its test ran as an error or failure of the test case, so it is caught here too.
 """
+
 import argparse
 import glob
 import os
@@ -65,8 +66,10 @@ def main():
     for sub, _, label in (p.partition('=') for p in args.part):
         c = parts[sub]
         if sum(c.values()):
-            print(f"  {sub}/ ({label}): {c['passed']} passed, {c['failed'] + c['error']} failed, "
-                  f"{c['skipped']} skipped (included below)")
+            print(
+                f"  {sub}/ ({label}): {c['passed']} passed, {c['failed'] + c['error']} failed, "
+                f"{c['skipped']} skipped (included below)"
+            )
     failed = counts['failed'] + counts['error']
     print(f"{counts['passed']} passed, {failed} failed, {counts['skipped']} skipped")
     ran = counts['passed'] + failed

@@ -1,4 +1,5 @@
 """catkin_python_setup() entry: installs the hand_teleop_gripper Python package from src/."""
+
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 

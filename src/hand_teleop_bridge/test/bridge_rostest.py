@@ -5,6 +5,7 @@ Waiting for a bridge to come up has no deadline of its own: under load a node st
 of seconds (an import stalled 20 s at load 20 on the 2-core test VM) and how long it takes is not
 what these suites test. The .test's time-limit bounds it.
 """
+
 import time
 import traceback
 import unittest
@@ -42,6 +43,7 @@ class ClassSetupTestCase(unittest.TestCase):
     """rosunit writes an exception in setUpClass only as an error count, without its message or any
     test case ("errors without test cases"). Subclasses put their class setup in setUpSuite();
     its exception fails every test with the traceback instead."""
+
     setup_error = None
 
     @classmethod

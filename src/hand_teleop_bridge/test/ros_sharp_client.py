@@ -7,20 +7,20 @@ fragment_size 2147483647, advertise of the authors' type name rain_unity/Human_o
 allow-list over the wire, malformed input, a hypothesis fuzz run over frames, several clients,
 reconnects and cleanup on disconnect. Run by test/ros_sharp_client.test.
 """
+
 import json
-import math
 import time
 
 import rosgraph
 import rospy
 import rostest
+from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32, String
 from websockets.sync.client import connect as ws_connect
 
-from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
@@ -41,7 +41,7 @@ class Client:
 
     def send(self, payload):
         if isinstance(payload, bytes) and len(payload) > 1024:
-            self.ws.send([payload[i:i + 1024] for i in range(0, len(payload), 1024)])
+            self.ws.send([payload[i : i + 1024] for i in range(0, len(payload), 1024)])
         else:
             self.ws.send(payload)
 
@@ -78,23 +78,49 @@ class RosSharpClient(ClassSetupTestCase):
     def test_advertise_alias_type_and_publish_hand_frames(self):
         got = []
         rospy.Subscriber('/leap_motion_input', Human_Orion, got.append)
-        self.c.send(ros_sharp({'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion'},
-                              'advertise', '/leap_motion_input'))
-        hand = {'header': {'seq': 0, 'stamp': {'secs': 0, 'nsecs': 0}, 'frame_id': 'Unity'},
-                'lmc_hand_id': 3, 'is_present': True, 'valid_gestures': False, 'time_visible': 1.5,
-                'confidence': 1.0, 'roll': 0.1, 'pitch': 0.2, 'yaw': 0.3, 'grab_strength': 0.9,
-                'pinch_strength': 0.2, 'palm_velocity': [0.0, 0.1, 0.0],
-                'palm_center': {'x': 0.05, 'y': 0.3, 'z': 0.2}, 'palm_width': 0.085, 'sphere_radius': 0.06,
-                'sphere_center': [0.0, 0.3, 0.2], 'wrist_position': [0.0, 0.25, 0.15],
-                'to_string': 'Hand id:3 ' + 'x' * 1500,  # long enough for continuation frames
-                'palm_normal': {'x': 0.0, 'y': -1.0, 'z': 0.0}, 'palm_direction': {'x': 0.0, 'y': 0.0, 'z': 1.0}}
-        msg = {'header': {'seq': 0, 'stamp': {'secs': 12, 'nsecs': 5}, 'frame_id': 'Unity'}, 'lmc_frame_id': 1001,
-               'nr_of_hands': 1, 'nr_of_fingers': 5, 'nr_of_gestures': 0, 'current_frames_per_second': 110.5,
-               'to_string': 'Frame', 'right_hand': hand, 'left_hand': dict(hand, is_present=False)}
+        self.c.send(
+            ros_sharp(
+                {'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion'}, 'advertise', '/leap_motion_input'
+            )
+        )
+        hand = {
+            'header': {'seq': 0, 'stamp': {'secs': 0, 'nsecs': 0}, 'frame_id': 'Unity'},
+            'lmc_hand_id': 3,
+            'is_present': True,
+            'valid_gestures': False,
+            'time_visible': 1.5,
+            'confidence': 1.0,
+            'roll': 0.1,
+            'pitch': 0.2,
+            'yaw': 0.3,
+            'grab_strength': 0.9,
+            'pinch_strength': 0.2,
+            'palm_velocity': [0.0, 0.1, 0.0],
+            'palm_center': {'x': 0.05, 'y': 0.3, 'z': 0.2},
+            'palm_width': 0.085,
+            'sphere_radius': 0.06,
+            'sphere_center': [0.0, 0.3, 0.2],
+            'wrist_position': [0.0, 0.25, 0.15],
+            'to_string': 'Hand id:3 ' + 'x' * 1500,  # long enough for continuation frames
+            'palm_normal': {'x': 0.0, 'y': -1.0, 'z': 0.0},
+            'palm_direction': {'x': 0.0, 'y': 0.0, 'z': 1.0},
+        }
+        msg = {
+            'header': {'seq': 0, 'stamp': {'secs': 12, 'nsecs': 5}, 'frame_id': 'Unity'},
+            'lmc_frame_id': 1001,
+            'nr_of_hands': 1,
+            'nr_of_fingers': 5,
+            'nr_of_gestures': 0,
+            'current_frames_per_second': 110.5,
+            'to_string': 'Frame',
+            'right_hand': hand,
+            'left_hand': dict(hand, is_present=False),
+        }
 
         def pump():
             self.c.send(ros_sharp({'topic': '/leap_motion_input', 'msg': msg}, 'publish', '/leap_motion_input'))
             return bool(got)
+
         self.assertTrue(wait_for(pump, 10, 0.1))
         m = got[-1]
         self.assertEqual((m.lmc_frame_id, m.header.stamp.secs, m.header.stamp.nsecs), (1001, 12, 5))
@@ -105,22 +131,42 @@ class RosSharpClient(ClassSetupTestCase):
         self.assertEqual(ty, 'hand_teleop_msgs/Human_Orion')
         # a second client with the package's own name for the type: same md5, accepted
         c2 = Client(self.port)
-        c2.send(ros_sharp({'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion'},
-                          'advertise', '/leap_motion_input'))
-        c2.send(ros_sharp({'service': '/rosapi/get_time', 'args': {}, 'fragment_size': 2147483647,
-                           'compression': 'none'}, 'call_service', '/rosapi/get_time:1'))
+        c2.send(
+            ros_sharp(
+                {'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion'},
+                'advertise',
+                '/leap_motion_input',
+            )
+        )
+        c2.send(
+            ros_sharp(
+                {'service': '/rosapi/get_time', 'args': {}, 'fragment_size': 2147483647, 'compression': 'none'},
+                'call_service',
+                '/rosapi/get_time:1',
+            )
+        )
         self.assertEqual(c2.recv()['op'], 'service_response')  # no status error came first
         c2.close()
 
     def test_subscribe_joint_states_like_ros_sharp(self):
         pub = rospy.Publisher('/joint_states', JointState, queue_size=10)
-        self.c.send(ros_sharp({'topic': 'joint_states', 'type': 'sensor_msgs/JointState', 'throttle_rate': 0,
-                               'queue_length': 1, 'fragment_size': 2147483647, 'compression': 'none'},
-                              'subscribe', 'joint_states:1'))
+        self.c.send(
+            ros_sharp(
+                {
+                    'topic': 'joint_states',
+                    'type': 'sensor_msgs/JointState',
+                    'throttle_rate': 0,
+                    'queue_length': 1,
+                    'fragment_size': 2147483647,
+                    'compression': 'none',
+                },
+                'subscribe',
+                'joint_states:1',
+            )
+        )
         self.assertTrue(wait_for(lambda: BRIDGE in master_nodes_on('/joint_states', 'sub')))
         time.sleep(0.5)
-        pub.publish(JointState(name=['shoulder_pan_joint'], position=[1.5], velocity=[0.0],
-                               effort=[float('nan')]))
+        pub.publish(JointState(name=['shoulder_pan_joint'], position=[1.5], velocity=[0.0], effort=[float('nan')]))
         d = self.c.recv(op='publish')
         self.assertEqual(d['topic'], 'joint_states')  # exactly the string ROS# subscribed with
         self.assertEqual(d['msg']['position'], [1.5])
@@ -128,9 +174,18 @@ class RosSharpClient(ClassSetupTestCase):
         self.assertNotIn('id', d)
 
     def test_call_get_param_echoes_id(self):
-        self.c.send(ros_sharp({'service': '/rosapi/get_param', 'args': {'name': 'robot_description', 'default': ''},
-                               'fragment_size': 2147483647, 'compression': 'none'},
-                              'call_service', '/rosapi/get_param:7'))
+        self.c.send(
+            ros_sharp(
+                {
+                    'service': '/rosapi/get_param',
+                    'args': {'name': 'robot_description', 'default': ''},
+                    'fragment_size': 2147483647,
+                    'compression': 'none',
+                },
+                'call_service',
+                '/rosapi/get_param:7',
+            )
+        )
         d = self.c.recv(op='service_response')
         self.assertEqual(d['id'], '/rosapi/get_param:7')
         self.assertEqual(d['service'], '/rosapi/get_param')
@@ -143,9 +198,13 @@ class RosSharpClient(ClassSetupTestCase):
         self.c.send(ros_sharp({'topic': '/system_mode', 'type': 'std_msgs/String'}, 'advertise', '/system_mode'))
 
         def pump():
-            self.c.send(ros_sharp({'topic': '/system_mode', 'msg': {'data': 'manipulating/grasping'}},
-                                  'publish', '/system_mode'))
+            self.c.send(
+                ros_sharp(
+                    {'topic': '/system_mode', 'msg': {'data': 'manipulating/grasping'}}, 'publish', '/system_mode'
+                )
+            )
             return bool(got)
+
         self.assertTrue(wait_for(pump, 10, 0.1))
         self.assertEqual(got[-1].data, 'manipulating/grasping')
 
@@ -165,8 +224,14 @@ class RosSharpClient(ClassSetupTestCase):
         refused = [
             (ros_sharp({'topic': '/joint_speed', 'type': 'trajectory_msgs/JointTrajectory'}, 'advertise', 'a1'), 'a1'),
             (ros_sharp({'topic': '/SModelRobotOutput', 'msg': {}}, 'publish', 'p1'), 'p1'),
-            (ros_sharp({'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion', 'queue_length': 1},
-                       'subscribe', 's1'), 's1'),
+            (
+                ros_sharp(
+                    {'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion', 'queue_length': 1},
+                    'subscribe',
+                    's1',
+                ),
+                's1',
+            ),
             (ros_sharp({'topic': '/joint_speed', 'queue_length': 1}, 'subscribe', 's2'), 's2'),
             (ros_sharp({'service': '/rosout/get_loggers', 'args': {}}, 'call_service', 'c1'), 'c1'),
             (ros_sharp({'service': '/unity/srv', 'type': 'std_srvs/SetBool'}, 'advertise_service', 'v1'), 'v1'),
@@ -181,14 +246,22 @@ class RosSharpClient(ClassSetupTestCase):
         self.assertNotIn(BRIDGE, master_nodes_on('/SModelRobotOutput', 'pub'))
 
     def test_malformed_input_gets_status_and_connection_survives(self):
-        frames = [b'\xff\xfe\xfd', b'{"op":"publish",', '{"topic":"/system_mode"}', '{"op":"warp","id":"w"}',
-                  '{"op":"advertise","topic":"/system_mode","type":"no/SuchType"}',
-                  '{"op":"advertise","topic":"/system_mode","type":42}',
-                  '{"op":"subscribe","topic":"/joint_states","queue_length":"one"}',
-                  '{"op":"publish","topic":"/leap_motion_input","msg":{"lmc_frame_id":1.5}}',
-                  '{"op":"publish","topic":"/leap_motion_input","msg":{"right_hand":{"roll":NaN}}}',
-                  '{"op":"fragment","id":"f","data":"x","num":9,"total":2}',
-                  '{"op":"service_response","id":"x","service":"/s","result":true,"values":{}}', '[]', '"s"', 'null']
+        frames = [
+            b'\xff\xfe\xfd',
+            b'{"op":"publish",',
+            '{"topic":"/system_mode"}',
+            '{"op":"warp","id":"w"}',
+            '{"op":"advertise","topic":"/system_mode","type":"no/SuchType"}',
+            '{"op":"advertise","topic":"/system_mode","type":42}',
+            '{"op":"subscribe","topic":"/joint_states","queue_length":"one"}',
+            '{"op":"publish","topic":"/leap_motion_input","msg":{"lmc_frame_id":1.5}}',
+            '{"op":"publish","topic":"/leap_motion_input","msg":{"right_hand":{"roll":NaN}}}',
+            '{"op":"fragment","id":"f","data":"x","num":9,"total":2}',
+            '{"op":"service_response","id":"x","service":"/s","result":true,"values":{}}',
+            '[]',
+            '"s"',
+            'null',
+        ]
         self.c.send(ros_sharp({'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion'}, 'advertise', 'a'))
         got = []
         rospy.Subscriber('/leap_motion_input', Human_Orion, got.append)
@@ -202,17 +275,59 @@ class RosSharpClient(ClassSetupTestCase):
         self.assertEqual(got, [])  # none of the bad hand frames reached ROS
 
     @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
-    @given(st.lists(st.one_of(
-        st.binary(max_size=300),
-        st.text(max_size=300),
-        st.dictionaries(st.sampled_from(['op', 'id', 'topic', 'type', 'msg', 'service', 'args', 'queue_length',
-                                         'fragment_size', 'data', 'num', 'total', 'values', 'result']),
-                        st.one_of(st.sampled_from(['publish', 'advertise', 'subscribe', 'call_service', 'fragment',
-                                                   'service_response', '/leap_motion_input', '/system_mode',
-                                                   'rain_unity/Human_orion', 'std_msgs/String', '/rosapi/topics']),
-                                  st.integers(), st.floats(), st.none(), st.booleans(),
-                                  st.dictionaries(st.text(max_size=5), st.integers(), max_size=3)),
-                        max_size=8).map(lambda d: json.dumps(d).encode())), min_size=1, max_size=8))
+    @given(
+        st.lists(
+            st.one_of(
+                st.binary(max_size=300),
+                st.text(max_size=300),
+                st.dictionaries(
+                    st.sampled_from(
+                        [
+                            'op',
+                            'id',
+                            'topic',
+                            'type',
+                            'msg',
+                            'service',
+                            'args',
+                            'queue_length',
+                            'fragment_size',
+                            'data',
+                            'num',
+                            'total',
+                            'values',
+                            'result',
+                        ]
+                    ),
+                    st.one_of(
+                        st.sampled_from(
+                            [
+                                'publish',
+                                'advertise',
+                                'subscribe',
+                                'call_service',
+                                'fragment',
+                                'service_response',
+                                '/leap_motion_input',
+                                '/system_mode',
+                                'rain_unity/Human_orion',
+                                'std_msgs/String',
+                                '/rosapi/topics',
+                            ]
+                        ),
+                        st.integers(),
+                        st.floats(),
+                        st.none(),
+                        st.booleans(),
+                        st.dictionaries(st.text(max_size=5), st.integers(), max_size=3),
+                    ),
+                    max_size=8,
+                ).map(lambda d: json.dumps(d).encode()),
+            ),
+            min_size=1,
+            max_size=8,
+        )
+    )
     def test_fuzz_frames_over_the_wire(self, frames):
         for f in frames:
             self.c.send(f)
@@ -232,8 +347,18 @@ class RosSharpClient(ClassSetupTestCase):
             clients = [Client(self.port) for _ in range(4)]
             self.assertTrue(wait_for(lambda: self.counts[-1] == base + 4))
             for i, c in enumerate(clients):
-                c.send(ros_sharp({'topic': '/teleop/state', 'type': 'std_msgs/String', 'queue_length': 1,
-                                  'fragment_size': 2147483647}, 'subscribe', f'/teleop/state:{i}'))
+                c.send(
+                    ros_sharp(
+                        {
+                            'topic': '/teleop/state',
+                            'type': 'std_msgs/String',
+                            'queue_length': 1,
+                            'fragment_size': 2147483647,
+                        },
+                        'subscribe',
+                        f'/teleop/state:{i}',
+                    )
+                )
             self.assertTrue(wait_for(lambda: BRIDGE in master_nodes_on('/teleop/state', 'sub')))
             time.sleep(0.5)
             pub.publish(String(data=f'round {rnd}'))
@@ -244,9 +369,9 @@ class RosSharpClient(ClassSetupTestCase):
             self.assertTrue(wait_for(lambda: self.counts[-1] == base))
             self.assertTrue(wait_for(lambda: BRIDGE not in master_nodes_on('/teleop/state', 'sub')))
 
-
     def test_auth_op_when_enabled(self):
         from hand_teleop_bridge import auth
+
         port = bridge_port('/auth_bridge')
         probe = ros_sharp({'service': '/rosapi/get_time', 'args': {}}, 'call_service', 'probe')
         c = Client(port)  # no auth: refused and disconnected
@@ -257,25 +382,56 @@ class RosSharpClient(ClassSetupTestCase):
             c.recv(timeout=3)
         c = Client(port)  # wrong mac: refused
         t = time.time()
-        c.send(json.dumps({'op': 'auth', 'mac': '0' * 128, 'client': '127.0.0.1', 'dest': 'bridge', 'rand': 'r',
-                           't': t, 'level': 'user', 'end': t + 60}))
+        c.send(
+            json.dumps(
+                {
+                    'op': 'auth',
+                    'mac': '0' * 128,
+                    'client': '127.0.0.1',
+                    'dest': 'bridge',
+                    'rand': 'r',
+                    't': t,
+                    'level': 'user',
+                    'end': t + 60,
+                }
+            )
+        )
         self.assertIn('mac does not match', c.recv(op='status')['msg'])
         c = Client(port)  # right mac: served
         mac = auth.make_mac('test-secret', '127.0.0.1', 'bridge', 'r2', t, 'user', t + 60)
-        c.send(json.dumps({'op': 'auth', 'mac': mac, 'client': '127.0.0.1', 'dest': 'bridge', 'rand': 'r2',
-                           't': t, 'level': 'user', 'end': t + 60}))
+        c.send(
+            json.dumps(
+                {
+                    'op': 'auth',
+                    'mac': mac,
+                    'client': '127.0.0.1',
+                    'dest': 'bridge',
+                    'rand': 'r2',
+                    't': t,
+                    'level': 'user',
+                    'end': t + 60,
+                }
+            )
+        )
         c.send(probe)
         self.assertEqual(c.recv(op='service_response')['id'], 'probe')
         c.close()
 
     def test_bad_parameter_refuses_start_naming_it(self):
         import subprocess
-        for args, name in ((['_port:=70000'], 'port'), (['_json_nonfinite:=zero'], 'json_nonfinite'),
-                           (['_publish_glob:=[x]'], 'publish_glob')):
+
+        for args, name in (
+            (['_port:=70000'], 'port'),
+            (['_json_nonfinite:=zero'], 'json_nonfinite'),
+            (['_publish_glob:=[x]'], 'publish_glob'),
+        ):
             # a node start: no deadline of its own (bridge_rostest.py); a bridge that does not exit
             # fails by the .test's time-limit
-            p = subprocess.run(['rosrun', 'hand_teleop_bridge', 'bridge_node.py', '__name:=bad_bridge'] + args,
-                               capture_output=True, text=True)
+            p = subprocess.run(
+                ['rosrun', 'hand_teleop_bridge', 'bridge_node.py', '__name:=bad_bridge'] + args,
+                capture_output=True,
+                text=True,
+            )
             self.assertEqual(p.returncode, 1, p.stdout + p.stderr)
             self.assertIn(name, p.stdout + p.stderr)
             for key in rospy.get_param_names():  # keep the next run clean

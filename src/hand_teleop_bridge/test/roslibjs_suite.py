@@ -3,6 +3,7 @@
 and provides its ROS side: /joint_states and /camera1/image/compressed publishers, a Human_Orion
 echo (/test/echo_in -> /teleop/echo_out), /test/set_flag, and /test/call_js_service which calls
 the service the JS client provides (/test/js_service) through ROS. Run by test/roslibjs_suite.test."""
+
 import os
 import re
 import subprocess
@@ -10,10 +11,10 @@ import unittest
 
 import rospy
 import rostest
+from bridge_rostest import bridge_port
 from sensor_msgs.msg import CompressedImage, JointState
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 
-from bridge_rostest import bridge_port
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
@@ -32,6 +33,7 @@ class RoslibjsSuite(unittest.TestCase):
         def relay(_req):
             r = rospy.ServiceProxy('/test/js_service', SetBool)(False)
             return TriggerResponse(success=r.success, message=r.message)
+
         rospy.Service('/test/call_js_service', Trigger, relay)
         image = bytearray(i % 256 for i in range(1024))
         image[0:2] = b'\xff\xd8'
@@ -39,13 +41,21 @@ class RoslibjsSuite(unittest.TestCase):
         def tick(_event):
             js.publish(JointState(name=['shoulder_pan_joint', 'shoulder_lift_joint'], position=[0.25, -0.5]))
             cam.publish(CompressedImage(format='jpeg', data=bytes(image)))
+
         rospy.Timer(rospy.Duration(0.05), tick)
-        port = bridge_port(BRIDGE)   # no deadline of its own (bridge_rostest.py says why)
-        self.assertTrue(os.path.isdir(os.path.join(JS_DIR, 'node_modules', 'roslib')),
-                        'run `npm ci` in src/hand_teleop_bridge/test/js first')
+        port = bridge_port(BRIDGE)  # no deadline of its own (bridge_rostest.py says why)
+        self.assertTrue(
+            os.path.isdir(os.path.join(JS_DIR, 'node_modules', 'roslib')),
+            'run `npm ci` in src/hand_teleop_bridge/test/js first',
+        )
         # node's start has no deadline of its own (bridge_rostest.py); the .test's time-limit bounds it
-        proc = subprocess.run(['node', '--test', '--test-reporter=spec', 'roslibjs_suite.mjs'], cwd=JS_DIR,
-                              env=dict(os.environ, BRIDGE_PORT=str(port)), capture_output=True, text=True)
+        proc = subprocess.run(
+            ['node', '--test', '--test-reporter=spec', 'roslibjs_suite.mjs'],
+            cwd=JS_DIR,
+            env=dict(os.environ, BRIDGE_PORT=str(port)),
+            capture_output=True,
+            text=True,
+        )
         print(proc.stdout[-6000:])
         print(proc.stderr[-3000:])
         self.assertEqual(proc.returncode, 0, 'roslibjs suite failed:\n' + proc.stdout[-3000:] + proc.stderr[-2000:])

@@ -3,17 +3,18 @@
 JointState, CompressedImage), service calls both ways, params, rosapi helpers, several clients,
 reconnect and cleanup on disconnect. Run by test/roslibpy_suite.test. Connecting has no deadline
 of its own (bridge_rostest.py says why)."""
+
 import base64
 import time
 
-import roslibpy
 import rosgraph
+import roslibpy
 import rospy
 import rostest
+from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from sensor_msgs.msg import CompressedImage, JointState
 from std_srvs.srv import SetBool, SetBoolResponse
 
-from bridge_rostest import ClassSetupTestCase, bridge_port, master_nodes_on, wait_for
 from hand_teleop_msgs.msg import Human_Orion
 
 BRIDGE = '/hand_teleop_bridge'
@@ -21,7 +22,7 @@ BRIDGE = '/hand_teleop_bridge'
 
 def connect():
     ros = roslibpy.Ros('127.0.0.1', bridge_port())
-    ros.run(timeout=None)   # autobahn drops a handshake stalled 5 s and roslibpy dials again
+    ros.run(timeout=None)  # autobahn drops a handshake stalled 5 s and roslibpy dials again
     assert ros.is_connected
     return ros
 
@@ -49,6 +50,7 @@ class RoslibpySuite(ClassSetupTestCase):
         def pump():
             pub.publish(JointState(name=names, position=[0.5, -1.25], velocity=[0.0, 0.1], effort=[]))
             return bool(got)
+
         self.assertTrue(wait_for(pump, 10, 0.05))
         m = got[-1]
         self.assertEqual(m['name'], names)
@@ -61,13 +63,22 @@ class RoslibpySuite(ClassSetupTestCase):
         rospy.Subscriber('/leap_motion_input', Human_Orion, got.append)
         topic = roslibpy.Topic(self.ros, '/leap_motion_input', 'hand_teleop_msgs/Human_Orion')
         topic.advertise()
-        msg = {'header': {'frame_id': 'Unity'}, 'lmc_frame_id': 77, 'nr_of_hands': 1,
-               'right_hand': {'is_present': True, 'grab_strength': 0.75, 'palm_velocity': [0.1, 0.2, 0.3],
-                              'palm_center': {'x': 0.01, 'y': 0.25, 'z': 0.1}}}
+        msg = {
+            'header': {'frame_id': 'Unity'},
+            'lmc_frame_id': 77,
+            'nr_of_hands': 1,
+            'right_hand': {
+                'is_present': True,
+                'grab_strength': 0.75,
+                'palm_velocity': [0.1, 0.2, 0.3],
+                'palm_center': {'x': 0.01, 'y': 0.25, 'z': 0.1},
+            },
+        }
 
         def pump():
             topic.publish(roslibpy.Message(msg))
             return bool(got)
+
         self.assertTrue(wait_for(pump, 10, 0.1))
         m = got[-1]
         self.assertEqual(m.lmc_frame_id, 77)
@@ -79,7 +90,7 @@ class RoslibpySuite(ClassSetupTestCase):
         topic.unadvertise()
 
     def test_compressed_image_both_ways(self):
-        jpeg = bytes([0xff, 0xd8, 0xff, 0xe0]) + bytes(range(256)) * 20 + bytes([0xff, 0xd9])
+        jpeg = bytes([0xFF, 0xD8, 0xFF, 0xE0]) + bytes(range(256)) * 20 + bytes([0xFF, 0xD9])
         pub = rospy.Publisher('/camera1/image/compressed', CompressedImage, queue_size=2)
         got = []
         sub = roslibpy.Topic(self.ros, '/camera1/image/compressed', 'sensor_msgs/CompressedImage')
@@ -88,6 +99,7 @@ class RoslibpySuite(ClassSetupTestCase):
         def pump():
             pub.publish(CompressedImage(format='jpeg', data=jpeg))
             return bool(got)
+
         self.assertTrue(wait_for(pump, 10, 0.1))
         self.assertEqual(base64.b64decode(got[-1]['data']), jpeg)
         self.assertEqual(got[-1]['format'], 'jpeg')
@@ -100,6 +112,7 @@ class RoslibpySuite(ClassSetupTestCase):
         def pump2():
             out.publish(roslibpy.Message({'format': 'png', 'data': base64.b64encode(jpeg).decode()}))
             return bool(back)
+
         self.assertTrue(wait_for(pump2, 10, 0.1))
         self.assertEqual(back[-1].data, jpeg)
         out.unadvertise()
@@ -123,6 +136,7 @@ class RoslibpySuite(ClassSetupTestCase):
             resp['success'] = not req['data']
             resp['message'] = 'from roslibpy'
             return True
+
         svc.advertise(handler)
         rospy.wait_for_service('/test/unity_service', 10)
         proxy = rospy.ServiceProxy('/test/unity_service', SetBool)
@@ -130,8 +144,14 @@ class RoslibpySuite(ClassSetupTestCase):
         self.assertTrue(r.success)
         self.assertEqual(r.message, 'from roslibpy')
         svc.unadvertise()
-        self.assertTrue(wait_for(lambda: not rosgraph.Master('/t').getSystemState()[2]
-                                 or '/test/unity_service' not in [s for s, _ in rosgraph.Master('/t').getSystemState()[2]]))
+        self.assertTrue(
+            wait_for(
+                lambda: (
+                    not rosgraph.Master('/t').getSystemState()[2]
+                    or '/test/unity_service' not in [s for s, _ in rosgraph.Master('/t').getSystemState()[2]]
+                )
+            )
+        )
 
     def test_params(self):
         p = roslibpy.Param(self.ros, '/test/gain')
@@ -185,6 +205,7 @@ class RoslibpySuite(ClassSetupTestCase):
         def pump():
             pub.publish(JointState(name=['x']))
             return all(got)
+
         self.assertTrue(wait_for(pump, 10, 0.1))
         for c in clients:
             c.close()
@@ -192,6 +213,7 @@ class RoslibpySuite(ClassSetupTestCase):
     def test_reconnect_and_cleanup_on_disconnect(self):
         counts = []
         from std_msgs.msg import Int32
+
         rospy.Subscriber(BRIDGE + '/client_count', Int32, lambda m: counts.append(m.data))
         # only the suite's own client is connected once earlier tests' closes are processed
         self.assertTrue(wait_for(lambda: bool(counts) and counts[-1] == 1))
@@ -206,9 +228,10 @@ class RoslibpySuite(ClassSetupTestCase):
             adv = roslibpy.Topic(c, '/test/owned_by_client', 'std_msgs/String')
             adv.advertise()
 
-            def pump():
+            def pump(attempt=attempt, got=got):
                 pub.publish(JointState(name=[str(attempt)]))
                 return bool(got)
+
             self.assertTrue(wait_for(pump, 10, 0.1))
             self.assertTrue(wait_for(lambda: master_nodes_on('/test/owned_by_client', 'pub') == [BRIDGE]))
             c.close()

@@ -6,15 +6,16 @@ over HTTP on ~address:~port. The page itself talks to ROS only through the rosbr
 Parameters: config/console.yaml (hand_teleop_console.console_params). Writes the bound port to
 ~actual_port (useful with ~port 0).
 """
+
 import os
 import sys
 
 import rospy
 
-from hand_teleop_console import console_params
-from hand_teleop_console.http_server import ConsoleServer, missing_vendor_files
 from hand_teleop_common import node_runner
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_console import console_params
+from hand_teleop_console.http_server import ConsoleServer, missing_vendor_files
 
 # nodes/ in the source package, <prefix>/lib/hand_teleop_console when installed.
 NODE_DIR = os.path.dirname(os.path.realpath(__file__))
@@ -43,16 +44,20 @@ def main():
     pkg = package_dir()
     web = os.path.join(pkg, 'web')
     if not os.path.isfile(os.path.join(web, 'index.html')):
-        rospy.logfatal('%s: no web/index.html under %s (package not built or installed completely)',
-                       rospy.get_name(), pkg)
+        rospy.logfatal(
+            '%s: no web/index.html under %s (package not built or installed completely)', rospy.get_name(), pkg
+        )
         sys.exit(1)
     node_modules = os.path.join(pkg, 'node_modules')
     missing = missing_vendor_files(node_modules)
     if missing:
-        rospy.logerr('%s: npm files missing under %s (run `npm ci` there or scripts/bootstrap.sh): %s; '
-                     'the page will not work', rospy.get_name(), node_modules, ', '.join(missing))
-    server = ConsoleServer(web, node_modules, console_params.page_config(p),
-                           address=p.address, port=p.port, log=_log)
+        rospy.logerr(
+            '%s: npm files missing under %s (run `npm ci` there or scripts/bootstrap.sh): %s; the page will not work',
+            rospy.get_name(),
+            node_modules,
+            ', '.join(missing),
+        )
+    server = ConsoleServer(web, node_modules, console_params.page_config(p), address=p.address, port=p.port, log=_log)
     port = node_runner.listen_with_retry(server.start, p.address, p.port, p.retry_startup_delay)
     if port is None:
         return

@@ -9,19 +9,20 @@ hand_teleop_control.gesture_mode). Publishes /system_mode
 Sub: /leap_motion_input (hand_teleop_msgs/Human_Orion).
 Pub: /system_mode, ~status (hand_teleop_msgs/GestureStatus).
 """
+
 import sys
 import threading
 import time
 
 import rospy
-from hand_teleop_msgs.msg import GestureStatus, Human_Orion
 from std_msgs.msg import String
 
-from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner
-from hand_teleop_common.vocabulary import HAND_TOPIC, SYSTEM_MODE_TOPIC
-from hand_teleop_control.gesture_mode import GestureModeSelector
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_common.vocabulary import HAND_TOPIC, SYSTEM_MODE_TOPIC
+from hand_teleop_control import control_params as cp
+from hand_teleop_control.gesture_mode import GestureModeSelector
+from hand_teleop_msgs.msg import GestureStatus, Human_Orion
 
 
 class GestureModeNode:

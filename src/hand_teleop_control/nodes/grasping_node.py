@@ -15,22 +15,23 @@ Sub: /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_msgs/S
      /teleop/software_stop (std_msgs/Bool), /teleop/gripper_command (std_msgs/String).
 Pub: /SModelRobotOutput (hand_teleop_msgs/SModel_robot_output), ~status (hand_teleop_msgs/GraspStatus).
 """
+
 import sys
 import threading
 import time
 from collections import deque
 
 import rospy
-from hand_teleop_msgs.msg import EventCount, GraspStatus, Human_Orion, SModel_robot_output
 from std_msgs.msg import Bool, String
 
-from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner
+from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_common.vocabulary import HAND_TOPIC, MANIPULATING, SOFTWARE_STOP_TOPIC, SYSTEM_MODE_TOPIC
+from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import GraspController
 from hand_teleop_control.grasp_policy import GRIPPER_COMMANDS, GraspPolicy
 from hand_teleop_control.hand_mapping import hand_of
-from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_msgs.msg import EventCount, GraspStatus, Human_Orion, SModel_robot_output
 
 
 class GraspingNode:
@@ -47,7 +48,7 @@ class GraspingNode:
         self.wake = threading.Event()
         self._hand = None
         self._mode = ''
-        self._stop = False            # software stop engaged (latched until a false arrives)
+        self._stop = False  # software stop engaged (latched until a false arrives)
         self._commands = deque(maxlen=10)
         self.pub = rospy.Publisher('/SModelRobotOutput', SModel_robot_output, queue_size=1, tcp_nodelay=True)
         self.status_pub = rospy.Publisher('~status', GraspStatus, queue_size=1)
@@ -90,7 +91,7 @@ class GraspingNode:
             if hand is not None:
                 try:
                     self._handle(hand, mode, stopped)
-                except Exception as e:       # bad input must not kill the node; the gripper holds
+                except Exception as e:  # bad input must not kill the node; the gripper holds
                     rospy.logerr_throttle(1.0, 'grasping_node: dropped a frame: %r' % (e,))
                     self.policy.count('internal_error')
             for c in commands:
@@ -99,15 +100,19 @@ class GraspingNode:
                 except Exception as e:
                     rospy.logerr_throttle(1.0, 'grasping_node: dropped a gripper command: %r' % (e,))
                     self.policy.count('internal_error')
-                next_status = now            # report the outcome at once
+                next_status = now  # report the outcome at once
             if now >= next_status:
                 next_status = now + 1.0
                 self.status_pub.publish(self._status(mode, stopped, now))
 
     def _status(self, mode, stopped, now):
         p = self.policy
-        msg = GraspStatus(mode=mode, active=mode == MANIPULATING and not stopped, software_stop=stopped,
-                          hand_driving=p.hand_driving(mode, stopped, now))
+        msg = GraspStatus(
+            mode=mode,
+            active=mode == MANIPULATING and not stopped,
+            software_stop=stopped,
+            hand_driving=p.hand_driving(mode, stopped, now),
+        )
         msg.header.stamp = rospy.Time.now()
         if p.last_command is not None:
             msg.hand_commanded = True
@@ -127,14 +132,16 @@ class GraspingNode:
         elif self.policy.last_gripper_command.reason == 'hand_driving':
             rospy.logwarn('grasping_node: gripper command %r ignored: the hand drives the gripper', cmd)
         else:
-            rospy.logerr('grasping_node: unknown gripper command %r (expected one of %s); nothing sent',
-                         cmd[:40] if isinstance(cmd, str) else cmd, ', '.join(GRIPPER_COMMANDS))
+            rospy.logerr(
+                'grasping_node: unknown gripper command %r (expected one of %s); nothing sent',
+                cmd[:40] if isinstance(cmd, str) else cmd,
+                ', '.join(GRIPPER_COMMANDS),
+            )
 
     def _handle(self, hand, mode, stopped):
         msg, t_arr = hand
         h = hand_of(msg, self.ns.hand)
-        regs = self.policy.on_hand(bool(h.is_present), h.grab_strength, msg.header.stamp.to_sec(), t_arr,
-                                   mode, stopped)
+        regs = self.policy.on_hand(bool(h.is_present), h.grab_strength, msg.header.stamp.to_sec(), t_arr, mode, stopped)
         if regs is not None:
             self.pub.publish(SModel_robot_output(**regs))
 

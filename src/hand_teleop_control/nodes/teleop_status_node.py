@@ -10,19 +10,20 @@ Sub: /reaching_node/status, /manipulating_node/status (hand_teleop_msgs/ArmStatu
 Pub: /teleop/status (hand_teleop_msgs/TeleopStatus) at ~status_rate and at once when the mode, the
      software stop or object_detected changes (a Unity client can play the grasp cue on the edge).
 """
+
 import threading
 import time
 
 import rospy
-from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from hand_teleop_common import node_runner
-from hand_teleop_common.vocabulary import JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
-from hand_teleop_gripper.robotiq_registers import STATUS_FIELDS
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_common.vocabulary import JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
 from hand_teleop_control.teleop_status import StatusConfig, TeleopStatusAggregator, next_publication, param_specs
+from hand_teleop_gripper.robotiq_registers import STATUS_FIELDS
+from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_input, TeleopStatus
 
 ARM_NODES = ('/reaching_node', '/manipulating_node')
 
@@ -45,7 +46,7 @@ class TeleopStatusNode:
         try:
             with self.lock:
                 urgent = fn(*args, time.monotonic())
-        except Exception as e:          # bad input never kills the node
+        except Exception as e:  # bad input never kills the node
             rospy.logerr_throttle(5.0, 'teleop_status_node: dropped an input: %r' % (e,))
             return
         if urgent:
@@ -80,7 +81,7 @@ class TeleopStatusNode:
             try:
                 self.pub.publish(msg)
             except rospy.ROSException:
-                break                     # shutting down
+                break  # shutting down
             next_pub = next_publication(next_pub, period, now)
 
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """rostest: nodes given a bad parameter refuse to start (exit), so nothing advertises their outputs."""
+
 import time
 import unittest
 
@@ -11,7 +12,7 @@ import rostest
 class BadParamsTest(unittest.TestCase):
     def test_nodes_refuse_to_start(self):
         rospy.init_node('bad_params_test')
-        time.sleep(4.0)         # give the nodes time to start (and exit)
+        time.sleep(4.0)  # give the nodes time to start (and exit)
         master = rosgraph.Master('/bad_params_test')
         pubs = {t: n for t, n in master.getSystemState()[0]}
         for topic in ('/joint_speed_temp', '/SModelRobotOutput', '/system_mode'):

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: launch/control.launch starts all four nodes with their YAMLs, each advertising its
 outputs, and only the node of the active mode commands /joint_speed_temp."""
+
 import time
 import unittest
 
@@ -8,8 +9,21 @@ import numpy as np
 import rosgraph
 import rospy
 import rostest
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, fist, hand_publisher, mode_publisher, set_mode,
-                               speed_steps, stream, wait_connected, wait_for)
+
+from hand_teleop_testing.teleop_test_utils import (
+    MANIP,
+    REACHING,
+    STEP_MAX,
+    FakeArm,
+    fist,
+    hand_publisher,
+    mode_publisher,
+    set_mode,
+    speed_steps,
+    stream,
+    wait_connected,
+    wait_for,
+)
 
 
 class ControlLaunchTest(unittest.TestCase):
@@ -19,9 +33,14 @@ class ControlLaunchTest(unittest.TestCase):
 
         def pubs():
             return {t: set(n) for t, n in master.getSystemState()[0]}
-        want = {'/joint_speed_temp': {'/reaching_node', '/manipulating_node'},
-                '/SModelRobotOutput': {'/grasping_node'}, '/system_mode': {'/gesture_mode_node'},
-                '/reaching_node/status': {'/reaching_node'}, '/manipulating_node/status': {'/manipulating_node'}}
+
+        want = {
+            '/joint_speed_temp': {'/reaching_node', '/manipulating_node'},
+            '/SModelRobotOutput': {'/grasping_node'},
+            '/system_mode': {'/gesture_mode_node'},
+            '/reaching_node/status': {'/reaching_node'},
+            '/manipulating_node/status': {'/manipulating_node'},
+        }
         self.assertTrue(wait_for(lambda: all(want[t] <= pubs().get(t, set()) for t in want), 30.0), pubs())
 
         arm = FakeArm()
@@ -61,6 +80,7 @@ class ControlLaunchTest(unittest.TestCase):
         self.assertTrue(before, 'no reaching command before the hand-over')
         gap = min(np.max(np.abs(cmds[first][1] - v)) for v in before)
         self.assertLessEqual(gap, 2 * STEP_MAX, 'speed jump at the mode switch: %.3f rad/s' % gap)
+
 
 if __name__ == '__main__':
     rostest.rosrun('hand_teleop_control', 'control_launch', ControlLaunchTest)

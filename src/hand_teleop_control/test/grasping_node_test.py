@@ -2,15 +2,26 @@
 """rostest of grasping_node wiring: /SModelRobotOutput only in manipulating/grasping mode, position
 request follows f_P(grab) (0 below c2, 255 at a fist), speed from the grab speed within 0..255 with
 the floor, rACT = rGTO = 1 and the configured force; hand lost -> no command (gripper holds)."""
+
 import time
 import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import SModel_robot_output
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, Recorder, hand_publisher, human, left_hand, mode_publisher, set_mode,
-                               stream, wait_connected)
+from hand_teleop_msgs.msg import SModel_robot_output
+from hand_teleop_testing.teleop_test_utils import (
+    MANIP,
+    REACHING,
+    Recorder,
+    hand_publisher,
+    human,
+    left_hand,
+    mode_publisher,
+    set_mode,
+    stream,
+    wait_connected,
+)
 
 
 class GraspingNodeTest(unittest.TestCase):
@@ -32,7 +43,7 @@ class GraspingNodeTest(unittest.TestCase):
         set_mode(self.mode_pub, MANIP, 0.1)
         t1 = time.monotonic()
         stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.05))
-        stream(self.hand_pub, 1.0, lambda el: left_hand(grab=0.05 + 0.95 * el))     # close over 1 s
+        stream(self.hand_pub, 1.0, lambda el: left_hand(grab=0.05 + 0.95 * el))  # close over 1 s
         stream(self.hand_pub, 0.3, lambda el: left_hand(grab=1.0))
         msgs = self.out.since(t1)
         self.assertGreater(len(msgs), 100)

@@ -4,19 +4,30 @@ the documented registers; open / close are ignored (event gripper_command_ignore
 while the hand drives the gripper (manipulating mode, hand present) but accepted once the hand is
 gone or the software stop is engaged; activate and reset are always sent; an unknown command is
 reported and sends nothing."""
+
 import time
 import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import GraspStatus, SModel_robot_output
 from std_msgs.msg import Bool, String
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, Recorder, events_of, hand_publisher, left_hand,
-                                                   mode_publisher, set_mode, status_of, stream, wait_connected,
-                                                   wait_for)
+from hand_teleop_msgs.msg import GraspStatus, SModel_robot_output
+from hand_teleop_testing.teleop_test_utils import (
+    MANIP,
+    Recorder,
+    events_of,
+    hand_publisher,
+    left_hand,
+    mode_publisher,
+    set_mode,
+    status_of,
+    stream,
+    wait_connected,
+    wait_for,
+)
 
-POSITION_MAX, FORCE, COMMAND_SPEED = 255, 100, 128      # config/grasping.yaml
+POSITION_MAX, FORCE, COMMAND_SPEED = 255, 100, 128  # config/grasping.yaml
 
 
 class GripperCommandTest(unittest.TestCase):
@@ -29,8 +40,7 @@ class GripperCommandTest(unittest.TestCase):
         cls.cmd_pub = rospy.Publisher('/teleop/gripper_command', String, queue_size=10)
         cls.stop_pub = rospy.Publisher('/teleop/software_stop', Bool, queue_size=5)
         cls.mode_pub = mode_publisher()
-        wait_connected('grasping_node', cls.hand_pub, cls.cmd_pub, cls.stop_pub, cls.mode_pub, cls.out.sub,
-                       settle=0.3)
+        wait_connected('grasping_node', cls.hand_pub, cls.cmd_pub, cls.stop_pub, cls.mode_pub, cls.out.sub, settle=0.3)
 
     def command(self, c, expect_message=True):
         t0 = time.monotonic()
@@ -62,7 +72,7 @@ class GripperCommandTest(unittest.TestCase):
         self.assertEqual((m.rPRA, m.rPRB, m.rPRC), (POSITION_MAX,) * 3)
         self.assertEqual((m.rSPA, m.rSPB, m.rSPC), (COMMAND_SPEED,) * 3)
         self.assertEqual((m.rFRA, m.rFRB, m.rFRC), (FORCE,) * 3)
-        out, _ = self.command('activate')          # keeps the position request: does not open
+        out, _ = self.command('activate')  # keeps the position request: does not open
         self.assertEqual((out[0].rACT, out[0].rGTO, out[0].rPRA), (1, 1, POSITION_MAX))
         out, _ = self.command('open')
         self.assertEqual((out[0].rPRA, out[0].rPRB, out[0].rPRC), (0, 0, 0))
@@ -83,8 +93,10 @@ class GripperCommandTest(unittest.TestCase):
             stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))
         out = self.out.since(t_drive)
         self.assertTrue(out, 'the hand should keep commanding the gripper')
-        self.assertTrue(all(m.rPRA == out[0].rPRA and m.rSPA != COMMAND_SPEED for m in out),
-                        'a console open/close got through while the hand drives: %s' % sorted({m.rPRA for m in out}))
+        self.assertTrue(
+            all(m.rPRA == out[0].rPRA and m.rSPA != COMMAND_SPEED for m in out),
+            'a console open/close got through while the hand drives: %s' % sorted({m.rPRA for m in out}),
+        )
         self.assertTrue(wait_for(lambda: self.events_since(t_drive).get('gripper_command_ignored', 0) >= 2, 2.5))
         st = status_of(self.status, t_drive)
         self.assertTrue(any(s.hand_driving for s in st))
@@ -92,8 +104,10 @@ class GripperCommandTest(unittest.TestCase):
         t_act = time.monotonic()
         self.cmd_pub.publish(String(data='activate'))
         stream(self.hand_pub, 0.3, lambda el: left_hand(grab=0.5))
-        self.assertTrue(wait_for(lambda: self.events_since(t_act).get('gripper_command_activate'), 2.5),
-                        'activate must be sent while the hand drives')
+        self.assertTrue(
+            wait_for(lambda: self.events_since(t_act).get('gripper_command_activate'), 2.5),
+            'activate must be sent while the hand drives',
+        )
 
         # Software stop: the hand does not drive, close is accepted.
         self.stop_pub.publish(Bool(data=True))

@@ -2,6 +2,7 @@
 """rostest of manipulating_node wiring: silent in reaching mode; in manipulating/grasping mode the
 tool0 position follows the palm and its orientation follows the hand's change of orientation
 (T = H_k H_{k-1}^-1) in base_link, with an open hand; hand lost -> decelerate to rest."""
+
 import math
 import time
 import unittest
@@ -9,11 +10,25 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import ArmStatus
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, FakeArm, Recorder, all_zero, events_of,
-                                                   hand_publisher, human, left_hand, mode_publisher, rotvec_between,
-                                                   set_mode, status_of, stream, wait_connected)
+from hand_teleop_msgs.msg import ArmStatus
+from hand_teleop_testing.teleop_test_utils import (
+    MANIP,
+    REACHING,
+    FakeArm,
+    Recorder,
+    all_zero,
+    events_of,
+    hand_publisher,
+    human,
+    left_hand,
+    mode_publisher,
+    rotvec_between,
+    set_mode,
+    status_of,
+    stream,
+    wait_connected,
+)
 
 
 def hand(x=0.0, yaw=0.0, grab=0.0):
@@ -67,9 +82,11 @@ class ManipulatingNodeTest(unittest.TestCase):
         # node keeps running and follows again once the input is sane.
         stream(self.hand_pub, 0.3, lambda el: hand(x=0.04, yaw=0.3))
         t2 = time.monotonic()
-        bad = [left_hand(grab=0.0, normal=(float('nan'), -1.0, 0.0)),
-               left_hand(grab=0.0, direction=(0.0, 0.0, 0.0)),
-               left_hand(grab=0.0, x=float('inf'))]
+        bad = [
+            left_hand(grab=0.0, normal=(float('nan'), -1.0, 0.0)),
+            left_hand(grab=0.0, direction=(0.0, 0.0, 0.0)),
+            left_hand(grab=0.0, x=float('inf')),
+        ]
         stream(self.hand_pub, 0.6, lambda el: bad[int(el * 100) % 3])
         cmds = arm.since(t2 + 0.1)
         self.assertTrue(cmds and all(np.all(np.isfinite(c[1])) for c in cmds))

@@ -2,17 +2,33 @@
 """rostest of reaching_node wiring: mode gating, fist-clutched following of the palm
 displacement (direction and magnitude in base_link), clutch release/re-anchor, stale hand and
 stale joint_states -> ramp to zero, 'no arm mode' -> ramp down then silence, ~status (ArmStatus)."""
+
 import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import ArmStatus
 
-from hand_teleop_testing.teleop_test_utils import (MANIP, REACHING, STEP_MAX, FakeArm, Recorder, all_zero, events_of,
-                                                   fist, hand_publisher, mode_publisher, set_mode, speed_steps,
-                                                   status_of, stream, wait_connected, wait_for)
+from hand_teleop_msgs.msg import ArmStatus
+from hand_teleop_testing.teleop_test_utils import (
+    MANIP,
+    REACHING,
+    STEP_MAX,
+    FakeArm,
+    Recorder,
+    all_zero,
+    events_of,
+    fist,
+    hand_publisher,
+    mode_publisher,
+    set_mode,
+    speed_steps,
+    status_of,
+    stream,
+    wait_connected,
+    wait_for,
+)
 
 QD_MAX = np.array([1.0, 1.0, 1.5, 2.0, 2.0, 2.0])
 
@@ -61,7 +77,9 @@ class ReachingNodeTest(unittest.TestCase):
         self.assertTrue(np.all(np.abs(speeds) <= QD_MAX + 1e-9))
         self.assertEqual(cmds[0][4][0], 'shoulder_pan_joint')
         self.assertEqual(len(cmds[0][2]), 6)
-        a_sent = max(rospy.get_param('/reaching_node/speedj_acceleration'), max(rospy.get_param('/reaching_node/a_max')))
+        a_sent = max(
+            rospy.get_param('/reaching_node/speedj_acceleration'), max(rospy.get_param('/reaching_node/a_max'))
+        )
         self.assertEqual(cmds[0][3], [a_sent] * 6)  # max(speedj_acceleration, a_max)
         self.assert_at_rest(t1)
 
@@ -119,8 +137,16 @@ class ReachingNodeTest(unittest.TestCase):
 
         # ~status carries the documented fields.
         st = status_of(self.status, 0.0)[-1]
-        for key in ('mode', 'active', 'clutch_engaged', 'hand_present', 'input_age', 'joint_state_age',
-                    'events', 'latency_p50_ms'):
+        for key in (
+            'mode',
+            'active',
+            'clutch_engaged',
+            'hand_present',
+            'input_age',
+            'joint_state_age',
+            'events',
+            'latency_p50_ms',
+        ):
             self.assertIn(key, st.__slots__)
 
 

@@ -4,17 +4,32 @@ zero within a_max, then goes silent while the hand keeps moving; the stop is lat
 mode message does not release it) until false arrives; on release the arm does not jump (the hand
 re-anchors) and follows the hand again. The grasping node sends nothing while stopped (the gripper
 holds, an open hand does not open it). ~status and /teleop/status report the stop."""
+
 import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_output, TeleopStatus
 from std_msgs.msg import Bool
 
-from hand_teleop_testing.teleop_test_utils import (A_MAX, MANIP, REACHING, STEP_MAX, FakeArm, Recorder, fist, hand_publisher,
-                               mode_publisher, set_mode, status_of, stream, wait_connected, wait_for)
+from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_output, TeleopStatus
+from hand_teleop_testing.teleop_test_utils import (
+    A_MAX,
+    MANIP,
+    REACHING,
+    STEP_MAX,
+    FakeArm,
+    Recorder,
+    fist,
+    hand_publisher,
+    mode_publisher,
+    set_mode,
+    status_of,
+    stream,
+    wait_connected,
+    wait_for,
+)
 
 
 class SoftwareStopTest(unittest.TestCase):
@@ -29,8 +44,9 @@ class SoftwareStopTest(unittest.TestCase):
         cls.grasp_status = Recorder('/grasping_node/status', GraspStatus)
         cls.teleop = Recorder('/teleop/status', TeleopStatus)
         cls.gripper = Recorder('/SModelRobotOutput', SModel_robot_output)
-        wait_connected('the nodes', (cls.hand_pub, 3), (cls.stop_pub, 3), (cls.arm.sub, 2), (cls.mode_pub, 4),
-                       timeout=30.0)
+        wait_connected(
+            'the nodes', (cls.hand_pub, 3), (cls.stop_pub, 3), (cls.arm.sub, 2), (cls.mode_pub, 4), timeout=30.0
+        )
 
     def set_stop(self, on):
         self.stop_pub.publish(Bool(data=on))
@@ -51,6 +67,7 @@ class SoftwareStopTest(unittest.TestCase):
                 t_stop[0] = time.monotonic()
                 self.set_stop(True)
             return fist(0.2 * el)
+
         stream(self.hand_pub, 2.0, moving)
         z_hand = 0.4
         before = [c for c in self.node_cmds(t_move) if c[0] < t_stop[0]]
@@ -65,23 +82,27 @@ class SoftwareStopTest(unittest.TestCase):
         k = int(np.argmax(speeds))
         self.assertLess(after[k][0] - t_stop[0], 0.4, 'the stop took effect late')
         t_b, v_b = after[k][0], np.abs(after[k][1])
-        after = after[k + 1:]
+        after = after[k + 1 :]
         self.assertTrue(after, 'no ramp after the peak')
         v = np.abs(np.array([c[1] for c in after]))
         self.assertTrue(np.all(np.diff(np.vstack([v_b, v]), axis=0) <= 1e-9), '|speed| grew during the ramp')
         for c, vi in zip(after, v):
             drop = np.max(v_b - vi)
-            self.assertLessEqual(drop, A_MAX * (c[0] - t_b) + 2 * STEP_MAX,
-                                 'speed dropped %.3f rad/s in %.3f s (faster than a_max)' % (drop, c[0] - t_b))
+            self.assertLessEqual(
+                drop,
+                A_MAX * (c[0] - t_b) + 2 * STEP_MAX,
+                'speed dropped %.3f rad/s in %.3f s (faster than a_max)' % (drop, c[0] - t_b),
+            )
         self.assertTrue(np.all(after[-1][1] == 0.0), 'the last command must be a zero speed: %s' % after[-1][1])
         # Ramp-down at a_max: from <= qd_max (1.5 rad/s) to 0 takes <= 0.5 s; allow VM stalls.
         self.assertLess(after[-1][0] - t_stop[0], 1.2, 'ramp-down took too long')
         self.assertEqual(self.node_cmds(time.monotonic() - 0.5), [], 'commands while stopped')
         st = status_of(self.status, t_stop[0] + 0.3)
         self.assertTrue(st and all(s.software_stop for s in st), 'reaching_node ~status must report the stop')
-        self.assertTrue(wait_for(lambda: any(m.software_stop and m.arm_at_rest
-                                             for m in self.teleop.since(t_stop[0])), 3.0),
-                        '/teleop/status must report software_stop with the arm at rest')
+        self.assertTrue(
+            wait_for(lambda: any(m.software_stop and m.arm_at_rest for m in self.teleop.since(t_stop[0])), 3.0),
+            '/teleop/status must report software_stop with the arm at rest',
+        )
 
         # Latched: a mode message and more hand motion do not release it.
         set_mode(self.mode_pub, REACHING)
@@ -118,7 +139,7 @@ class SoftwareStopTest(unittest.TestCase):
         self.set_stop(True)
         time.sleep(0.3)
         t1 = time.monotonic()
-        stream(self.hand_pub, 0.8, lambda el: fist(0.0, grab=0.0))       # open hand while stopped
+        stream(self.hand_pub, 0.8, lambda el: fist(0.0, grab=0.0))  # open hand while stopped
         self.assertEqual(self.gripper.since(t1), [], 'the gripper must hold while stopped')
         self.assertTrue(wait_for(lambda: any(s.software_stop for s in status_of(self.grasp_status, t1)), 2.5))
         self.set_stop(False)

@@ -3,6 +3,7 @@
 (hand, clutch, input age, software stop, latency, event totals), the gripper status (activated,
 positions, object detected, contact edges) and arm rest from /joint_states; a contact edge is
 published at once, not at the next period; bad input does not kill it."""
+
 import statistics
 import threading
 import time
@@ -10,8 +11,9 @@ import unittest
 
 import rospy
 import rostest
-from hand_teleop_msgs.msg import ArmStatus, EventCount, GraspStatus, SModel_robot_input, TeleopStatus
 from sensor_msgs.msg import JointState
+
+from hand_teleop_msgs.msg import ArmStatus, EventCount, GraspStatus, SModel_robot_input, TeleopStatus
 from hand_teleop_testing.teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
 
 GRIP = dict(gACT=1, gIMC=3, gGTO=1, gSTA=0, gPOA=10, gPOB=11, gPOC=12)
@@ -25,11 +27,25 @@ LATENCY = {'n': 50, 'p50': 1.25, 'p99': 3.5, 'max': 4.0}
 
 
 def arm_status(law, events=None, latency_ms=LATENCY, **kw):
-    d = dict(law=law, mode=law, software_stop=False, active=True, hand_present=True, clutch_engaged=True,
-             input_age=0.01, latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0)
+    d = dict(
+        law=law,
+        mode=law,
+        software_stop=False,
+        active=True,
+        hand_present=True,
+        clutch_engaged=True,
+        input_age=0.01,
+        latency_p50_ms=-1.0,
+        latency_p99_ms=-1.0,
+        latency_max_ms=-1.0,
+    )
     if latency_ms:
-        d.update(latency_n=latency_ms['n'], latency_p50_ms=latency_ms['p50'], latency_p99_ms=latency_ms['p99'],
-                 latency_max_ms=latency_ms['max'])
+        d.update(
+            latency_n=latency_ms['n'],
+            latency_p50_ms=latency_ms['p50'],
+            latency_p99_ms=latency_ms['p99'],
+            latency_max_ms=latency_ms['max'],
+        )
     d.update(kw)
     return ArmStatus(events=counts(events or {}), **d)
 
@@ -52,9 +68,15 @@ class Streamer:
         while not rospy.is_shutdown():
             if self.on:
                 self.reach.publish(arm_status('reaching', **self.reach_kw))
-                self.manip.publish(arm_status('manipulating/grasping', active=False, clutch_engaged=True,
-                                              latency_ms=None, **{k: v for k, v in self.reach_kw.items()
-                                                                  if k == 'software_stop'}))
+                self.manip.publish(
+                    arm_status(
+                        'manipulating/grasping',
+                        active=False,
+                        clutch_engaged=True,
+                        latency_ms=None,
+                        **{k: v for k, v in self.reach_kw.items() if k == 'software_stop'},
+                    )
+                )
             time.sleep(0.1)
 
     def _joints(self):
@@ -140,11 +162,12 @@ class TeleopStatusNodeTest(unittest.TestCase):
 
         # Bad input is ignored; node statuses that stop are ignored after node_timeout.
         nan = float('nan')
-        self.s.reach.publish(arm_status('reaching', input_age=nan,
-                                        latency_ms={'n': 5, 'p50': nan, 'p99': nan, 'max': nan}))
+        self.s.reach.publish(
+            arm_status('reaching', input_age=nan, latency_ms={'n': 5, 'p50': nan, 'p99': nan, 'max': nan})
+        )
         self.s.on = False
         self.assertTrue(wait_for(lambda: not self.last().hand_present and self.last().input_age == -1.0, 3.0))
-        self.assertEqual(self.last().latency_p50_ms, 1.25)     # the last measurement is kept
+        self.assertEqual(self.last().latency_p50_ms, 1.25)  # the last measurement is kept
 
 
 if __name__ == '__main__':

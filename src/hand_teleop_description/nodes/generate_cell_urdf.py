@@ -6,6 +6,7 @@ generate_cell_urdf.py [--simulator-parts true|false] [scene.yaml]
   --simulator-parts true: the exact model pybullet loads (with its <contact> friction blocks and
                     placeholder masses); default false: the robot_description model without them.
 """
+
 import argparse
 import sys
 

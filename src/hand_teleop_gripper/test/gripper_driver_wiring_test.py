@@ -3,6 +3,7 @@
 write before the first command (an activated gripper is not reset at start), status decoding and
 rate, exact FC16 registers for a command, exception replies publish no status, reconnect
 re-writes the last command."""
+
 import socket
 import threading
 import time
@@ -26,9 +27,10 @@ class FakeGripper:
         self.sock.listen(2)
         self.sock.settimeout(0.1)
         self.lock = threading.Lock()
-        self.log = []                   # (monotonic, function, registers or None)
-        self.status = rq.status_to_registers({'gACT': 1, 'gIMC': 3, 'gGTO': 1, 'gSTA': 3, 'gPOA': 7,
-                                              'gPOB': 6, 'gPOC': 6, 'gPOS': 137})
+        self.log = []  # (monotonic, function, registers or None)
+        self.status = rq.status_to_registers(
+            {'gACT': 1, 'gIMC': 3, 'gGTO': 1, 'gSTA': 3, 'gPOA': 7, 'gPOB': 6, 'gPOC': 6, 'gPOS': 137}
+        )
         self.fail_reads = threading.Event()
         self.kick = threading.Event()
         self.connections = 0

@@ -10,19 +10,20 @@ Topics read: /leap_motion_input, /system_mode, /joint_states, /joint_speed, /joi
 /camera{1,2,3}/image/compressed (any may be missing; what needs it is reported n/a).
 The hand mapping, arm hand and limits come from the control nodes' YAMLs (--config-dir,
 default hand_teleop_control/config), the place target from --place, else the recorded
-/sim/place_target, else the scene (default hand_teleop_description/config/scene.yaml). Exit status: 0 = pick-and-place succeeded (lifted >= 5 cm for
->= 2 s, then placed within 3 cm) within the limits, 1 = it did not succeed, 2 = the bag could not
-be read, 3 = it succeeded but the limits row failed (a command over qd_max / a_max from command
+/sim/place_target, else the scene (default hand_teleop_description/config/scene.yaml).
+Exit status: 0 = pick-and-place succeeded (lifted >= 5 cm for >= 2 s, then placed within 3 cm)
+within the limits, 1 = it did not succeed, 2 = the bag could not be read, 3 = it succeeded but the limits row failed (a command over qd_max / a_max from command
 to command, or measured acceleration over the tolerance; the table's 'limits' row says which).
 """
+
 import argparse
 import json
 import os
 import sys
 
 from hand_teleop_common.paths import package_dir
-from hand_teleop_control import control_params
 from hand_teleop_common.vocabulary import REACHING
+from hand_teleop_control import control_params
 from hand_teleop_control.hand_mapping import HandMapping
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_sessions.scene import load_scene
@@ -32,7 +33,7 @@ DEFAULT_CONFIG = str(package_dir('hand_teleop_control') / 'config')
 
 
 def run_config(config_dir, scene_path=None, place=None) -> ra.RunConfig:
-    r = control_params.arm_yaml(REACHING, config_dir)     # arm.yaml + reaching.yaml
+    r = control_params.arm_yaml(REACHING, config_dir)  # arm.yaml + reaching.yaml
     cfg = ra.RunConfig()
     if 'unity_to_base' in r:
         cfg.mapping = HandMapping.from_params(r['unity_to_base'], float(r.get('motion_scale', 1.0)))
@@ -69,12 +70,13 @@ def main(argv=None):
         print(f'analyze_session: cannot read {a.bag}: {e}', file=sys.stderr)
         return 2
     if not a.place and data.place_xy is not None:
-        cfg.place_xy = data.place_xy          # the simulator's own target beats the scene file
+        cfg.place_xy = data.place_xy  # the simulator's own target beats the scene file
     o = ra.analyze(data, cfg)
     os.makedirs(a.out, exist_ok=True)
     notes = []
     if not a.no_plots:
         from hand_teleop_sessions import run_report
+
         notes = run_report.write_report(a.bag, data, o, cfg, a.out, cameras=not a.no_cameras)
     summary = ra.summary_json(o)
     summary['report_files'] = o.get('report_files', [])

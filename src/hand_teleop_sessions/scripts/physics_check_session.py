@@ -13,6 +13,7 @@ manipulating mode. Prints the canister lift (max height, time above 5 cm) and wh
 the place target; exit 0 if lifted >= 5 cm for >= 2 s and placed within 3 cm, standing.
 --set overrides PlanParams fields (e.g. --set grasp_offset=0.12 place_drop=0.02).
 """
+
 import argparse
 import dataclasses
 import os
@@ -36,16 +37,36 @@ DEFAULT_SCENE = str(package_dir('hand_teleop_description') / 'config' / 'scene.y
 
 def run(session, verbose=False):
     # deferred: ur5_sim.world loads pybullet (seconds), not needed for --help or a bad argument
-    from ur5_sim.world import World
     from ur5_sim.gripper_model import GripperModel
+    from ur5_sim.world import World
+
     sc = session.scene
     cl = replay_control_laws(session)
     dt = 0.002
     world = World(dt=dt, table_height=0.75, q0=sc.q0, canister_xyz=sc.canister_xy)
     grip = GripperModel()
     grasp = GraspController()
-    base = dict(rACT=1, rMOD=0, rGTO=0, rATR=0, rGLV=0, rICF=0, rICS=0, rPRA=0, rSPA=128, rFRA=100,
-                rPRB=0, rSPB=128, rFRB=100, rPRC=0, rSPC=128, rFRC=100, rPRS=0, rSPS=0, rFRS=0)
+    base = dict(
+        rACT=1,
+        rMOD=0,
+        rGTO=0,
+        rATR=0,
+        rGLV=0,
+        rICF=0,
+        rICS=0,
+        rPRA=0,
+        rSPA=128,
+        rFRA=100,
+        rPRB=0,
+        rSPB=128,
+        rFRB=100,
+        rPRC=0,
+        rSPC=128,
+        rFRC=100,
+        rPRS=0,
+        rSPS=0,
+        rFRS=0,
+    )
     grip.write(base)
     side = session.params.arm_hand
     events = sorted(session.mode_events)
@@ -119,13 +140,17 @@ def main(argv=None):
         last = None
         for t, ph, tool, can, con in log:
             if ph != last:
-                print(f'{t:6.2f} {ph:22s} tool0 {np.round(tool, 3)} canister {np.round(can, 3)} contacts '
-                      f'{"".join(f for f, v in con.items() if v) or "-"}')
+                print(
+                    f'{t:6.2f} {ph:22s} tool0 {np.round(tool, 3)} canister {np.round(can, 3)} contacts '
+                    f'{"".join(f for f, v in con.items() if v) or "-"}'
+                )
                 last = ph
     ok = h.max() >= 0.05 and hold >= 2.0 and dist <= 0.03 and standing
-    print(f'seed {a.seed}: max lift {h.max() * 100:.1f} cm, held >= 5 cm {hold:.1f} s, final canister '
-          f'{np.round(final[:2], 3).tolist()} vs target {list(scene.place_xy)}: {dist * 100:.1f} cm, '
-          f'standing {standing} -> {"OK" if ok else "FAIL"} ({time.time() - t0:.1f} s)')
+    print(
+        f'seed {a.seed}: max lift {h.max() * 100:.1f} cm, held >= 5 cm {hold:.1f} s, final canister '
+        f'{np.round(final[:2], 3).tolist()} vs target {list(scene.place_xy)}: {dist * 100:.1f} cm, '
+        f'standing {standing} -> {"OK" if ok else "FAIL"} ({time.time() - t0:.1f} s)'
+    )
     return 0 if ok else 1
 
 

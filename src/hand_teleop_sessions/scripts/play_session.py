@@ -10,6 +10,7 @@ without fighting the live drivers; --all-topics plays everything (then every top
 A topic whose message md5 differs from the installed definition is refused with an error naming
 it (exit status 2), as is a bag without /leap_motion_input. rosbag play shows its progress line.
 """
+
 import argparse
 import os
 import shutil
@@ -33,13 +34,17 @@ def main(argv=None):
     extra = []
     if '--' in argv:
         i = argv.index('--')
-        argv, extra = argv[:i], argv[i + 1:]
+        argv, extra = argv[:i], argv[i + 1 :]
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('bag')
     ap.add_argument('--rate', type=float, default=1.0, help='playback rate factor (1 = real time)')
     ap.add_argument('--start', type=float, default=0.0, help='start offset into the bag, s')
-    ap.add_argument('--delay', type=float, default=0.0,
-                    help='s to wait after advertising before publishing (lets subscribers connect)')
+    ap.add_argument(
+        '--delay',
+        type=float,
+        default=0.0,
+        help='s to wait after advertising before publishing (lets subscribers connect)',
+    )
     ap.add_argument('--all-topics', action='store_true', help='play every topic of the bag')
     ap.add_argument('--check-only', action='store_true', help='check the md5 sums and exit')
     a = ap.parse_args(argv)

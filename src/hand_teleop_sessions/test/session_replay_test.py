@@ -3,6 +3,7 @@
 names, paths, md5 mismatch), play with the recorded stamps and the mode in effect, pause (silence,
 the arm comes to rest), seek (silence for the gap, then the frames of the new position, and the
 arm moves by the hand motion after the seek point, not by the jump), rate, stop, end of bag."""
+
 import json
 import os
 import time
@@ -11,19 +12,19 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from hand_teleop_msgs.msg import Human_Orion
 from rosbags.rosbag1 import Writer
 from std_msgs.msg import String
 
+from hand_teleop_msgs.msg import Human_Orion
 from hand_teleop_sessions import session_bag
 from hand_teleop_testing.teleop_test_utils import FakeArm, Recorder, all_zero, wait_connected, wait_for
 
 BAG = 'reference_session.bag'
 REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'sessions', BAG)
-T0 = 1565000000.0                  # stamp of the reference session's first frame
+T0 = 1565000000.0  # stamp of the reference session's first frame
 BAD_DIR = '/tmp/hand_teleop_replay_test_bags'
 STRING_MD5 = '992ce8a1687cec8c8bd883ec73ca41d1'
-GAP = 0.75                         # config/session_replay.yaml seek_gap
+GAP = 0.75  # config/session_replay.yaml seek_gap
 
 
 def write_bad_bag(path):
@@ -32,8 +33,13 @@ def write_bad_bag(path):
         os.unlink(path)
     w = Writer(path)
     w.open()
-    c = w.add_connection('/leap_motion_input', 'hand_teleop_msgs/msg/Human_Orion', msgdef='int32 lmc_frame_id\n',
-                         md5sum='0123456789abcdef0123456789abcdef', callerid='/old_unity')
+    c = w.add_connection(
+        '/leap_motion_input',
+        'hand_teleop_msgs/msg/Human_Orion',
+        msgdef='int32 lmc_frame_id\n',
+        md5sum='0123456789abcdef0123456789abcdef',
+        callerid='/old_unity',
+    )
     w.write(c, int(T0 * 1e9), b'\x01\x00\x00\x00')
     ok = w.add_connection('/system_mode', 'std_msgs/msg/String', msgdef='string data\n', md5sum=STRING_MD5)
     w.write(ok, int(T0 * 1e9), b'\x00\x00\x00\x00')
@@ -53,8 +59,14 @@ class SessionReplayTest(unittest.TestCase):
         cls.modes = Recorder('/system_mode', String)
         cls.states = Recorder('/teleop/replay/state', String)
         cls.cmd_pub = rospy.Publisher('/teleop/replay/command', String, queue_size=10)
-        wait_connected('session_replay_node', cls.cmd_pub, cls.frames.sub, (cls.arm.sub, 2),
-                       ready=lambda: cls.states.since(0.0), timeout=30.0)
+        wait_connected(
+            'session_replay_node',
+            cls.cmd_pub,
+            cls.frames.sub,
+            (cls.arm.sub, 2),
+            ready=lambda: cls.states.since(0.0),
+            timeout=30.0,
+        )
 
     def state(self):
         return json.loads(self.states.since(0.0)[-1].data)
@@ -68,6 +80,7 @@ class SessionReplayTest(unittest.TestCase):
 
         def handled():
             return [st for st in (json.loads(m.data) for m in self.states.since(t0)) if st.get('last_id') == cmd['id']]
+
         self.assertTrue(wait_for(handled, 3.0), 'no state after %s' % cmd)
         time.sleep(0.05)
         return handled()[0]
@@ -76,9 +89,13 @@ class SessionReplayTest(unittest.TestCase):
         return [m.header.stamp.to_sec() - T0 for m in self.frames.since(t0)]
 
     def wait_bag_time(self, t_bag, timeout):
-        self.assertTrue(wait_for(lambda: self.frames.since(0.0) and
-                                 self.frames.since(0.0)[-1].header.stamp.to_sec() - T0 >= t_bag, timeout),
-                        'playback did not reach %.1f s' % t_bag)
+        self.assertTrue(
+            wait_for(
+                lambda: self.frames.since(0.0) and self.frames.since(0.0)[-1].header.stamp.to_sec() - T0 >= t_bag,
+                timeout,
+            ),
+            'playback did not reach %.1f s' % t_bag,
+        )
 
     def test_sequence(self):
         st = self.state()
@@ -130,8 +147,12 @@ class SessionReplayTest(unittest.TestCase):
         self.command(op='seek', t=34.0)
         # The arm's reference is taken when the first frame after the seek arrives: by then (after
         # the gap) the arm has made up any lag of the motion before the seek and is at rest.
-        self.assertTrue(wait_for(lambda: any(t >= t_seek and m.header.stamp.to_sec() - T0 >= 34.0
-                                             for t, m in list(self.frames.msgs)), 10.0))
+        self.assertTrue(
+            wait_for(
+                lambda: any(t >= t_seek and m.header.stamp.to_sec() - T0 >= 34.0 for t, m in list(self.frames.msgs)),
+                10.0,
+            )
+        )
         p_a = self.arm.tool()[:3, 3]
         self.wait_bag_time(36.5, 10.0)
         # Frames published before the seek may still arrive after t_seek; the gap is measured from
@@ -145,7 +166,7 @@ class SessionReplayTest(unittest.TestCase):
         self.assertTrue(34.0 <= first.header.stamp.to_sec() - T0 < 34.02)
         after = [m for _, m in arrivals[after_i:]]
         y = [m.left_hand.palm_center.y for m in after]
-        hand_dz = y[-1] - y[0]                        # Unity +y = base_link +z
+        hand_dz = y[-1] - y[0]  # Unity +y = base_link +z
         jump = y[0] - last_before.left_hand.palm_center.y
         self.assertLess(jump, -0.02, 'the seek should make the hand jump (test premise)')
         self.assertLess(hand_dz, -0.04, 'the hand should move down after 34 s (test premise)')
@@ -153,8 +174,9 @@ class SessionReplayTest(unittest.TestCase):
         dz = self.arm.tool()[2, 3] - p_a[2]
         print('seek: arm dz %.4f m, hand after the seek %.4f m, jump %.4f m' % (dz, hand_dz, jump), flush=True)
         # (measured: 0.2 mm off with the gap, 11 mm off without it)
-        self.assertAlmostEqual(dz, hand_dz, delta=0.005,
-                               msg='arm dz %.3f m, hand after the seek %.3f m, jump %.3f m' % (dz, hand_dz, jump))
+        self.assertAlmostEqual(
+            dz, hand_dz, delta=0.005, msg='arm dz %.3f m, hand after the seek %.3f m, jump %.3f m' % (dz, hand_dz, jump)
+        )
 
         # Pause at rest (36.5 .. 40 s): silence, the arm comes to rest, the position holds; play resumes.
         st = self.command(op='pause')

@@ -31,6 +31,7 @@ build/test_results/...). With CONSOLE_README_SCREENSHOT=<png> set, a full-page s
 while the replayed session carries the grasped canister is also written there (the README's
 docs/images/console.png).
 """
+
 import json
 import os
 import queue
@@ -48,14 +49,16 @@ import rosgraph
 import rosnode
 import rospkg
 import rospy
-from hand_teleop_common.vocabulary import IDLE, MANIPULATING, REACHING
-from hand_teleop_msgs.msg import Human_Orion, SModel_robot_input
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
+
+from hand_teleop_common.vocabulary import IDLE, MANIPULATING, REACHING
+from hand_teleop_msgs.msg import Human_Orion, SModel_robot_input
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
+
 from ur5_sim import world  # noqa: E402
 
 # The console's Playwright driver lives beside the console's node_modules (playwright-core).
@@ -63,27 +66,27 @@ CONSOLE_TEST = os.path.join(rospkg.RosPack().get_path('hand_teleop_console'), 't
 CAMERAS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
 MODE_BUTTONS = (('#btn-mode-manipulating', MANIPULATING), ('#btn-mode-reaching', REACHING), ('#btn-mode-idle', IDLE))
 ARM_JOINTS = sr.ARM_JOINTS
-FINGERS = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}   # register finger -> URDF prefix
+FINGERS = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}  # register finger -> URDF prefix
 FINGER_JOINTS = [FINGERS[f] + 'joint_%d' % k for f in 'ABC' for k in (1, 2, 3)]
 # Rendered joint_1 of every finger must close at least this far from the open pose while holding
 # the canister (open: 6-7 counts; held, 4 runs: B/C 90..105 counts, thumb A 46..70 -- it meets the
 # can at ~77 and is pushed back as B/C close -- i.e. >= 0.33 rad further; the view follows gPO to
 # 1-2 counts, 0.02 rad).
-FINGER_CLOSE_MIN = 0.2   # rad (24 counts)
-REST_SPEED = 0.01        # rad/s, every arm joint below this = at rest (as the system stop tests)
-MOVING_SPEED = 0.05      # rad/s, some arm joint above this for 3 ground-truth samples = moving
-STOP_TRIGGER = 0.1       # rad/s, the speed the arm must have reached when the software stop is pressed
+FINGER_CLOSE_MIN = 0.2  # rad (24 counts)
+REST_SPEED = 0.01  # rad/s, every arm joint below this = at rest (as the system stop tests)
+MOVING_SPEED = 0.05  # rad/s, some arm joint above this for 3 ground-truth samples = moving
+STOP_TRIGGER = 0.1  # rad/s, the speed the arm must have reached when the software stop is pressed
 # Software stop bound, simulated time from the stop command's arrival on ROS to the arm at rest:
 # braking from the fastest joint limit (qd_max 2 rad/s) at the speedj acceleration (3 rad/s^2)
 # takes 0.67 s; the control path adds at most one hand_timeout / stale_timeout (0.1 s); 0.2 s is
 # left for scheduling on this 2-core VM. A stop that does not work leaves the arm moving for
 # seconds (the replayed session keeps driving it), so the bound still separates pass from fail.
-STOP_BOUND = 1.0         # s
-STOP_HOLD = 2.0          # s the arm must then stay at rest while the session keeps sending input
-REPLAY_RATE = 0.5        # replay speed factor of the reference session (see start_replay)
+STOP_BOUND = 1.0  # s
+STOP_HOLD = 2.0  # s the arm must then stay at rest while the session keeps sending input
+REPLAY_RATE = 0.5  # replay speed factor of the reference session (see start_replay)
 VHAND_MIN_TRAVEL = 0.03  # m of TCP travel the virtual-hand drag must cause
 VHAND_IDLE_TRAVEL = 0.01  # m the TCP may drift while the virtual hand is clutched but not dragged
-RELEASE_HOLD = 1.0       # s the release button must be held (panels.js RELEASE_HOLD_MS)
+RELEASE_HOLD = 1.0  # s the release button must be held (panels.js RELEASE_HOLD_MS)
 
 
 def results_dir():
@@ -99,12 +102,19 @@ class BrowserDriver:
     def __init__(self, log_path):
         node_modules = os.path.join(os.path.dirname(CONSOLE_TEST), 'node_modules', 'playwright-core')
         if not os.path.isdir(node_modules):
-            raise AssertionError('%s missing: run `npm ci` in src/hand_teleop_console (scripts/bootstrap.sh '
-                                 'does)' % node_modules)
+            raise AssertionError(
+                '%s missing: run `npm ci` in src/hand_teleop_console (scripts/bootstrap.sh does)' % node_modules
+            )
         self.log = open(log_path, 'w')
-        self.proc = subprocess.Popen(['node', os.path.join(CONSOLE_TEST, 'browser_driver.mjs')], cwd=CONSOLE_TEST,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
-                                     text=True, bufsize=1)
+        self.proc = subprocess.Popen(
+            ['node', os.path.join(CONSOLE_TEST, 'browser_driver.mjs')],
+            cwd=CONSOLE_TEST,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self.log,
+            text=True,
+            bufsize=1,
+        )
         self.answers = queue.Queue()
         self.next_id = 0
         threading.Thread(target=self._read, daemon=True).start()
@@ -132,8 +142,9 @@ class BrowserDriver:
                 ans = self.answers.get(timeout=0.5)
             except queue.Empty:
                 if self.proc.poll() is not None and self.answers.empty():
-                    raise AssertionError('browser driver exited (code %s) during %s; see %s'
-                                         % (self.proc.returncode, op, self.log.name))
+                    raise AssertionError(
+                        'browser driver exited (code %s) during %s; see %s' % (self.proc.returncode, op, self.log.name)
+                    )
                 if time.monotonic() > deadline:
                     raise AssertionError('browser driver gave no answer to %s within %.0f s' % (op, timeout))
                 continue
@@ -178,11 +189,11 @@ class RosSide:
 
     def __init__(self):
         self.lock = threading.Lock()
-        self.modes = []          # (ROS time [s], mode)
-        self.stops = []          # (ROS time [s], bool)
-        self.gripper = []        # (ROS time [s], contact bool, msg)
+        self.modes = []  # (ROS time [s], mode)
+        self.stops = []  # (ROS time [s], bool)
+        self.gripper = []  # (ROS time [s], contact bool, msg)
         self.joint_states = None
-        self.hand_frames = []    # (ROS time [s], frame_id, left present, left grab, left palm (x, y, z))
+        self.hand_frames = []  # (ROS time [s], frame_id, left present, left grab, left palm (x, y, z))
         rospy.Subscriber('/system_mode', String, self._on_mode, queue_size=20)
         rospy.Subscriber('/teleop/software_stop', Bool, self._on_stop, queue_size=20, tcp_nodelay=True)
         rospy.Subscriber('/SModelRobotInput', SModel_robot_input, self._on_gripper, queue_size=50)
@@ -213,8 +224,9 @@ class RosSide:
     def _on_hand(self, m):
         with self.lock:
             p = m.left_hand.palm_center
-            self.hand_frames.append((self.now(), m.header.frame_id, m.left_hand.is_present,
-                                     m.left_hand.grab_strength, (p.x, p.y, p.z)))
+            self.hand_frames.append(
+                (self.now(), m.header.frame_id, m.left_hand.is_present, m.left_hand.grab_strength, (p.x, p.y, p.z))
+            )
             del self.hand_frames[:-2000]
 
     def modes_since(self, t):
@@ -262,8 +274,10 @@ class ConsoleBrowser(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         try:
-            report('page timing %s; long tasks %s' % (
-                cls.browser.eval('JSON.stringify([window.consoleState.timing, window.consoleState.longTasks])'), ''))
+            report(
+                'page timing %s; long tasks %s'
+                % (cls.browser.eval('JSON.stringify([window.consoleState.timing, window.consoleState.longTasks])'), '')
+            )
         except AssertionError as e:
             report('page timing not read: %s' % e)
         cls.browser.close()
@@ -309,8 +323,11 @@ class ConsoleBrowser(unittest.TestCase):
         # The grasp feedback baseline (test 5), read before the session can have grasped: the session
         # reaches the canister ~42 s after play, and the tests before test 5 take a load-dependent
         # part of that (test 4 alone 12 s at load 25, far more under stress).
-        type(self).before_grasp = {'cue': self.state('cuePlayed') or 0, 'alert': b.eval(
-            'document.querySelector("#grasp-alert").dataset.active === "true"'), 'contacts': len(self.ros.contact_since(0))}
+        type(self).before_grasp = {
+            'cue': self.state('cuePlayed') or 0,
+            'alert': b.eval('document.querySelector("#grasp-alert").dataset.active === "true"'),
+            'contacts': len(self.ros.contact_since(0)),
+        }
         type(self).replay_started = True
         b.wait('document.querySelectorAll("#replay-bag option").length > 0', 20, 'replay bag list')
         options = b.eval('[...document.querySelectorAll("#replay-bag option")].map(o => o.value)')
@@ -318,21 +335,29 @@ class ConsoleBrowser(unittest.TestCase):
         self.assertTrue(names, 'reference_session not offered by #replay-bag: %s' % options)
         b.call('select', selector='#replay-bag', value=names[0])
         b.call('click', selector='#btn-replay-load')
-        b.wait('(() => { const r = window.consoleState.replay; return r && r.bag && r.bag.includes("reference_session")'
-               ' && r.duration > 40 && !r.error; })()', 20, 'console replay state shows the loaded session')
+        b.wait(
+            '(() => { const r = window.consoleState.replay; return r && r.bag && r.bag.includes("reference_session")'
+            ' && r.duration > 40 && !r.error; })()',
+            20,
+            'console replay state shows the loaded session',
+        )
         # Half speed: the session's path is rate-independent (position control under the clutch), and
         # at half the palm speed the arm tracks it closely enough to grasp the canister even while
         # Chromium and the camera renderer load both cores (at full speed it sometimes pushes the
         # canister aside instead).
         b.call('select', selector='#replay-rate', value=str(REPLAY_RATE))
-        b.wait('window.consoleState.replay && Math.abs(window.consoleState.replay.rate - %s) < 1e-6' % REPLAY_RATE,
-               10, 'replay rate %s' % REPLAY_RATE)
+        b.wait(
+            'window.consoleState.replay && Math.abs(window.consoleState.replay.rate - %s) < 1e-6' % REPLAY_RATE,
+            10,
+            'replay rate %s' % REPLAY_RATE,
+        )
         t_play = self.ros.now()
         type(self).t_play = t_play
         b.call('click', selector='#btn-replay-play')
         b.wait('window.consoleState.replay && window.consoleState.replay.playing', 10, 'replay playing')
-        sr.wait_for(lambda: len(self.ros.hand_frames_since(t_play)) > 20, 10.0,
-                    'the replayed session on /leap_motion_input')
+        sr.wait_for(
+            lambda: len(self.ros.hand_frames_since(t_play)) > 20, 10.0, 'the replayed session on /leap_motion_input'
+        )
 
     # ---- 1 -------------------------------------------------------------------------------------
     def test_1_page_loads_without_errors(self):
@@ -340,15 +365,26 @@ class ConsoleBrowser(unittest.TestCase):
         res = b.call('open', timeout=90.0, url=self.url)
         self.assertEqual(res['status'], 200, 'GET %s: %s' % (self.url, res))
         b.wait('window.consoleState && window.consoleState.connected', 30, 'consoleState.connected')
-        b.wait('document.querySelector("#conn-status") && '
-               'document.querySelector("#conn-status").textContent.trim() === "connected"', 10,
-               '#conn-status "connected"')
+        b.wait(
+            'document.querySelector("#conn-status") && '
+            'document.querySelector("#conn-status").textContent.trim() === "connected"',
+            10,
+            '#conn-status "connected"',
+        )
         # The robot model from robot_description is in the 3-D view: all six arm joints rendered.
-        b.wait('(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
-               % js_str(list(ARM_JOINTS)), 40, 'the 3-D robot renders the six arm joints')
+        b.wait(
+            '(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
+            % js_str(list(ARM_JOINTS)),
+            40,
+            'the 3-D robot renders the six arm joints',
+        )
         # ... and the fingers from the gripper's reported state (/SModelRobotInput).
-        b.wait('(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
-               % js_str(FINGER_JOINTS), 20, 'the 3-D robot renders the finger joints from /SModelRobotInput')
+        b.wait(
+            '(() => { const j = window.consoleState.renderedJoints || {}; return %s.every(n => n in j); })()'
+            % js_str(FINGER_JOINTS),
+            20,
+            'the 3-D robot renders the finger joints from /SModelRobotInput',
+        )
         b.wait('document.querySelector("#robot-view canvas") !== null', 5, '#robot-view canvas')
         self.gripper_closeup('01b_gripper_open.png')
         time.sleep(1.0)  # let late asynchronous errors of the start-up show
@@ -361,11 +397,13 @@ class ConsoleBrowser(unittest.TestCase):
     # ---- 2 -------------------------------------------------------------------------------------
     def camera_views(self):
         """{topic: {frames, src (a digest of the img src), w (naturalWidth)}} from the page."""
-        expr = ('(() => { const out = {}; for (const t of %s) { const img = document.querySelector('
-                '`#cameras img.camera[data-topic="${t}"]`); let h = 0; const s = img ? img.src : "";'
-                ' for (let i = 0; i < s.length; i += 7) h = (h * 31 + s.charCodeAt(i)) | 0;'
-                ' out[t] = {frames: (window.consoleState.frames || {})[t] || 0, src: img ? `${s.length}:${h}` : null,'
-                ' w: img ? img.naturalWidth : 0}; } return out; })()' % js_str(list(CAMERAS)))
+        expr = (
+            '(() => { const out = {}; for (const t of %s) { const img = document.querySelector('
+            '`#cameras img.camera[data-topic="${t}"]`); let h = 0; const s = img ? img.src : "";'
+            ' for (let i = 0; i < s.length; i += 7) h = (h * 31 + s.charCodeAt(i)) | 0;'
+            ' out[t] = {frames: (window.consoleState.frames || {})[t] || 0, src: img ? `${s.length}:${h}` : null,'
+            ' w: img ? img.naturalWidth : 0}; } return out; })()' % js_str(list(CAMERAS))
+        )
         return self.browser.eval(expr)
 
     def test_2_cameras_update(self):
@@ -382,11 +420,20 @@ class ConsoleBrowser(unittest.TestCase):
             if all(now[t]['frames'] >= first[t]['frames'] + 3 and now[t]['w'] > 0 for t in CAMERAS):
                 break
             time.sleep(0.3)
-        report('cameras: frames %s -> %s, naturalWidth %s' % ({t: first[t]['frames'] for t in CAMERAS},
-               {t: now[t]['frames'] for t in CAMERAS}, {t: now[t]['w'] for t in CAMERAS}))
+        report(
+            'cameras: frames %s -> %s, naturalWidth %s'
+            % (
+                {t: first[t]['frames'] for t in CAMERAS},
+                {t: now[t]['frames'] for t in CAMERAS},
+                {t: now[t]['w'] for t in CAMERAS},
+            )
+        )
         for t in CAMERAS:
-            self.assertGreaterEqual(now[t]['frames'], first[t]['frames'] + 3, '%s: frame count did not increase by 3 '
-                                    'in 20 s (%s -> %s)' % (t, first[t]['frames'], now[t]['frames']))
+            self.assertGreaterEqual(
+                now[t]['frames'],
+                first[t]['frames'] + 3,
+                '%s: frame count did not increase by 3 in 20 s (%s -> %s)' % (t, first[t]['frames'], now[t]['frames']),
+            )
             self.assertGreater(now[t]['w'], 0, '%s: the image does not decode (naturalWidth 0)' % t)
 
     # ---- 3 -------------------------------------------------------------------------------------
@@ -395,21 +442,29 @@ class ConsoleBrowser(unittest.TestCase):
         for selector, mode in MODE_BUTTONS:
             t0 = self.ros.now()
             b.call('click', selector=selector)
-            sr.wait_for(lambda: mode in self.ros.modes_since(t0), 10.0,
-                        '/system_mode "%s" on ROS after clicking %s' % (mode, selector))
-            b.wait('(() => { const e = document.querySelector(%s); return e.classList.contains("active") && '
-                   'e.dataset.confirmed === "true"; })()' % js_str(selector), 10,
-                   '%s active and confirmed' % selector)
+            sr.wait_for(
+                lambda mode=mode, t0=t0: mode in self.ros.modes_since(t0),
+                10.0,
+                '/system_mode "%s" on ROS after clicking %s' % (mode, selector),
+            )
+            b.wait(
+                '(() => { const e = document.querySelector(%s); return e.classList.contains("active") && '
+                'e.dataset.confirmed === "true"; })()' % js_str(selector),
+                10,
+                '%s active and confirmed' % selector,
+            )
             others = [s for s, _m in MODE_BUTTONS if s != selector]
-            stale = b.eval('%s.filter(s => { const e = document.querySelector(s); return e.classList.contains('
-                           '"active") || e.dataset.confirmed === "true"; })' % js_str(others))
-            self.assertEqual(stale, [], 'other mode buttons still shown active/confirmed after %s: %s'
-                             % (selector, stale))
+            stale = b.eval(
+                '%s.filter(s => { const e = document.querySelector(s); return e.classList.contains('
+                '"active") || e.dataset.confirmed === "true"; })' % js_str(others)
+            )
+            self.assertEqual(
+                stale, [], 'other mode buttons still shown active/confirmed after %s: %s' % (selector, stale)
+            )
             self.assertEqual(self.ros.modes_since(t0)[-1], mode, 'last /system_mode on ROS')
 
     # ---- 4 -------------------------------------------------------------------------------------
     def test_4_robot_view_follows_the_arm(self):
-        b = self.browser
         before = self.state('renderedJoints')
         self.start_replay()
         self.wait_arm_moving(30.0, 'replayed reference session in reaching mode')
@@ -437,10 +492,15 @@ class ConsoleBrowser(unittest.TestCase):
         self.shot('02_motion.png')
         report('rendered joints moved %.3f rad, off /joint_states by %.3f rad' % best)
         for t in CAMERAS:
-            self.assertNotEqual(cams[t]['src'], cams0[t]['src'], '%s: camera image did not change while the arm '
-                                'moved (frames %s -> %s)' % (t, cams0[t]['frames'], cams[t]['frames']))
-        self.assertGreater(best[0], 0.02, 'rendered joints did not change while the arm moved: %s -> %s'
-                           % (before, now))
+            self.assertNotEqual(
+                cams[t]['src'],
+                cams0[t]['src'],
+                '%s: camera image did not change while the arm '
+                'moved (frames %s -> %s)' % (t, cams0[t]['frames'], cams[t]['frames']),
+            )
+        self.assertGreater(
+            best[0], 0.02, 'rendered joints did not change while the arm moved: %s -> %s' % (before, now)
+        )
         self.assertLess(best[1], 0.05, 'rendered joints %s differ from /joint_states %s' % (now, js))
 
     # ---- 5 -------------------------------------------------------------------------------------
@@ -448,8 +508,10 @@ class ConsoleBrowser(unittest.TestCase):
         """Screenshot of the 3-D view with its camera close to the palm (from the front right, above),
         then the view back to its initial camera."""
         n0 = self.state('viewRenders')
-        self.assertTrue(self.browser.eval('window.consoleRobotView.focusLink("palm", 0.4, [1, 0.6, 0.3])'),
-                        'consoleRobotView.focusLink("palm")')
+        self.assertTrue(
+            self.browser.eval('window.consoleRobotView.focusLink("palm", 0.4, [1, 0.6, 0.3])'),
+            'consoleRobotView.focusLink("palm")',
+        )
         self.browser.wait('window.consoleState.viewRenders > %d' % n0, 5, '3-D view re-rendered')
         path = self.browser.call('screenshot', file=os.path.join(self.out, name), selector='#robot-view')
         self.shots.append(path)
@@ -458,9 +520,11 @@ class ConsoleBrowser(unittest.TestCase):
 
     def rendered_fingers(self):
         """(the page's last gripper gPO {A, B, C} or None, rendered finger joints {name: rad})."""
-        v = self.browser.eval('(() => { const s = window.consoleState, g = s.gripper; return {g: g ? {A: g.gPOA, '
-                              'B: g.gPOB, C: g.gPOC} : null, j: Object.fromEntries(%s.map(n => [n, '
-                              's.renderedJoints[n]]))}; })()' % js_str(FINGER_JOINTS))
+        v = self.browser.eval(
+            '(() => { const s = window.consoleState, g = s.gripper; return {g: g ? {A: g.gPOA, '
+            'B: g.gPOB, C: g.gPOC} : null, j: Object.fromEntries(%s.map(n => [n, '
+            's.renderedJoints[n]]))}; })()' % js_str(FINGER_JOINTS)
+        )
         return v['g'], v['j']
 
     def test_5_grasp_feedback(self):
@@ -480,14 +544,22 @@ class ConsoleBrowser(unittest.TestCase):
         t0 = getattr(self, 't_play', None)
         self.assertIsNotNone(t0, 'the replay never played (see the test that started it)')
         # The session closes the gripper on the canister about 21 s into the bag (42 s at half speed).
-        sr.wait_for(lambda: self.ros.contact_since(t0), 30.0 + 21.0 / REPLAY_RATE,
-                    'contact (gDTx in {1,2} or gSTA in {1,2}) on /SModelRobotInput')
+        sr.wait_for(
+            lambda: self.ros.contact_since(t0),
+            30.0 + 21.0 / REPLAY_RATE,
+            'contact (gDTx in {1,2} or gSTA in {1,2}) on /SModelRobotInput',
+        )
         tm, m = self.ros.contact_since(t0)[0]
-        report('gripper contact %.1f s after play (test 5 began %.1f s after play): gSTA %d gDTA/B/C %d %d %d '
-               'gPOA/B/C %d %d %d' % (tm - t0, t_test - t0, m.gSTA, m.gDTA, m.gDTB, m.gDTC, m.gPOA, m.gPOB, m.gPOC))
-        b.wait('(() => { const e = document.querySelector("#grasp-alert"); return e.dataset.active === "true" && '
-               'e.offsetParent !== null && e.getBoundingClientRect().height > 0; })()', 10,
-               '#grasp-alert shown (data-active="true", visible)')
+        report(
+            'gripper contact %.1f s after play (test 5 began %.1f s after play): gSTA %d gDTA/B/C %d %d %d '
+            'gPOA/B/C %d %d %d' % (tm - t0, t_test - t0, m.gSTA, m.gDTA, m.gDTB, m.gDTC, m.gPOA, m.gPOB, m.gPOC)
+        )
+        b.wait(
+            '(() => { const e = document.querySelector("#grasp-alert"); return e.dataset.active === "true" && '
+            'e.offsetParent !== null && e.getBoundingClientRect().height > 0; })()',
+            10,
+            '#grasp-alert shown (data-active="true", visible)',
+        )
         b.wait('(window.consoleState.cuePlayed || 0) > %d' % cue0, 5, 'grasp cue played (cuePlayed incremented)')
         st = self.state('status') or {}
         self.shot('03_grasp_alert.png')
@@ -498,9 +570,11 @@ class ConsoleBrowser(unittest.TestCase):
     def check_fingers_closed(self, fingers_open):
         """The 3-D view's fingers, holding the canister, are where the simulator's finger map puts
         them for the gPO the gripper reports on ROS, and far from their open pose."""
+
         def expected(g):
-            return {FINGERS[f] + 'joint_%d' % (k + 1): a
-                    for f in 'ABC' for k, a in enumerate(world.finger_angles(g[f]))}
+            return {
+                FINGERS[f] + 'joint_%d' % (k + 1): a for f in 'ABC' for k, a in enumerate(world.finger_angles(g[f]))
+            }
 
         deadline = time.monotonic() + 10.0
         while True:
@@ -511,27 +585,44 @@ class ConsoleBrowser(unittest.TestCase):
             want = expected(g_ros)
             # Held fingers creep by a count or two as the solver settles: 2 counts of slack on the
             # ROS side (the page sees /SModelRobotInput throttled to 10 Hz).
-            off = max(abs(rendered[n] - want[n]) for n in FINGER_JOINTS) if all(
-                isinstance(rendered[n], (int, float)) for n in FINGER_JOINTS) else float('inf')
-            if (g_page and all(abs(g_page[f] - g_ros[f]) <= 2 for f in 'ABC') and off < 0.04) \
-                    or time.monotonic() > deadline:
+            off = (
+                max(abs(rendered[n] - want[n]) for n in FINGER_JOINTS)
+                if all(isinstance(rendered[n], (int, float)) for n in FINGER_JOINTS)
+                else float('inf')
+            )
+            if (
+                g_page and all(abs(g_page[f] - g_ros[f]) <= 2 for f in 'ABC') and off < 0.04
+            ) or time.monotonic() > deadline:
                 break
             time.sleep(0.2)
         closed = {f: rendered[FINGERS[f] + 'joint_1'] - fingers_open[FINGERS[f] + 'joint_1'] for f in 'ABC'}
         own = expected(g_page) if g_page else {}
         own_off = max(abs(rendered[n] - own[n]) for n in FINGER_JOINTS) if own else float('inf')
-        report('3-D view fingers: gPO A/B/C on ROS %s, on the page %s; rendered joint_1 closed by %s rad; '
-               'off the simulator map of the ROS gPO by %.4f rad, of the page gPO by %.2e rad'
-               % (g_ros, g_page, {f: round(v, 3) for f, v in closed.items()}, off, own_off))
+        report(
+            '3-D view fingers: gPO A/B/C on ROS %s, on the page %s; rendered joint_1 closed by %s rad; '
+            'off the simulator map of the ROS gPO by %.4f rad, of the page gPO by %.2e rad'
+            % (g_ros, g_page, {f: round(v, 3) for f, v in closed.items()}, off, own_off)
+        )
         self.gripper_closeup('03b_gripper_closed.png')
         self.assertIsNotNone(g_page, 'the page never received /SModelRobotInput')
-        self.assertLess(own_off, 1e-6, 'rendered finger joints %s are not the simulator map of the page\'s gPO %s'
-                        % (rendered, g_page))
-        self.assertLess(off, 0.04, 'rendered finger joints %s differ from the simulator map of /SModelRobotInput '
-                        'gPO %s: %s' % (rendered, g_ros, want))
+        self.assertLess(
+            own_off,
+            1e-6,
+            'rendered finger joints %s are not the simulator map of the page\'s gPO %s' % (rendered, g_page),
+        )
+        self.assertLess(
+            off,
+            0.04,
+            'rendered finger joints %s differ from the simulator map of /SModelRobotInput '
+            'gPO %s: %s' % (rendered, g_ros, want),
+        )
         for f in 'ABC':
-            self.assertGreater(closed[f], FINGER_CLOSE_MIN, 'finger %s (%sjoint_1) did not close in the 3-D view: '
-                               'open %s, now %s' % (f, FINGERS[f], fingers_open, rendered))
+            self.assertGreater(
+                closed[f],
+                FINGER_CLOSE_MIN,
+                'finger %s (%sjoint_1) did not close in the 3-D view: '
+                'open %s, now %s' % (f, FINGERS[f], fingers_open, rendered),
+            )
 
     # ---- 6 -------------------------------------------------------------------------------------
     def test_6_software_stop_brings_arm_to_rest(self):
@@ -549,11 +640,13 @@ class ConsoleBrowser(unittest.TestCase):
         t_click = self.ros.now()
         # Three quick clicks (a nervous operator; a toggle sent true, false, true): each engages.
         b.call('click', selector='#btn-stop', count=3)
-        sr.wait_for(lambda: any(v for _t, v in self.ros.stops_since(t_click)), 10.0,
-                    '/teleop/software_stop true on ROS after clicking #btn-stop')
+        sr.wait_for(
+            lambda: any(v for _t, v in self.ros.stops_since(t_click)),
+            10.0,
+            '/teleop/software_stop true on ROS after clicking #btn-stop',
+        )
         t_stop = [t for t, v in self.ros.stops_since(t_click) if v][0]
-        b.wait('document.querySelector("#btn-stop").dataset.state === "stopped"', 10,
-               '#btn-stop data-state "stopped"')
+        b.wait('document.querySelector("#btn-stop").dataset.state === "stopped"', 10, '#btn-stop data-state "stopped"')
         hand_n = len(self.ros.hand_frames_since(t_stop))
         time.sleep(STOP_BOUND + STOP_HOLD + 0.5)
         d = self.truth.arrays()
@@ -565,13 +658,28 @@ class ConsoleBrowser(unittest.TestCase):
         after = d['js_t'] > t_stop
         after_rest = tp > t_ref + STOP_BOUND
         v_after = float(np.abs(d['js_qd'][after_rest]).max()) if after_rest.any() else float('nan')
-        travel = (float(np.linalg.norm(d['tcp_p'][-1] - d['tcp_p'][d['tcp_t'] <= t_stop + STOP_BOUND][-1]))
-                  if len(d['tcp_t']) else float('nan'))
-        msg = ('stop arrived at %.3f with the arm at %.3f rad/s; at rest (< %.2f rad/s for 0.3 s) after %s s '
-               '(bound %.1f s, simulated time); then max speed %.4f rad/s and TCP travel %.4f m over %.1f s while '
-               '%d hand frames arrived (replay playing: %s)'
-               % (t_stop, v_ref, REST_SPEED, None if delay is None else round(delay, 3), STOP_BOUND, v_after,
-                  travel, STOP_HOLD, hand_during - hand_n, still_playing.get('playing')))
+        travel = (
+            float(np.linalg.norm(d['tcp_p'][-1] - d['tcp_p'][d['tcp_t'] <= t_stop + STOP_BOUND][-1]))
+            if len(d['tcp_t'])
+            else float('nan')
+        )
+        msg = (
+            'stop arrived at %.3f with the arm at %.3f rad/s; at rest (< %.2f rad/s for 0.3 s) after %s s '
+            '(bound %.1f s, simulated time); then max speed %.4f rad/s and TCP travel %.4f m over %.1f s while '
+            '%d hand frames arrived (replay playing: %s)'
+            % (
+                t_stop,
+                v_ref,
+                REST_SPEED,
+                None if delay is None else round(delay, 3),
+                STOP_BOUND,
+                v_after,
+                travel,
+                STOP_HOLD,
+                hand_during - hand_n,
+                still_playing.get('playing'),
+            )
+        )
         report(msg)
         self.assertTrue(after.any(), 'no ground truth after the stop')
         self.assertGreater(v_ref, STOP_TRIGGER * 0.5, 'arm was not moving when the stop arrived: ' + msg)
@@ -603,15 +711,20 @@ class ConsoleBrowser(unittest.TestCase):
             b.call('click', selector='#btn-release', count=2)
             time.sleep(RELEASE_HOLD + 0.5)
             self.assertEqual(self.ros.stops_since(t_rel), [], 'a double-click on release published')
-            self.assertIn('hold', b.eval('document.querySelector("#stop-note").textContent'), '#stop-note after a click')
+            self.assertIn(
+                'hold', b.eval('document.querySelector("#stop-note").textContent'), '#stop-note after a click'
+            )
         t_down = self.ros.now()
         if keyboard:
             b.eval('document.querySelector("#btn-release").focus()')
             b.call('key', key='Enter', action='down')
         else:
             b.call('mouse', selector='#btn-release', action='down')
-        sr.wait_for(lambda: self.ros.stops_since(t_down), RELEASE_HOLD + 5.0, '/teleop/software_stop false while '
-                    'holding #btn-release')
+        sr.wait_for(
+            lambda: self.ros.stops_since(t_down),
+            RELEASE_HOLD + 5.0,
+            '/teleop/software_stop false while holding #btn-release',
+        )
         held = self.ros.stops_since(t_down)[0][0] - t_down
         if keyboard:
             b.call('key', key='Enter', action='up')
@@ -620,8 +733,9 @@ class ConsoleBrowser(unittest.TestCase):
         report('release: false on ROS %.2f s after the hold began (%s)' % (held, 'Enter' if keyboard else 'mouse'))
         self.assertEqual([v for _t, v in self.ros.stops_since(t_down)], [False], 'holding release')
         self.assertGreaterEqual(held, RELEASE_HOLD - 0.05, 'released before the hold time')
-        b.wait('document.querySelector("#btn-stop").dataset.state === "released"', 10,
-               '#btn-stop data-state "released"')
+        b.wait(
+            'document.querySelector("#btn-stop").dataset.state === "released"', 10, '#btn-stop data-state "released"'
+        )
 
     # ---- 7 -------------------------------------------------------------------------------------
     def test_7_virtual_hand_moves_arm_in_reaching(self):
@@ -629,27 +743,38 @@ class ConsoleBrowser(unittest.TestCase):
         if self.replay_started:
             b.call('click', selector='#btn-replay-pause')
             b.wait('window.consoleState.replay && !window.consoleState.replay.playing', 10, 'replay paused')
-        self.assertTrue(b.eval('document.querySelector("#vhand-panel").textContent.includes('
-                               '"VIRTUAL HAND (simulated Leap input)")'), '#vhand-panel label')
+        self.assertTrue(
+            b.eval(
+                'document.querySelector("#vhand-panel").textContent.includes("VIRTUAL HAND (simulated Leap input)")'
+            ),
+            '#vhand-panel label',
+        )
         t_en = self.ros.now()
         self.assertTrue(b.call('check', selector='#vhand-enable', checked=True), '#vhand-enable not checked')
         b.call('set_range', selector='#vhand-grab', value=0)
         t0 = self.ros.now()
         b.call('click', selector='#btn-mode-reaching')
         sr.wait_for(lambda: REACHING in self.ros.modes_since(t0), 10.0, '/system_mode reaching on ROS')
-        b.wait('document.querySelector("#btn-mode-reaching").dataset.confirmed === "true"', 10,
-               'reaching button confirmed')
-        sr.wait_for(lambda: len(self.ros.hand_frames_since(t_en)) > 30, 10.0,
-                    'virtual hand frames on /leap_motion_input')
+        b.wait(
+            'document.querySelector("#btn-mode-reaching").dataset.confirmed === "true"', 10, 'reaching button confirmed'
+        )
+        sr.wait_for(
+            lambda: len(self.ros.hand_frames_since(t_en)) > 30, 10.0, 'virtual hand frames on /leap_motion_input'
+        )
         frames = self.ros.hand_frames_since(t_en)
-        self.assertTrue(all(f[1] == 'Unity' for f in frames), 'frame_id of the virtual hand frames: %s'
-                        % sorted(set(f[1] for f in frames)))
+        self.assertTrue(
+            all(f[1] == 'Unity' for f in frames),
+            'frame_id of the virtual hand frames: %s' % sorted(set(f[1] for f in frames)),
+        )
         # Hand at the pad centre, fist closed beyond the clutch threshold (reaching c1), no drag yet.
         c1 = float(rospy.get_param('/reaching_node/c1', 0.9))
         b.call('mouse', selector='#vhand-pad', action='down', fx=0.5, fy=0.5)
         b.call('set_range', selector='#vhand-grab', value=1.0)
-        sr.wait_for(lambda: any(f[3] >= c1 for f in self.ros.hand_frames_since(self.ros.now() - 0.3)), 10.0,
-                    'virtual hand grab >= c1 %.2f on /leap_motion_input' % c1)
+        sr.wait_for(
+            lambda: any(f[3] >= c1 for f in self.ros.hand_frames_since(self.ros.now() - 0.3)),
+            10.0,
+            'virtual hand grab >= c1 %.2f on /leap_motion_input' % c1,
+        )
         time.sleep(1.0)
         palm0 = self.ros.hand_frames_since(self.ros.now() - 0.5)[-1][4]
         p0 = self.tcp_now()
@@ -677,8 +802,10 @@ class ConsoleBrowser(unittest.TestCase):
         b.call('set_range', selector='#vhand-grab', value=0)
         b.call('mouse', selector='#vhand-pad', action='up', fx=0.8, fy=0.5)
         b.call('check', selector='#vhand-enable', checked=False)
-        report('virtual hand drag: palm travel on /leap_motion_input %.3f m (page: %s), TCP travel %.3f m '
-               '(still, clutched: %.4f m), vhandPublished %s' % (palm_travel, readout, travel, idle, published))
+        report(
+            'virtual hand drag: palm travel on /leap_motion_input %.3f m (page: %s), TCP travel %.3f m '
+            '(still, clutched: %.4f m), vhandPublished %s' % (palm_travel, readout, travel, idle, published)
+        )
         self.assertGreater(published or 0, 100, 'consoleState.vhandPublished')
         self.assertGreater(palm_travel, 0.05, 'the drag on #vhand-pad did not move the published palm (%s)' % readout)
         self.assertGreater(travel, VHAND_MIN_TRAVEL, 'virtual-hand drag moved the TCP only %.3f m' % travel)
@@ -686,12 +813,14 @@ class ConsoleBrowser(unittest.TestCase):
     # ---- 8 -------------------------------------------------------------------------------------
     def stop_visible(self):
         """#btn-stop is inside the viewport and not covered (the element at its centre is it)."""
-        return self.browser.eval('(() => { const b = document.querySelector("#btn-stop"), r = b.getBoundingClientRect();'
-                                 ' const x = r.left + r.width / 2, y = r.top + r.height / 2;'
-                                 ' return {visible: r.top >= 0 && r.left >= 0 && r.bottom <= innerHeight &&'
-                                 ' r.right <= innerWidth && r.width > 0 && document.elementFromPoint(x, y) === b,'
-                                 ' scrollY, maxScroll: document.documentElement.scrollHeight - innerHeight,'
-                                 ' rect: [r.left, r.top, r.right, r.bottom]}; })()')
+        return self.browser.eval(
+            '(() => { const b = document.querySelector("#btn-stop"), r = b.getBoundingClientRect();'
+            ' const x = r.left + r.width / 2, y = r.top + r.height / 2;'
+            ' return {visible: r.top >= 0 && r.left >= 0 && r.bottom <= innerHeight &&'
+            ' r.right <= innerWidth && r.width > 0 && document.elementFromPoint(x, y) === b,'
+            ' scrollY, maxScroll: document.documentElement.scrollHeight - innerHeight,'
+            ' rect: [r.left, r.top, r.right, r.bottom]}; })()'
+        )
 
     def stop_by(self, press, what):
         """press() engages the stop: true (only) on ROS and the console shows it stopped."""
@@ -701,8 +830,9 @@ class ConsoleBrowser(unittest.TestCase):
         time.sleep(0.3)
         stops = [v for _t, v in self.ros.stops_since(t0)]
         self.assertEqual(stops, [True], '/teleop/software_stop after %s' % what)
-        self.browser.wait('document.querySelector("#btn-stop").dataset.state === "stopped"', 10,
-                          '#btn-stop "stopped" after %s' % what)
+        self.browser.wait(
+            'document.querySelector("#btn-stop").dataset.state === "stopped"', 10, '#btn-stop "stopped" after %s' % what
+        )
         report('%s: /teleop/software_stop %s' % (what, stops))
 
     def test_8_stop_keys_and_always_visible(self):
@@ -718,19 +848,26 @@ class ConsoleBrowser(unittest.TestCase):
                 self.assertTrue(v['visible'], '#btn-stop not visible at 1024x768 scrolled to the %s: %s' % (where, v))
                 if where == 'bottom':
                     self.assertGreater(v['scrollY'], 200, 'the page did not scroll (nothing tested): %s' % v)
-                    self.shots.append(b.call('screenshot', file=os.path.join(self.out, '06_stop_visible_1024x768.png'),
-                                             fullPage=False))
+                    self.shots.append(
+                        b.call(
+                            'screenshot', file=os.path.join(self.out, '06_stop_visible_1024x768.png'), fullPage=False
+                        )
+                    )
             # Esc engages the stop (page scrolled down, focus on the body).
             b.eval('document.activeElement && document.activeElement.blur()')
             self.stop_by(lambda: b.call('key', key='Escape'), 'Esc')
             # STOP during a release hold abandons the release (one page action, so that the order
             # of the two events does not depend on the driver's latency).
             t0 = self.ros.now()
-            b.eval('(() => { const r = document.querySelector("#btn-release"); r.dispatchEvent(new PointerEvent('
-                   '"pointerdown", {button: 0, bubbles: true})); window.dispatchEvent(new KeyboardEvent("keydown", '
-                   '{key: "Escape", bubbles: true})); })()')
+            b.eval(
+                '(() => { const r = document.querySelector("#btn-release"); r.dispatchEvent(new PointerEvent('
+                '"pointerdown", {button: 0, bubbles: true})); window.dispatchEvent(new KeyboardEvent("keydown", '
+                '{key: "Escape", bubbles: true})); })()'
+            )
             time.sleep(RELEASE_HOLD + 0.5)
-            b.eval('document.querySelector("#btn-release").dispatchEvent(new PointerEvent("pointerup", {bubbles: true}))')
+            b.eval(
+                'document.querySelector("#btn-release").dispatchEvent(new PointerEvent("pointerup", {bubbles: true}))'
+            )
             stops = [v for _t, v in self.ros.stops_since(t0)]
             report('Esc while holding release: /teleop/software_stop %s' % stops)
             self.assertEqual(stops, [True], 'Esc during a release hold')
@@ -741,8 +878,9 @@ class ConsoleBrowser(unittest.TestCase):
             self.release_stop()
             b.eval('document.querySelector("#vhand-pad").focus()')
             self.stop_by(lambda: b.call('key', key=' '), 'Space on the focused virtual-hand pad')
-            self.assertFalse(b.eval('document.querySelector("#vhand-dot").dataset.fist === "true"'),
-                             'Space made a fist on the pad')
+            self.assertFalse(
+                b.eval('document.querySelector("#vhand-dot").dataset.fist === "true"'), 'Space made a fist on the pad'
+            )
             self.release_stop()
         finally:
             b.eval('window.scrollTo(0, 0)')
@@ -757,11 +895,19 @@ class ConsoleBrowser(unittest.TestCase):
         /SModelRobotInput stop; each is marked stale within its timeout, the pill leaves green while
         /teleop/status (teleop_status_node, still running) stays fresh. SIGCONT: all live again."""
         b = self.browser
-        sim = ['/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed',
-               'joint_states', 'gripper']
-        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => s[k] && !s[k].stale) && '
-               '!s.status.stale && window.consoleState.robotLive; })()' % js_str(sim), 20,
-               'every source fresh and the pill live before the pause')
+        sim = [
+            '/camera1/image/compressed',
+            '/camera2/image/compressed',
+            '/camera3/image/compressed',
+            'joint_states',
+            'gripper',
+        ]
+        b.wait(
+            '(() => { const s = window.consoleState.sources; return %s.every(k => s[k] && !s[k].stale) && '
+            '!s.status.stale && window.consoleState.robotLive; })()' % js_str(sim),
+            20,
+            'every source fresh and the pill live before the pause',
+        )
         self.assertEqual(b.eval('document.querySelector("#conn-status").dataset.live'), 'true', 'pill live')
         pid = node_pid('/ur5_sim')
         seen = {}
@@ -770,10 +916,12 @@ class ConsoleBrowser(unittest.TestCase):
         try:
             deadline = t_pause + 10.0
             while time.monotonic() < deadline and len(seen) < len(sim) + 1:
-                v = b.eval('(() => { const s = window.consoleState.sources; const out = {}; for (const k in s) '
-                           'out[k] = s[k].stale; out.pill = document.querySelector("#conn-status").dataset.live === "true";'
-                           ' out.marked = [...document.querySelectorAll("#cameras figure")].every(f => f.dataset.stale '
-                           '=== "true") && document.querySelector("#robot-view").dataset.stale === "true"; return out; })()')
+                v = b.eval(
+                    '(() => { const s = window.consoleState.sources; const out = {}; for (const k in s) '
+                    'out[k] = s[k].stale; out.pill = document.querySelector("#conn-status").dataset.live === "true";'
+                    ' out.marked = [...document.querySelectorAll("#cameras figure")].every(f => f.dataset.stale '
+                    '=== "true") && document.querySelector("#robot-view").dataset.stale === "true"; return out; })()'
+                )
                 now = time.monotonic() - t_pause
                 for k in sim:
                     if v[k] and k not in seen:
@@ -790,22 +938,37 @@ class ConsoleBrowser(unittest.TestCase):
         # Page side: from the last message to the stale mark, timeout + detection delay.
         late = {k: (src[k]['staleAt'] - src[k]['lastAt'] - src[k]['timeoutMs']) for k in sim if src[k].get('staleAt')}
         gaps = {k: src[k]['checkGapMs'] for k in late}
-        report('simulator paused: stale seen by the test after %s s; page: stale marked %s ms after the timeout, '
-               'check gaps then %s ms (checks every 100 ms); status stale %s; pill "%s"; page long tasks %s'
-               % ({k: round(t, 2) for k, t in seen.items()}, {k: round(d) for k, d in late.items()},
-                  {k: round(g) for k, g in gaps.items()}, src['status']['stale'], pill_text, self.state('longTasks')))
+        report(
+            'simulator paused: stale seen by the test after %s s; page: stale marked %s ms after the timeout, '
+            'check gaps then %s ms (checks every 100 ms); status stale %s; pill "%s"; page long tasks %s'
+            % (
+                {k: round(t, 2) for k, t in seen.items()},
+                {k: round(d) for k, d in late.items()},
+                {k: round(g) for k, g in gaps.items()},
+                src['status']['stale'],
+                pill_text,
+                self.state('longTasks'),
+            )
+        )
         for k in sim:
             self.assertIn(k, seen, '%s not marked stale within 10 s of pausing the simulator' % k)
             # Marked at the first check after the timeout: not before it, and no later than the gap
             # since the check before (100 ms, more while the page's main thread was busy).
             self.assertGreaterEqual(late[k], 0, '%s marked stale before its timeout' % k)
-            self.assertLessEqual(late[k], gaps[k] + 1, '%s marked stale %.0f ms after its timeout, later than the '
-                                 'check gap %.0f ms' % (k, late[k], gaps[k]))
+            self.assertLessEqual(
+                late[k],
+                gaps[k] + 1,
+                '%s marked stale %.0f ms after its timeout, later than the check gap %.0f ms' % (k, late[k], gaps[k]),
+            )
         self.assertIn('pill', seen, 'connection pill still green with the simulator paused')
         self.assertTrue(marked, 'camera figures / 3-D view not marked stale (data-stale)')
         self.assertIn('robot silent', pill_text)
-        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => !s[k].stale) && '
-               'window.consoleState.robotLive; })()' % js_str(sim), 20, 'every source fresh again after SIGCONT')
+        b.wait(
+            '(() => { const s = window.consoleState.sources; return %s.every(k => !s[k].stale) && '
+            'window.consoleState.robotLive; })()' % js_str(sim),
+            20,
+            'every source fresh again after SIGCONT',
+        )
 
     # ---- 9a ------------------------------------------------------------------------------------
     def test_9a_no_console_errors_during_run(self):
@@ -826,13 +989,26 @@ class ConsoleBrowser(unittest.TestCase):
         mode_note = b.eval('document.querySelector("#control-note").textContent')
         b.call('key', key='Escape')
         esc_note = b.eval('document.querySelector("#stop-note").textContent')
-        sim = ['/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed',
-               'joint_states', 'gripper', 'status']
-        b.wait('(() => { const s = window.consoleState.sources; return %s.every(k => s[k].stale); })()'
-               % js_str(sim), 5, 'every source stale with the bridge down')
-        pill = b.eval('(() => { const e = document.querySelector("#conn-status"); return [e.textContent, e.dataset.live]; })()')
+        sim = [
+            '/camera1/image/compressed',
+            '/camera2/image/compressed',
+            '/camera3/image/compressed',
+            'joint_states',
+            'gripper',
+            'status',
+        ]
+        b.wait(
+            '(() => { const s = window.consoleState.sources; return %s.every(k => s[k].stale); })()' % js_str(sim),
+            5,
+            'every source stale with the bridge down',
+        )
+        pill = b.eval(
+            '(() => { const e = document.querySelector("#conn-status"); return [e.textContent, e.dataset.live]; })()'
+        )
         self.shot('08_bridge_down.png')
-        report('bridge down: stop note "%s", mode note "%s", Esc note "%s", pill %s' % (note, mode_note, esc_note, pill))
+        report(
+            'bridge down: stop note "%s", mode note "%s", Esc note "%s", pill %s' % (note, mode_note, esc_note, pill)
+        )
         self.assertIn('NOT SENT', note, '#stop-note right after clicking STOP with the bridge down')
         self.assertIn('NOT SENT (Esc)', esc_note, '#stop-note right after Esc with the bridge down')
         self.assertIn('not sent', mode_note, '#control-note right after a mode click with the bridge down')
@@ -853,6 +1029,7 @@ def node_pid(name):
 def main():
     rospy.init_node('console_browser_test')
     import rostest
+
     rostest.rosrun('hand_teleop_system_tests', 'console_browser', ConsoleBrowser, sys.argv)
 
 

@@ -4,7 +4,6 @@ Inputs are time series recorded from /sim/* (times in s on the simulator's stamp
 from /sim/time, positions in base_link [m], joint speeds [rad/s] in the order shoulder_pan ..
 wrist_3). Each function returns plain numbers/dicts so a failing test can print what it saw.
 """
-import math
 
 import numpy as np
 
@@ -13,9 +12,10 @@ from hand_teleop_sessions import run_analysis
 
 # 3F gripper points in tool0 [m]: palm box corners (0.12 x 0.11 x 0.09 m box centred 0.045 m along
 # tool0 z, src/hand_teleop_description/urdf) and the finger-tip TCP 0.1525 m along tool0 z.
-GRIPPER_POINTS_TOOL0 = np.array([[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045]
-                                 for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
-                                + [[0.0, 0.0, 0.1525]])
+GRIPPER_POINTS_TOOL0 = np.array(
+    [[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    + [[0.0, 0.0, 0.1525]]
+)
 
 
 def longest_true_run(t, mask):
@@ -33,8 +33,7 @@ def longest_true_run(t, mask):
     return best
 
 
-def pick_and_place(t, canister_xyz, target_xyz, lift_height=0.05, lift_hold=2.0, place_tol=0.03,
-                   settle=1.0):
+def pick_and_place(t, canister_xyz, target_xyz, lift_height=0.05, lift_hold=2.0, place_tol=0.03, settle=1.0):
     """Judge the pick-and-place on the canister's ground-truth centre.
 
     lifted: the centre stays >= lift_height above its initial height for >= lift_hold s;
@@ -54,8 +53,15 @@ def pick_and_place(t, canister_xyz, target_xyz, lift_height=0.05, lift_hold=2.0,
     dist_xy = float(np.hypot(final[0] - target_xyz[0], final[1] - target_xyz[1]))
     standing = abs(final[2] - z0) < 0.015
     last_lift = float(t[lifted][-1]) if np.any(lifted) else None
-    out = {'z0': z0, 'max_rise': float(rise.max()), 'hold': hold, 'final_xyz': final.tolist(),
-           'place_distance': dist_xy, 'standing': bool(standing), 'last_lift_t': last_lift}
+    out = {
+        'z0': z0,
+        'max_rise': float(rise.max()),
+        'hold': hold,
+        'final_xyz': final.tolist(),
+        'place_distance': dist_xy,
+        'standing': bool(standing),
+        'last_lift_t': last_lift,
+    }
     out['lifted_ok'] = hold >= lift_hold
     out['placed_ok'] = bool(out['lifted_ok'] and standing and dist_xy <= place_tol)
     out['ok'] = out['placed_ok']
@@ -139,8 +145,7 @@ def acceleration_violations(t, qd, a_max, tol=0.25, min_dt=0.016, exclude=(), t_
         return [], [0.0] * len(a_max)
     lim = np.asarray(a_max, dtype=float) * (1.0 + tol)
     bad = np.argwhere(qdd > lim)
-    return ([(float(tm[i]), int(j), float(qdd[i, j])) for i, j in bad],
-            [float(x) for x in qdd.max(axis=0)])
+    return ([(float(tm[i]), int(j), float(qdd[i, j])) for i, j in bad], [float(x) for x in qdd.max(axis=0)])
 
 
 def lowest_gripper_z(tcp_xyz, tcp_quat, points=GRIPPER_POINTS_TOOL0):
@@ -169,7 +174,16 @@ def max_step(t, x, window=None):
     return float(d[i]), float(tm[i])
 
 
-__all__ = ['GRIPPER_POINTS_TOOL0', 'longest_true_run', 'pick_and_place', 'time_to_rest',
-           'simulated_times', 'physics_time', 'finite_difference_acceleration', 'speed_violations',
-           'acceleration_violations',
-           'lowest_gripper_z', 'max_step']
+__all__ = [
+    'GRIPPER_POINTS_TOOL0',
+    'longest_true_run',
+    'pick_and_place',
+    'time_to_rest',
+    'simulated_times',
+    'physics_time',
+    'finite_difference_acceleration',
+    'speed_violations',
+    'acceleration_violations',
+    'lowest_gripper_z',
+    'max_step',
+]

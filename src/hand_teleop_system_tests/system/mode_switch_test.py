@@ -10,6 +10,7 @@ position step larger than the joint speed limits allow per sample, and a TCP ang
 --max-angular rad/s. The node that should command after each switch must report itself active
 (~status, hand_teleop_msgs/ArmStatus). The limits invariant is checked over the whole run.
 """
+
 import argparse
 import os
 import sys
@@ -19,20 +20,23 @@ import unittest
 
 import numpy as np
 import rospy
-from hand_teleop_msgs.msg import ArmStatus
 from std_msgs.msg import String
+
+from hand_teleop_msgs.msg import ArmStatus
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
+
 from hand_teleop_common.vocabulary import MANIPULATING, REACHING  # noqa: E402
 from hand_teleop_kinematics import so3  # noqa: E402
 
 
 def angular_speeds(t, quats):
     """|omega| [rad/s] between consecutive orientation samples (quaternions x, y, z, w)."""
-    return np.array([so3.quaternion_angle(quats[k - 1], quats[k]) / max(t[k] - t[k - 1], 1e-6)
-                     for k in range(1, len(t))])
+    return np.array(
+        [so3.quaternion_angle(quats[k - 1], quats[k]) / max(t[k] - t[k - 1], 1e-6) for k in range(1, len(t))]
+    )
 
 
 class ModeSwitch(unittest.TestCase):
@@ -50,8 +54,10 @@ class ModeSwitch(unittest.TestCase):
                     return stamp, speed
             time.sleep(0.002)
         player.kill()
-        self.fail('no arm motion faster than %.2f rad/s in mode %r (mode now %r)'
-                  % (self.args.trigger, want_mode, mode['value']))
+        self.fail(
+            'no arm motion faster than %.2f rad/s in mode %r (mode now %r)'
+            % (self.args.trigger, want_mode, mode['value'])
+        )
 
     def test_switch_mid_motion(self):
         a = self.args
@@ -60,8 +66,12 @@ class ModeSwitch(unittest.TestCase):
         status = {'/reaching_node': [], '/manipulating_node': []}
         rospy.Subscriber('/system_mode', String, lambda m: mode.__setitem__('value', m.data), queue_size=10)
         for node in status:
-            rospy.Subscriber(node + '/status', ArmStatus,
-                             lambda m, n=node: status[n].append((rospy.get_rostime().to_sec(), m)), queue_size=10)
+            rospy.Subscriber(
+                node + '/status',
+                ArmStatus,
+                lambda m, n=node: status[n].append((rospy.get_rostime().to_sec(), m)),
+                queue_size=10,
+            )
         pub = rospy.Publisher('/system_mode', String, queue_size=1, latch=False)
         truth = sr.TruthLog()
         sr.wait_for_cell(truth)
@@ -69,8 +79,10 @@ class ModeSwitch(unittest.TestCase):
         self.assertTrue(os.path.isfile(bag), 'reference session bag missing: %s' % bag)
         player = sr.SessionPlayer(bag, log_path=os.path.join(tmp, 'rosbag_play.log'))
         switches = []
-        for src, dst, node in ((REACHING, MANIPULATING, '/manipulating_node'),
-                               (MANIPULATING, REACHING, '/reaching_node')):
+        for src, dst, node in (
+            (REACHING, MANIPULATING, '/manipulating_node'),
+            (MANIPULATING, REACHING, '/reaching_node'),
+        ):
             self._wait_motion(truth, mode, src, player, a.timeout)
             t_sw = rospy.get_rostime().to_sec()
             pub.publish(String(dst))
@@ -97,15 +109,29 @@ class ModeSwitch(unittest.TestCase):
             w = angular_speeds(tt, d['tcp_q'][tsel])
             v_sw = float(np.max(np.abs(d['js_qd'][d['js_t'] <= t_sw][-1])))
             active = [s for tm, s in status[node] if tm > t_sw + 0.05 and tm < t_sw + 0.5]
-            msg = ('%s -> %s at %.3f (arm at %.3f rad/s): peak joint acc %s rad/s^2 (a_max %s), peak TCP '
-                   'speed %.3f m/s, peak TCP angular speed %.3f rad/s; truth in %s'
-                   % (src, dst, t_sw, v_sw, [round(x, 2) for x in peaks], list(a_max),
-                      float(steps.max()) if len(steps) else 0.0, float(w.max()) if len(w) else 0.0, tmp))
+            msg = (
+                '%s -> %s at %.3f (arm at %.3f rad/s): peak joint acc %s rad/s^2 (a_max %s), peak TCP '
+                'speed %.3f m/s, peak TCP angular speed %.3f rad/s; truth in %s'
+                % (
+                    src,
+                    dst,
+                    t_sw,
+                    v_sw,
+                    [round(x, 2) for x in peaks],
+                    list(a_max),
+                    float(steps.max()) if len(steps) else 0.0,
+                    float(w.max()) if len(w) else 0.0,
+                    tmp,
+                )
+            )
             print(msg)
             rospy.loginfo(msg)
             self.assertGreaterEqual(v_sw, a.trigger * 0.5, 'not mid-motion at the switch: ' + msg)
-            self.assertTrue(any(s.active for s in active), '%s did not report active after the switch '
-                            '(status %s): %s' % (node, active[-1:] if active else None, msg))
+            self.assertTrue(
+                any(s.active for s in active),
+                '%s did not report active after the switch '
+                '(status %s): %s' % (node, active[-1:] if active else None, msg),
+            )
             self.assertFalse(av, 'joint acceleration jump at the switch: %s; %s' % (av[:5], msg))
             self.assertTrue(len(steps) > 0 and float(steps.max()) <= v_tcp_max, 'TCP position jump: ' + msg)
             self.assertLessEqual(float(w.max()), a.max_angular, 'TCP orientation jump: ' + msg)
@@ -120,6 +146,7 @@ def main():
     ModeSwitch.args, _ = ap.parse_known_args(rospy.myargv()[1:])
     rospy.init_node('mode_switch_test')
     import rostest
+
     rostest.rosrun('hand_teleop_system_tests', 'mode_switch', ModeSwitch, sys.argv)
 
 

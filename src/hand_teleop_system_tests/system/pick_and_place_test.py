@@ -14,6 +14,7 @@ Arguments (rostest args="..."):
                            the .test file moves the canister and the target) to /tmp and generate
                            a session for it with generate_session.py --seed SEED (item b)
 """
+
 import argparse
 import os
 import subprocess
@@ -30,8 +31,17 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
 import systest_ros as sr  # noqa: E402
 
-SCENE_KEYS = ('table_height', 'q0', 'canister_xy', 'canister_yaw', 'canister_radius', 'canister_height',
-              'canister_mass', 'canister_friction', 'place_target_xyz')
+SCENE_KEYS = (
+    'table_height',
+    'q0',
+    'canister_xy',
+    'canister_yaw',
+    'canister_radius',
+    'canister_height',
+    'canister_mass',
+    'canister_friction',
+    'place_target_xyz',
+)
 
 
 def generate_for_running_scene(seed, out_dir):
@@ -42,13 +52,18 @@ def generate_for_running_scene(seed, out_dir):
         yaml.safe_dump(scene, f)
     bag = os.path.join(out_dir, 'session_seed%d.bag' % seed)
     tool = os.path.join(sr.workspace_root(), 'src', 'hand_teleop_sessions', 'scripts', 'generate_session.py')
-    res = subprocess.run([sys.executable, tool, '--seed', str(seed), '--scene', scene_path, '--out', bag,
-                          '--overwrite'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         timeout=300)
+    res = subprocess.run(
+        [sys.executable, tool, '--seed', str(seed), '--scene', scene_path, '--out', bag, '--overwrite'],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        timeout=300,
+    )
     rospy.loginfo('generate_session: %s', res.stdout.strip())
     if res.returncode != 0:
-        raise AssertionError('generate_session.py failed (exit %d) for scene %s: %s'
-                             % (res.returncode, scene, res.stdout))
+        raise AssertionError(
+            'generate_session.py failed (exit %d) for scene %s: %s' % (res.returncode, scene, res.stdout)
+        )
     return bag
 
 
@@ -67,7 +82,7 @@ class PickAndPlace(unittest.TestCase):
             self.assertTrue(os.path.isfile(bag), 'reference session bag missing: %s' % bag)
         rospy.loginfo('playing %s', bag)
         sr.realtime_priority()
-        time.sleep(1.0)        # a little truth before the session: the canister's rest height
+        time.sleep(1.0)  # a little truth before the session: the canister's rest height
         player = sr.SessionPlayer(bag, rate=1.0, log_path=os.path.join(tmp, 'rosbag_play.log'))
         player.realtime_priority()
         player.wait(timeout=a.timeout)
@@ -80,16 +95,19 @@ class PickAndPlace(unittest.TestCase):
         self.assertIsNotNone(truth.target, 'no /sim/place_target')
         xy0 = rospy.get_param('/ur5_sim/canister_xy')
         start = d['can_p'][0] if len(d['can_p']) else (np.nan,) * 3
-        self.assertLess(float(np.hypot(start[0] - xy0[0], start[1] - xy0[1])), 0.01,
-                        'canister did not start at the scene position %s but at %s (scene collides?)'
-                        % (xy0, list(start)))
+        self.assertLess(
+            float(np.hypot(start[0] - xy0[0], start[1] - xy0[1])),
+            0.01,
+            'canister did not start at the scene position %s but at %s (scene collides?)' % (xy0, list(start)),
+        )
         verdict = judge.pick_and_place(d['can_t'], d['can_p'], truth.target)
         rospy.loginfo('pick-and-place verdict: %s', verdict)
         print('pick-and-place verdict: %s' % verdict)
-        self.assertTrue(verdict.get('lifted_ok'),
-                        'canister not lifted >= 5 cm for >= 2 s (ground truth): %s' % verdict)
-        self.assertTrue(verdict.get('placed_ok'),
-                        'canister not placed standing within 3 cm of the target %s: %s' % (truth.target, verdict))
+        self.assertTrue(verdict.get('lifted_ok'), 'canister not lifted >= 5 cm for >= 2 s (ground truth): %s' % verdict)
+        self.assertTrue(
+            verdict.get('placed_ok'),
+            'canister not placed standing within 3 cm of the target %s: %s' % (truth.target, verdict),
+        )
         sr.check_limits_invariant(self, d)
 
 
@@ -103,6 +121,7 @@ def main():
     PickAndPlace.args, _ = ap.parse_known_args(rospy.myargv()[1:])
     rospy.init_node('pick_and_place_test')
     import rostest
+
     rostest.rosrun('hand_teleop_system_tests', 'pick_and_place', PickAndPlace, sys.argv)
 
 

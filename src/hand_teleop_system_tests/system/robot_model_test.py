@@ -9,6 +9,7 @@ them, Robotiq finger joints for the console, no pybullet-only parts); every TF f
 publisher and /tf only robot_state_publisher; TF base_link -> tool0 equals the simulator's truth
 (/sim/tcp_pose) at rest, while the arm moves on /joint_speed_temp, and at rest again elsewhere.
 """
+
 import argparse
 import math
 import os
@@ -24,12 +25,12 @@ import numpy as np
 import rosgraph
 import rospy
 import rostest
+import systest_ros
 import tf2_ros
-from hand_teleop_kinematics import so3
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-import systest_ros
+from hand_teleop_kinematics import so3
 
 ARM_JOINTS = list(systest_ros.ARM_JOINTS)
 FINGER_JOINTS = ['finger_%s_joint_%d' % (f, i) for f in ('1', '2', 'middle') for i in (1, 2, 3)]
@@ -38,8 +39,8 @@ FINGER_JOINTS = ['finger_%s_joint_%d' % (f, i) for f in ('1', '2', 'middle') for
 # float64 from the realtime packet) through two implementations of the same URDF (KDL in
 # robot_state_publisher, pybullet's link frames in the simulator): they agree to rounding, so
 # anything above 0.1 mm / 1 mrad is a wrong model or wiring (joint order, an offset, a stale TF).
-REST_POS_TOL = 1e-4         # m
-REST_ROT_TOL = 1e-3         # rad
+REST_POS_TOL = 1e-4  # m
+REST_ROT_TOL = 1e-3  # rad
 # Moving, TF at a stamp shows the arm as the UR driver received it, stamped on arrival: up to
 # MOVE_LAG earlier than the truth of the same stamp, so |TF - truth| <= REST_POS_TOL + v * MOVE_LAG
 # with v the highest TCP speed in the MOVE_LAG before. The arrival is later than the simulator tick
@@ -47,10 +48,10 @@ REST_ROT_TOL = 1e-3         # rad
 # system_test.yaml max_lag) and the driver's reader wake-up; robot_state_publisher thins TF to
 # 24 ms steps that tf2 interpolates (second order: < 0.1 mm here). 25 ms, about one TF step, passes
 # those and fails a TF a step stale or more, and any wrong joint (cm off).
-MOVE_LAG = 0.025            # s
-MOVE_SPEED = 0.3            # rad/s, peak joint speed of MOTION
-MOTION = np.array([1.0, -0.6, 0.8, -1.0, 1.0, 1.0])   # joint speed directions of the motion
-MOTION_TIME = 3.0           # s: sin^2 speed ramp up and down (zero speed at both ends)
+MOVE_LAG = 0.025  # s
+MOVE_SPEED = 0.3  # rad/s, peak joint speed of MOTION
+MOTION = np.array([1.0, -0.6, 0.8, -1.0, 1.0, 1.0])  # joint speed directions of the motion
+MOTION_TIME = 3.0  # s: sin^2 speed ramp up and down (zero speed at both ends)
 
 
 class FramePublishers:
@@ -58,9 +59,10 @@ class FramePublishers:
 
     def __init__(self):
         self.lock = threading.Lock()
-        self.seen = {}                    # (topic, child_frame) -> set of caller ids
-        self._subs = [rospy.Subscriber(t, TFMessage, self._on, callback_args=t, queue_size=200)
-                      for t in ('/tf', '/tf_static')]
+        self.seen = {}  # (topic, child_frame) -> set of caller ids
+        self._subs = [
+            rospy.Subscriber(t, TFMessage, self._on, callback_args=t, queue_size=200) for t in ('/tf', '/tf_static')
+        ]
 
     def _on(self, msg, topic):
         caller = msg._connection_header.get('callerid', '?')
@@ -83,9 +85,10 @@ class RobotModel(unittest.TestCase):
         cls.listener = tf2_ros.TransformListener(cls.buf)
         cls.cmd = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=10, tcp_nodelay=True)
         systest_ros.wait_for_cell(cls.truth)
-        systest_ros.realtime_priority()   # as the other system tests and a robot PC run the graph
-        systest_ros.wait_for(lambda: cls.buf.can_transform('base_link', 'tool0', rospy.Time(0)), 30.0,
-                             'TF base_link -> tool0')
+        systest_ros.realtime_priority()  # as the other system tests and a robot PC run the graph
+        systest_ros.wait_for(
+            lambda: cls.buf.can_transform('base_link', 'tool0', rospy.Time(0)), 30.0, 'TF base_link -> tool0'
+        )
 
     # -- robot_description ------------------------------------------------------------------
     def test_robot_description_parses(self):
@@ -109,7 +112,7 @@ class RobotModel(unittest.TestCase):
         self.assertNotIn('canister', links)
 
     def test_one_publisher_per_frame(self):
-        time.sleep(2.0)                   # a few /tf messages (the latched /tf_static is at once)
+        time.sleep(2.0)  # a few /tf messages (the latched /tf_static is at once)
         frames = self.frames.frames()
         dup = {k: v for k, v in frames.items() if len(v) != 1}
         self.assertFalse(dup, 'frames with several publishers: %s' % dup)
@@ -126,12 +129,14 @@ class RobotModel(unittest.TestCase):
     # -- TF against the truth --------------------------------------------------------------
     def _tf(self, stamp):
         t = self.buf.lookup_transform('base_link', 'tool0', stamp).transform
-        return (np.array([t.translation.x, t.translation.y, t.translation.z]),
-                np.array([t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w]))
+        return (
+            np.array([t.translation.x, t.translation.y, t.translation.z]),
+            np.array([t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w]),
+        )
 
     def _at_rest(self, what):
         systest_ros.wait_for(lambda: (self.truth.latest_speed()[1] or 1.0) < 1e-4, 10.0, 'arm at rest')
-        time.sleep(0.3)                   # TF samples after the last motion
+        time.sleep(0.3)  # TF samples after the last motion
         d = self.truth.arrays()
         p_tf, q_tf = self._tf(rospy.Time(0))
         dp = float(np.linalg.norm(p_tf - d['tcp_p'][-1]))
@@ -182,17 +187,29 @@ class RobotModel(unittest.TestCase):
         errs, vs = np.array(errs), np.array(vs)
         bounds = REST_POS_TOL + vs * MOVE_LAG
         moving = vs > 0.01
-        print('moving: %d samples, TCP speed <= %.3f m/s, TF - truth p50 %.2f mm p99 %.2f mm max %.2f mm, '
-              'as a lag: max %.1f ms (bound %.0f ms); best-fit TF lag %.1f ms'
-              % (len(errs), speed.max(), 1e3 * np.median(errs), 1e3 * np.percentile(errs, 99),
-                 1e3 * errs.max(), 1e3 * np.max(np.maximum(errs - REST_POS_TOL, 0)[moving] / vs[moving]),
-                 1e3 * MOVE_LAG, 1e3 * self._best_lag(ts, ps)))
+        print(
+            'moving: %d samples, TCP speed <= %.3f m/s, TF - truth p50 %.2f mm p99 %.2f mm max %.2f mm, '
+            'as a lag: max %.1f ms (bound %.0f ms); best-fit TF lag %.1f ms'
+            % (
+                len(errs),
+                speed.max(),
+                1e3 * np.median(errs),
+                1e3 * np.percentile(errs, 99),
+                1e3 * errs.max(),
+                1e3 * np.max(np.maximum(errs - REST_POS_TOL, 0)[moving] / vs[moving]),
+                1e3 * MOVE_LAG,
+                1e3 * self._best_lag(ts, ps),
+            )
+        )
         self.assertLessEqual(missing, 2, '%d of %d truth stamps have no TF' % (missing, len(ts)))
         self.assertGreater(speed.max(), 0.1, 'the motion was too slow to test TF latency')
         worst = int(np.argmax(errs - bounds))
-        self.assertLessEqual(errs[worst], bounds[worst],
-                             'TF tool0 %.2f mm from the truth at %.3f m/s (bound %.2f mm) while moving'
-                             % (1e3 * errs[worst], vs[worst], 1e3 * bounds[worst]))
+        self.assertLessEqual(
+            errs[worst],
+            bounds[worst],
+            'TF tool0 %.2f mm from the truth at %.3f m/s (bound %.2f mm) while moving'
+            % (1e3 * errs[worst], vs[worst], 1e3 * bounds[worst]),
+        )
 
     def _best_lag(self, ts, ps):
         """Shift L [s] minimising the mean |TF(t + L) - truth(t)| (diagnostic only)."""
@@ -216,6 +233,6 @@ def _node_names(master):
 
 if __name__ == '__main__':
     ap = argparse.ArgumentParser()
-    ap.add_argument('--bringup', choices=('real', 'sim'), required=True)   # names the result
+    ap.add_argument('--bringup', choices=('real', 'sim'), required=True)  # names the result
     args, _ = ap.parse_known_args(rospy.myargv(sys.argv)[1:])
     rostest.rosrun('hand_teleop_system_tests', 'robot_model_' + args.bringup, RobotModel)

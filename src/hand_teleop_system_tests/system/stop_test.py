@@ -20,6 +20,7 @@ ground-truth sample: judge.physics_time). The limits
 invariant is checked up to the fault (after it the stop may brake harder than a_max on purpose;
 docs/STOP_CHAIN.md).
 """
+
 import argparse
 import os
 import signal
@@ -30,9 +31,10 @@ import unittest
 
 import numpy as np
 import rospy
+from std_msgs.msg import String
+
 from hand_teleop_common import realtime
 from hand_teleop_common.vocabulary import MANIPULATING, REACHING
-from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import judge  # noqa: E402
@@ -63,8 +65,7 @@ def wait_for_motion(truth, mode, trigger, fresh, deadline, running):
         if stamp is not None and stamp != last_stamp:
             last_stamp = stamp
             run = run + 1 if speed >= trigger else 0
-        if run >= 3 and mode['value'] in CONTROL_NODE and \
-                rospy.get_rostime().to_sec() - last_stamp <= fresh:
+        if run >= 3 and mode['value'] in CONTROL_NODE and rospy.get_rostime().to_sec() - last_stamp <= fresh:
             return last_stamp, speed
         time.sleep(0.001)
     return None
@@ -84,18 +85,19 @@ class StopOnFault(unittest.TestCase):
         self.assertTrue(os.path.isfile(bag), 'reference session bag missing: %s' % bag)
         pids = victim_pids()
         sr.realtime_priority()
-        realtime.set_fifo(os.getpid(), 10)     # trigger -> fault without waiting behind the graph
+        realtime.set_fifo(os.getpid(), 10)  # trigger -> fault without waiting behind the graph
         player = sr.SessionPlayer(bag, log_path=os.path.join(tmp, 'rosbag_play.log'))
         player.realtime_priority()
         period = 1.0 / rospy.get_param('/ur5_sim/truth_rate')
         hit = wait_for_motion(truth, mode, a.trigger, period, time.monotonic() + a.timeout, player.running)
         if hit is None:
             player.kill()
-            self.fail('the arm never moved faster than %.2f rad/s during the session (mode %r)'
-                      % (a.trigger, mode['value']))
+            self.fail(
+                'the arm never moved faster than %.2f rad/s during the session (mode %r)' % (a.trigger, mode['value'])
+            )
         if a.case == 'stale':
             player.kill()
-            time.sleep(0.05)           # last frames in flight reach the recorder
+            time.sleep(0.05)  # last frames in flight reach the recorder
             t_fault = float(truth.arrays()['hand_t'][-1])
             what = 'last hand frame'
         else:
@@ -111,17 +113,31 @@ class StopOnFault(unittest.TestCase):
         np.savez(os.path.join(tmp, 'truth.npz'), t_fault=t_fault, **d)
         wall_delay, v_ref = judge.time_to_rest(d['js_t'], d['js_qd'], t_fault, threshold=a.rest, hold=0.3)
         # Judge on simulated time (/sim/time): a slow or stalled simulator stalls its controller too.
-        t_phys, t_fault_phys = judge.physics_time(d['js_t'], t_fault, d['simtime_t'], d['simtime_ref'],
-                                                  sr.truth_period())
+        t_phys, t_fault_phys = judge.physics_time(
+            d['js_t'], t_fault, d['simtime_t'], d['simtime_ref'], sr.truth_period()
+        )
         delay, _ = judge.time_to_rest(t_phys, d['js_qd'], t_fault_phys, threshold=a.rest, hold=0.3)
-        near = d['js_t'] >= t_fault - 1.0          # real-time factor of the simulator around the fault
+        near = d['js_t'] >= t_fault - 1.0  # real-time factor of the simulator around the fault
         rtf = (t_phys[near][-1] - t_phys[near][0]) / max(d['js_t'][near][-1] - d['js_t'][near][0], 1e-9)
         fmt = lambda x: 'never' if x is None else '%.1f ms' % (1e3 * x)  # noqa: E731
-        msg = ('%s: %s at %.3f (trigger sample at %+.1f ms) with the arm at %.3f rad/s; at rest (< %.3f rad/s) '
-               'after %s of simulated time (%s wall, simulator at %.2f x real time from 1 s before the fault) '
-               '(bound %.0f ms); truth in %s'
-               % (a.case, what, t_fault, 1e3 * (hit[0] - t_fault), v_ref, a.rest, fmt(delay), fmt(wall_delay),
-                  rtf, 1e3 * a.bound, tmp))
+        msg = (
+            '%s: %s at %.3f (trigger sample at %+.1f ms) with the arm at %.3f rad/s; at rest (< %.3f rad/s) '
+            'after %s of simulated time (%s wall, simulator at %.2f x real time from 1 s before the fault) '
+            '(bound %.0f ms); truth in %s'
+            % (
+                a.case,
+                what,
+                t_fault,
+                1e3 * (hit[0] - t_fault),
+                v_ref,
+                a.rest,
+                fmt(delay),
+                fmt(wall_delay),
+                rtf,
+                1e3 * a.bound,
+                tmp,
+            )
+        )
         print(msg)
         rospy.loginfo(msg)
         self.assertGreaterEqual(v_ref, a.trigger * 0.5, 'not mid-motion at the fault: ' + msg)
@@ -143,6 +159,7 @@ def main():
     StopOnFault.args, _ = ap.parse_known_args(rospy.myargv()[1:])
     rospy.init_node('stop_test')
     import rostest
+
     rostest.rosrun('hand_teleop_system_tests', 'stop_' + StopOnFault.args.case, StopOnFault, sys.argv)
 
 

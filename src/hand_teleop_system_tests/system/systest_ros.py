@@ -7,23 +7,24 @@ simulated time (judge.simulated_times). The command streams (/joint_speed_temp, 
 recorded on their command times (header.stamp + points[0].time_from_start) for the analyzer's limits
 judgement (run_analysis.judge_limits).
 """
+
 import os
 import signal
 import subprocess
 import threading
 import time
 
+import judge
 import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, PoseStamped
-from hand_teleop_common import realtime
-from hand_teleop_kinematics.ur5_model import JOINT_NAMES
-from hand_teleop_sessions import run_analysis as ra
-from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState, TimeReference
 from trajectory_msgs.msg import JointTrajectory
 
-import judge
+from hand_teleop_common import realtime
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
+from hand_teleop_msgs.msg import Human_Orion
+from hand_teleop_sessions import run_analysis as ra
 
 ARM_JOINTS = JOINT_NAMES
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -51,10 +52,10 @@ class TruthLog:
         self.tcp_t, self.tcp_p, self.tcp_q = [], [], []
         self.can_t, self.can_p = [], []
         self.target = None
-        self.simtime_t, self.simtime_ref = [], []   # /sim/time: truth stamp, simulated time [s]
-        self.ctrl_stop_t = []       # /sim/controller_stop stamps [s]
-        self.hand_t = []            # receive times of /leap_motion_input [s, ROS time]
-        self.cmds = {'/joint_speed_temp': [], '/joint_speed': []}   # (t_cmd s, v, a, callerid, tfs ns)
+        self.simtime_t, self.simtime_ref = [], []  # /sim/time: truth stamp, simulated time [s]
+        self.ctrl_stop_t = []  # /sim/controller_stop stamps [s]
+        self.hand_t = []  # receive times of /leap_motion_input [s, ROS time]
+        self.cmds = {'/joint_speed_temp': [], '/joint_speed': []}  # (t_cmd s, v, a, callerid, tfs ns)
         self._idx = None
         self._subs = [
             rospy.Subscriber('/sim/joint_states', JointState, self._on_js, queue_size=200, tcp_nodelay=True),
@@ -64,16 +65,23 @@ class TruthLog:
             rospy.Subscriber('/sim/time', TimeReference, self._on_time, queue_size=1000, tcp_nodelay=True),
             rospy.Subscriber('/sim/controller_stop', TimeReference, self._on_ctrl_stop, queue_size=100),
             rospy.Subscriber('/leap_motion_input', Human_Orion, self._on_hand, queue_size=50, tcp_nodelay=True),
-        ] + [rospy.Subscriber(t, JointTrajectory, self._on_cmd, callback_args=t, queue_size=500, tcp_nodelay=True)
-             for t in self.cmds]
+        ] + [
+            rospy.Subscriber(t, JointTrajectory, self._on_cmd, callback_args=t, queue_size=500, tcp_nodelay=True)
+            for t in self.cmds
+        ]
 
     def _on_cmd(self, m, topic):
         if not m.points or len(m.points[0].velocities) != 6:
             return
         p = m.points[0]
         src = (getattr(m, '_connection_header', None) or {}).get('callerid', '')
-        row = ((m.header.stamp + p.time_from_start).to_sec(), tuple(p.velocities),
-               max(p.accelerations) if p.accelerations else 100.0, src, p.time_from_start.to_nsec())
+        row = (
+            (m.header.stamp + p.time_from_start).to_sec(),
+            tuple(p.velocities),
+            max(p.accelerations) if p.accelerations else 100.0,
+            src,
+            p.time_from_start.to_nsec(),
+        )
         with self.lock:
             self.cmds[topic].append(row)
 
@@ -121,13 +129,20 @@ class TruthLog:
         """Snapshot as numpy arrays: dict of js_t, js_q, js_qd, tcp_t, tcp_p, tcp_q, can_t, can_p,
         simtime_t, simtime_ref, hand_t."""
         with self.lock:
-            d = dict(js_t=np.array(self.js_t), js_q=np.array(self.js_q).reshape(-1, 6),
-                     js_qd=np.array(self.js_qd).reshape(-1, 6), tcp_t=np.array(self.tcp_t),
-                     tcp_p=np.array(self.tcp_p).reshape(-1, 3), tcp_q=np.array(self.tcp_q).reshape(-1, 4),
-                     can_t=np.array(self.can_t), can_p=np.array(self.can_p).reshape(-1, 3),
-                     simtime_t=np.array(self.simtime_t), simtime_ref=np.array(self.simtime_ref),
-                     ctrl_stop_t=np.array(self.ctrl_stop_t),
-                     hand_t=np.array(self.hand_t))
+            d = dict(
+                js_t=np.array(self.js_t),
+                js_q=np.array(self.js_q).reshape(-1, 6),
+                js_qd=np.array(self.js_qd).reshape(-1, 6),
+                tcp_t=np.array(self.tcp_t),
+                tcp_p=np.array(self.tcp_p).reshape(-1, 3),
+                tcp_q=np.array(self.tcp_q).reshape(-1, 4),
+                can_t=np.array(self.can_t),
+                can_p=np.array(self.can_p).reshape(-1, 3),
+                simtime_t=np.array(self.simtime_t),
+                simtime_ref=np.array(self.simtime_ref),
+                ctrl_stop_t=np.array(self.ctrl_stop_t),
+                hand_t=np.array(self.hand_t),
+            )
             for topic, rows in self.cmds.items():
                 k = 'cmd_js' if topic == '/joint_speed' else 'cmd_temp'
                 d[k + '_t'] = np.array([r[0] for r in rows])
@@ -162,6 +177,7 @@ def wait_for(predicate, timeout, what, poll=0.05):
 def wait_for_cell(truth, timeout=90.0):
     """Until the simulator publishes truth, the UR driver /joint_states and the gripper status."""
     from hand_teleop_msgs.msg import SModel_robot_input
+
     wait_for(lambda: len(truth.js_t) > 10 and truth.target is not None, timeout, '/sim ground truth')
     deadline = time.monotonic() + timeout
     for topic, cls in (('/joint_states', JointState), ('/SModelRobotInput', SModel_robot_input)):
@@ -181,6 +197,7 @@ def wait_for_cell(truth, timeout=90.0):
 def _subscriber_count(topic):
     try:
         import rosgraph
+
         master = rosgraph.Master(rospy.get_name())
         _pubs, subs, _srvs = master.getSystemState()
         for name, nodes in subs:
@@ -207,8 +224,19 @@ class SessionPlayer:
     """`rosbag play` of a session bag (the session topics only) in its own process group."""
 
     def __init__(self, bag, rate=1.0, start=0.0, duration=None, log_path=None):
-        cmd = ['rosbag', 'play', '--quiet', bag, '--rate', str(rate), '--start', str(start),
-               '--topics', '/leap_motion_input', '/system_mode']
+        cmd = [
+            'rosbag',
+            'play',
+            '--quiet',
+            bag,
+            '--rate',
+            str(rate),
+            '--start',
+            str(start),
+            '--topics',
+            '/leap_motion_input',
+            '/system_mode',
+        ]
         if duration is not None:
             cmd[4:4] = ['--duration', str(duration)]
         self.log = open(log_path or os.devnull, 'w')
@@ -217,7 +245,7 @@ class SessionPlayer:
 
     def realtime_priority(self, priority=10):
         """SCHED_FIFO for the player too (the hand input of the run; see realtime_priority())."""
-        time.sleep(0.2)               # rosbag play starts its threads first
+        time.sleep(0.2)  # rosbag play starts its threads first
         return realtime.set_fifo(self.proc.pid, priority)
 
     def running(self):
@@ -272,8 +300,7 @@ def limits_judgement(d, until=None):
     for k, topic in (('cmd_temp', '/joint_speed_temp'), ('cmd_js', '/joint_speed')):
         t = d.get(k + '_t', np.zeros(0))
         sel = np.nonzero(cut(t))[0]
-        run.streams[topic] = [(float(t[i]), d[k + '_v'][i], float(d[k + '_a'][i]), str(d[k + '_src'][i]))
-                              for i in sel]
+        run.streams[topic] = [(float(t[i]), d[k + '_v'][i], float(d[k + '_a'][i]), str(d[k + '_src'][i])) for i in sel]
         if k == 'cmd_temp':
             run.temp_tfs = set(int(x) for x in d[k + '_tfs'][sel][:1000])
     sel = cut(d['js_t'])
@@ -298,19 +325,38 @@ def check_limits_invariant(tc, d, until=None, speed_tol=0.05, table_top_z=0.0):
     sel = d['js_t'] <= until if until is not None else np.ones(len(d['js_t']), dtype=bool)
     sv = judge.speed_violations(d['js_t'][sel], d['js_qd'][sel], qd_max, speed_tol)
     low = judge.lowest_gripper_z(d['tcp_p'], d['tcp_q']) if len(d['tcp_t']) else np.array([np.inf])
-    summary = {'limits': line, 'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
-               'qd_max': list(qd_max), 'lowest_gripper_z': float(low.min()), 'speed_violations': len(sv),
-               'first_over': [lim.get(k, {}).get('first_over') for k in ('cmd_temp', 'cmd_js')]}
+    summary = {
+        'limits': line,
+        'peak_speed': np.abs(d['js_qd']).max(axis=0).round(3).tolist() if len(d['js_t']) else None,
+        'qd_max': list(qd_max),
+        'lowest_gripper_z': float(low.min()),
+        'speed_violations': len(sv),
+        'first_over': [lim.get(k, {}).get('first_over') for k in ('cmd_temp', 'cmd_js')],
+    }
     rospy.loginfo('limits invariant: %s', summary)
     print('limits: %s' % line)
     tc.assertTrue(lim.get('cmd_frames', 0) > 0, 'no commands recorded: %s' % line)
     tc.assertTrue(lim['ok'], 'limits over: %s (summary %s)' % (line, summary))
     tc.assertFalse(sv, 'joint speed above qd_max*(1+%.2f): first %s (summary %s)' % (speed_tol, sv[:5], summary))
-    tc.assertGreaterEqual(float(low.min()), table_top_z,
-                          'gripper point %.4f m below the table top (base_link z=%.3f)' % (low.min(), table_top_z))
+    tc.assertGreaterEqual(
+        float(low.min()),
+        table_top_z,
+        'gripper point %.4f m below the table top (base_link z=%.3f)' % (low.min(), table_top_z),
+    )
     return summary
 
 
-__all__ = ['TruthLog', 'SessionPlayer', 'wait_for', 'wait_for_cell', 'arm_limits', 'command_limits',
-           'truth_period', 'limits_judgement', 'check_limits_invariant', 'reference_session', 'workspace_root',
-           'realtime_priority']
+__all__ = [
+    'TruthLog',
+    'SessionPlayer',
+    'wait_for',
+    'wait_for_cell',
+    'arm_limits',
+    'command_limits',
+    'truth_period',
+    'limits_judgement',
+    'check_limits_invariant',
+    'reference_session',
+    'workspace_root',
+    'realtime_priority',
+]

@@ -1,5 +1,6 @@
 """Every shipped node YAML validates against its node's parameter declaration (so a node started
 from the bringup never refuses to start), and docs/PARAMETERS.md matches the declarations."""
+
 import importlib.util
 import os
 

@@ -1,6 +1,7 @@
 """web/gripper_joints.js (the 3-D view's finger joints from the gripper registers) computes the
 same joint angles as the simulator's map (ur5_sim.world finger_angles / scissor_angle), so the
 console shows the fingers where the simulator puts them. Runs the module in Node."""
+
 import json
 import os
 import subprocess
@@ -18,8 +19,10 @@ PREFIX = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}
 
 def run_js(body):
     """Result of a JS expression over the module's exports (JSON through stdout)."""
-    src = ('import * as g from %s; process.stdout.write(JSON.stringify(%s));'
-           % (json.dumps('file://' + os.path.join(WEB, 'gripper_joints.js')), body))
+    src = 'import * as g from %s; process.stdout.write(JSON.stringify(%s));' % (
+        json.dumps('file://' + os.path.join(WEB, 'gripper_joints.js')),
+        body,
+    )
     out = subprocess.run(['node', '--input-type=module', '-e', src], capture_output=True, text=True, timeout=30)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
@@ -28,9 +31,11 @@ def run_js(body):
 @pytest.fixture(scope='module')
 def js():
     counts = json.dumps(COUNTS)
-    return run_js('{fingers: %s.map(g.fingerAngles), scissor: %s.map(g.scissorAngle), '
-                  'msg: g.gripperJointValues({gPOA: 30, gPOB: 150, gPOC: 255, gPOS: 137}), '
-                  'partial: g.gripperJointValues({gPOA: 10})}' % (counts, counts))
+    return run_js(
+        '{fingers: %s.map(g.fingerAngles), scissor: %s.map(g.scissorAngle), '
+        'msg: g.gripperJointValues({gPOA: 30, gPOB: 150, gPOC: 255, gPOS: 137}), '
+        'partial: g.gripperJointValues({gPOA: 10})}' % (counts, counts)
+    )
 
 
 def test_finger_angles_match_the_simulator(js):
@@ -54,7 +59,7 @@ def test_message_to_urdf_joints(js):
 
 def test_joint_names_are_in_the_simulated_urdf():
     names = set(run_js('Object.keys(g.gripperJointValues({gPOA: 0, gPOB: 0, gPOC: 0, gPOS: 0}))'))
-    urdf = urdf_gen.cell_urdf()        # the simulator's robot_description
+    urdf = urdf_gen.cell_urdf()  # the simulator's robot_description
     assert len(names) == 11
     for n in names:
         assert '<joint name="%s" type="revolute">' % n in urdf, n

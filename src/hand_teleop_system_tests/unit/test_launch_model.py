@@ -2,6 +2,7 @@
 sim or real, sets robot_description once from the description launch and runs one
 robot_state_publisher on the drivers' /joint_states; sim:=false starts no simulator node; the
 simulator sets no robot_description of its own; the system tests' launch trees stay so too."""
+
 import collections
 import glob
 import os
@@ -11,8 +12,8 @@ import pytest
 from roslaunch.config import ROSLaunchConfig
 from roslaunch.xmlloader import XmlLoader
 
-from hand_teleop_kinematics.ur5_model import JOINT_NAMES as ARM_JOINTS
 from hand_teleop_description import urdf_gen
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES as ARM_JOINTS
 
 WS = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 BRINGUP = os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'bringup.launch')
@@ -73,7 +74,7 @@ def test_description_is_the_cell_without_simulator_parts():
 
 def test_simulator_parts_option_gives_the_pybullet_model():
     xml = load(BRINGUP, 'sim:=false', 'simulator_parts:=true').params['/robot_description'].value
-    assert xml == urdf_gen.cell_urdf(table_height=0.75)     # = what ur5_sim.world loads
+    assert xml == urdf_gen.cell_urdf(table_height=0.75)  # = what ur5_sim.world loads
     with open(os.path.join(WS, 'src', 'hand_teleop_description', 'urdf', 'ur5_robotiq_cell.urdf')) as f:
         assert xml == f.read()
 
@@ -82,11 +83,14 @@ def test_same_frames_with_or_without_simulator_parts():
     def frames(xml):
         root = ET.fromstring(xml)
         return sorted(ET.tostring(j) for j in root.iter('joint'))
+
     assert frames(urdf_gen.cell_urdf(simulator_parts=False)) == frames(urdf_gen.cell_urdf())
 
 
-TEST_LAUNCHES = sorted(glob.glob(os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system', '*.test'))
-                       + [os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'demo.launch')])
+TEST_LAUNCHES = sorted(
+    glob.glob(os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system', '*.test'))
+    + [os.path.join(WS, 'src', 'hand_teleop_bringup', 'launch', 'demo.launch')]
+)
 
 
 @pytest.mark.parametrize('path', TEST_LAUNCHES, ids=[os.path.basename(p) for p in TEST_LAUNCHES])

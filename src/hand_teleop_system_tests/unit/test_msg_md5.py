@@ -1,5 +1,6 @@
 """The four paper messages must be md5-identical to the originals (reference/messages.md), both as
 generated Python classes and as `rosmsg md5` reports them."""
+
 import subprocess
 
 import pytest
@@ -29,5 +30,23 @@ def test_rosmsg_md5(name):
 
 def test_field_order_of_command_registers():
     assert SModel_robot_output.__slots__ == [
-        'rACT', 'rMOD', 'rGTO', 'rATR', 'rGLV', 'rICF', 'rICS', 'rPRA', 'rSPA', 'rFRA',
-        'rPRB', 'rSPB', 'rFRB', 'rPRC', 'rSPC', 'rFRC', 'rPRS', 'rSPS', 'rFRS']
+        'rACT',
+        'rMOD',
+        'rGTO',
+        'rATR',
+        'rGLV',
+        'rICF',
+        'rICS',
+        'rPRA',
+        'rSPA',
+        'rFRA',
+        'rPRB',
+        'rSPB',
+        'rFRB',
+        'rPRC',
+        'rSPC',
+        'rFRC',
+        'rPRS',
+        'rSPS',
+        'rFRS',
+    ]

@@ -2,6 +2,7 @@
 files and tests use, and the workspace imports point one way (msgs, common, kinematics at the
 bottom; control and the simulator never import each other; bridge and console use only common and
 msgs). Code outside test/ may use only build/exec dependencies; test code may also use test_depend."""
+
 import ast
 import os
 import re
@@ -14,27 +15,57 @@ import pytest
 WS = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SRC = os.path.join(WS, 'src')
 SKIP_DIRS = {'node_modules', '__pycache__'}
-TEST_DIRS = {'test', 'unit', 'system'}      # first path component of test code (system_tests: unit/, system/)
+TEST_DIRS = {'test', 'unit', 'system'}  # first path component of test code (system_tests: unit/, system/)
 RUN_TAGS = {'depend', 'build_depend', 'exec_depend', 'run_depend', 'build_export_depend'}
 
 # Python modules that are not ROS packages of the same name: module -> rosdep key.
-PYTHON_KEYS = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'PIL': 'python3-pil',
-               'matplotlib': 'python3-matplotlib', 'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
-               'rospkg': 'python3-rospkg', 'rosbags': 'python3-rosbags', 'pybullet': 'python3-pybullet',
-               'websockets': 'python3-websockets', 'cbor2': 'python3-cbor2', 'bson': 'python3-bson',
-               'roslibpy': 'python3-roslibpy'}
+PYTHON_KEYS = {
+    'numpy': 'python3-numpy',
+    'yaml': 'python3-yaml',
+    'PIL': 'python3-pil',
+    'matplotlib': 'python3-matplotlib',
+    'pytest': 'python3-pytest',
+    'hypothesis': 'python3-hypothesis',
+    'rospkg': 'python3-rospkg',
+    'rosbags': 'python3-rosbags',
+    'pybullet': 'python3-pybullet',
+    'websockets': 'python3-websockets',
+    'cbor2': 'python3-cbor2',
+    'bson': 'python3-bson',
+    'roslibpy': 'python3-roslibpy',
+}
 # ROS Python packages imported under their package name.
-ROS_MODULES = {'rospy', 'rosbag', 'rosgraph', 'roslaunch', 'rostest', 'rosnode', 'rosservice', 'roslib', 'genpy',
-               'tf2_ros'}
+ROS_MODULES = {
+    'rospy',
+    'rosbag',
+    'rosgraph',
+    'roslaunch',
+    'rostest',
+    'rosnode',
+    'rosservice',
+    'roslib',
+    'genpy',
+    'tf2_ros',
+}
 
 BOTTOM = {'hand_teleop_msgs'}
 FORBIDDEN = {
     'hand_teleop_control': {'ur5_sim', 'hand_teleop_sessions'},
     'ur5_sim': {'hand_teleop_control', 'hand_teleop_sessions'},
-    'hand_teleop_bridge': {'hand_teleop_control', 'hand_teleop_ur_driver', 'hand_teleop_gripper',
-                           'hand_teleop_sessions', 'ur5_sim'},
-    'hand_teleop_console': {'hand_teleop_control', 'hand_teleop_ur_driver', 'hand_teleop_gripper',
-                            'hand_teleop_sessions', 'ur5_sim'},
+    'hand_teleop_bridge': {
+        'hand_teleop_control',
+        'hand_teleop_ur_driver',
+        'hand_teleop_gripper',
+        'hand_teleop_sessions',
+        'ur5_sim',
+    },
+    'hand_teleop_console': {
+        'hand_teleop_control',
+        'hand_teleop_ur_driver',
+        'hand_teleop_gripper',
+        'hand_teleop_sessions',
+        'ur5_sim',
+    },
 }
 
 
@@ -54,7 +85,7 @@ def _packages():
 
 
 PACKAGES = _packages()
-FINDERS = ('package_dir', 'get_path')        # package_dir('pkg') / rospkg.RosPack().get_path('pkg'): its files
+FINDERS = ('package_dir', 'get_path')  # package_dir('pkg') / rospkg.RosPack().get_path('pkg'): its files
 
 
 def files(pkg_dir, suffixes):
@@ -74,8 +105,12 @@ def python_uses(source):
             modules.update(a.name.split('.')[0] for a in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             modules.add(node.module.split('.')[0])
-        elif isinstance(node, ast.Call) and node.args and isinstance(node.args[0], ast.Constant) \
-                and isinstance(node.args[0].value, str):
+        elif (
+            isinstance(node, ast.Call)
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+        ):
             name = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, 'id', None)
             if name in FINDERS:
                 packages.add(node.args[0].value)
@@ -117,8 +152,7 @@ def uses(name):
 def undeclared(name):
     _, deps = PACKAGES[name]
     run = {d for d, tags in deps.items() if tags & RUN_TAGS}
-    return sorted({f'{rel}: {key}' for rel, is_test, key in uses(name)
-                   if key not in (set(deps) if is_test else run)})
+    return sorted({f'{rel}: {key}' for rel, is_test, key in uses(name) if key not in (set(deps) if is_test else run)})
 
 
 def test_the_scanner_sees_function_level_imports_and_package_lookups():
@@ -130,8 +164,10 @@ def test_the_scanner_sees_function_level_imports_and_package_lookups():
 @pytest.mark.parametrize('name', sorted(PACKAGES))
 def test_everything_used_is_declared(name):
     missing = undeclared(name)
-    assert not missing, (f'{name}/package.xml does not declare (exec/build for code outside test/, test_depend '
-                         f'for tests; "?module": add the module to PYTHON_KEYS): {missing}')
+    assert not missing, (
+        f'{name}/package.xml does not declare (exec/build for code outside test/, test_depend '
+        f'for tests; "?module": add the module to PYTHON_KEYS): {missing}'
+    )
 
 
 @pytest.mark.parametrize('name', sorted(PACKAGES))
@@ -145,7 +181,9 @@ def test_workspace_imports_point_one_way(name):
 
 def test_parameter_declarations_load_without_rospy():
     """scripts/param_docs.py and the config tests read every node's declarations without ROS."""
-    code = ('import sys; sys.path.insert(0, "scripts"); import param_docs; param_docs.declarations(); '
-            'sys.exit(sorted(m for m in sys.modules if m.split(".")[0] == "rospy") or None)')
+    code = (
+        'import sys; sys.path.insert(0, "scripts"); import param_docs; param_docs.declarations(); '
+        'sys.exit(sorted(m for m in sys.modules if m.split(".")[0] == "rospy") or None)'
+    )
     r = subprocess.run([sys.executable, '-c', code], cwd=WS, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

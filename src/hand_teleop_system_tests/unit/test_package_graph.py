@@ -1,4 +1,5 @@
 """ARCHITECTURE.md's package graph is the one the package.xml files declare, and it has no cycle."""
+
 import importlib.util
 import os
 

@@ -1,5 +1,6 @@
-"""Unit tests of the system tests' verdict arithmetic (src/hand_teleop_system_tests/system/judge.py), no ROS: each verdict
-must pass on a good synthetic record and fail on a bad one."""
+"""Unit tests of the system tests' verdict arithmetic (src/hand_teleop_system_tests/system/judge.py),
+no ROS: each verdict must pass on a good synthetic record and fail on a bad one."""
+
 import os
 import sys
 
@@ -16,12 +17,14 @@ def canister_record(lift=0.10, hold=2.8, end_xy=(0.50, -0.20), dt=0.02, z0=0.057
     """Canister centre: rests at (0.6, 0.25), rises by `lift` for `hold` s, is carried, put down."""
     t, p = [], []
     x0, y0 = 0.60, 0.25
-    phases = [(2.0, lambda s: (x0, y0, z0)),
-              (1.0, lambda s: (x0, y0, z0 + lift * s)),
-              (hold, lambda s: (x0, y0, z0 + lift)),
-              (carry, lambda s: (x0 + (end_xy[0] - x0) * s, y0 + (end_xy[1] - y0) * s, z0 + lift)),
-              (1.0, lambda s: (end_xy[0], end_xy[1], z0 + lift * (1 - s))),
-              (3.0, lambda s: (end_xy[0], end_xy[1], z0 - (0.025 if topple else 0.0)))]
+    phases = [
+        (2.0, lambda s: (x0, y0, z0)),
+        (1.0, lambda s: (x0, y0, z0 + lift * s)),
+        (hold, lambda s: (x0, y0, z0 + lift)),
+        (carry, lambda s: (x0 + (end_xy[0] - x0) * s, y0 + (end_xy[1] - y0) * s, z0 + lift)),
+        (1.0, lambda s: (end_xy[0], end_xy[1], z0 + lift * (1 - s))),
+        (3.0, lambda s: (end_xy[0], end_xy[1], z0 - (0.025 if topple else 0.0))),
+    ]
     tt = 0.0
     for dur, f in phases:
         n = int(round(dur / dt))
@@ -40,12 +43,15 @@ def test_pick_and_place_success():
     assert v['place_distance'] < 1e-6
 
 
-@pytest.mark.parametrize('kw,failing', [
-    (dict(lift=0.04), 'lifted_ok'),                  # not 5 cm
-    (dict(hold=0.3, carry=0.3), 'lifted_ok'),       # above 5 cm for 1.6 s only
-    (dict(end_xy=(0.535, -0.20)), 'placed_ok'),      # 3.5 cm off
-    (dict(topple=True), 'placed_ok'),                # lying on its side
-])
+@pytest.mark.parametrize(
+    'kw,failing',
+    [
+        (dict(lift=0.04), 'lifted_ok'),  # not 5 cm
+        (dict(hold=0.3, carry=0.3), 'lifted_ok'),  # above 5 cm for 1.6 s only
+        (dict(end_xy=(0.535, -0.20)), 'placed_ok'),  # 3.5 cm off
+        (dict(topple=True), 'placed_ok'),  # lying on its side
+    ],
+)
 def test_pick_and_place_failures(kw, failing):
     t, p = canister_record(**kw)
     v = judge.pick_and_place(t, p, TARGET)
@@ -89,7 +95,7 @@ def test_time_to_rest_none_when_it_keeps_moving():
 
 def test_time_to_rest_requires_staying_at_rest():
     t, qd = stop_record()
-    qd[(t > 1.2) & (t < 1.3), 2] = 0.05          # moves again after a brief dip
+    qd[(t > 1.2) & (t < 1.3), 2] = 0.05  # moves again after a brief dip
     d, _ = judge.time_to_rest(t, qd, 1.0, threshold=0.01, hold=0.3)
     assert d is not None and d >= 0.3
 
@@ -106,12 +112,12 @@ def test_speed_violations():
 
 def test_acceleration_violations_ramp_ok_step_not():
     t = np.arange(0, 1, 0.008)
-    ramp = np.clip((t - 0.2) * 3.0, 0, 0.6)          # 3 rad/s^2
+    ramp = np.clip((t - 0.2) * 3.0, 0, 0.6)  # 3 rad/s^2
     qd = np.zeros((len(t), 6))
     qd[:, 1] = ramp
     av, peaks = judge.acceleration_violations(t, qd, [3.0] * 6)
     assert av == [] and peaks[1] == pytest.approx(3.0, rel=0.05)
-    qd[t > 0.7, 1] = 0.0                             # 0.6 rad/s dropped in one sample
+    qd[t > 0.7, 1] = 0.0  # 0.6 rad/s dropped in one sample
     av, _ = judge.acceleration_violations(t, qd, [3.0] * 6)
     assert av and all(j == 1 for _, j, _ in av)
     # ... unless that time is an excluded (commanded emergency stop) window
@@ -123,11 +129,11 @@ def test_acceleration_robust_to_bunched_stamps():
     """A catch-up burst: samples stamped 1 ms apart although 8 ms of motion passed between them."""
     t = np.arange(0, 1, 0.008)
     qd = np.zeros((len(t), 6))
-    qd[:, 0] = np.clip(t * 2.0, 0, 1.0)              # 2 rad/s^2 in the simulator's time
+    qd[:, 0] = np.clip(t * 2.0, 0, 1.0)  # 2 rad/s^2 in the simulator's time
     tb = t.copy()
     burst = (t > 0.3) & (t < 0.35)
     tb[burst] = 0.3 + (t[burst] - 0.3) / 8.0
-    tb[t >= 0.35] -= 0.05 * 7 / 8                    # later samples keep their spacing
+    tb[t >= 0.35] -= 0.05 * 7 / 8  # later samples keep their spacing
     av, _ = judge.acceleration_violations(np.sort(tb), qd, [3.0] * 6, tol=2.0)
     assert av == [] or max(v for _, _, v in av) < 3.0 * 8
 
@@ -166,7 +172,7 @@ def test_physics_time_takes_out_a_dropped_backlog():
     tp, t_ref = judge.physics_time(t, 0.010, t, sim, 0.008)
     assert np.allclose(tp, sim)
     assert abs(t_ref - 4.010) < 1e-12
-    _, t_late = judge.physics_time(t, 0.2, t, sim, 0.008)      # at most one period after the last sample
+    _, t_late = judge.physics_time(t, 0.2, t, sim, 0.008)  # at most one period after the last sample
     assert abs(t_late - (4.032 + 0.008)) < 1e-12
 
 
@@ -175,22 +181,22 @@ def test_stop_time_on_a_slow_simulator():
     from 0.3 rad/s at 40 rad/s^2 after 30 ms of physics: at rest after 30 + 7.25 ms (+ < 8 ms)."""
     t_sim, qd = stop_record(t_fault=1.0)
     stamps = 100.0 + t_sim * (0.0296 / 0.008)
-    t_fault = 100.0 + 1.0 * (0.0296 / 0.008) + 0.001     # 1 ms after the sample of t_sim = 1.0
-    tp, tf = judge.physics_time(stamps, t_fault, stamps[::-1], t_sim[::-1], 0.008)   # any order
+    t_fault = 100.0 + 1.0 * (0.0296 / 0.008) + 0.001  # 1 ms after the sample of t_sim = 1.0
+    tp, tf = judge.physics_time(stamps, t_fault, stamps[::-1], t_sim[::-1], 0.008)  # any order
     assert tf == pytest.approx(1.001)
     d, _ = judge.time_to_rest(tp, qd, tf)
     assert 0.03 + 0.29 / 40.0 - 0.001 - 1e-9 <= d <= 0.03 + 0.29 / 40.0 + 0.008
     wall, _ = judge.time_to_rest(stamps, qd, t_fault)
-    assert wall > 0.1                                        # the stamps would have failed it
+    assert wall > 0.1  # the stamps would have failed it
 
 
 def test_simulated_times_lost_pairs():
-    t = np.arange(10) * 0.02 + 50.0                          # stamps (slow simulator)
+    t = np.arange(10) * 0.02 + 50.0  # stamps (slow simulator)
     sim = np.arange(10) * 0.008 + 3.0
     keep = np.ones(10, bool)
-    keep[[0, 4, 5, 9]] = False                               # /sim/time of samples 0, 4, 5, 9 lost
+    keep[[0, 4, 5, 9]] = False  # /sim/time of samples 0, 4, 5, 9 lost
     out = judge.simulated_times(t, t[keep], sim[keep], 0.008)
-    assert np.allclose(out[1:9], sim[1:9])                   # recovered: no truth sample lost between 3 and 6
+    assert np.allclose(out[1:9], sim[1:9])  # recovered: no truth sample lost between 3 and 6
     # ends: counted in wall time, which can only lengthen a span
     assert out[0] == pytest.approx(sim[1] - 0.02) and out[9] == pytest.approx(sim[8] + 0.02)
     assert np.all(np.diff(out) > 0)
@@ -214,4 +220,4 @@ def test_acceleration_on_simulated_time():
     av, peaks = judge.acceleration_violations(stamps, qd, [3.0] * 6, tol=0.0, t_sim=t_sim)
     assert av == [] and peaks[0] == pytest.approx(2.5, rel=0.01)
     av, _ = judge.acceleration_violations(stamps, qd, [2.0] * 6, tol=0.0, t_sim=t_sim)
-    assert av and max(tm for tm, _, _ in av) <= 0.4 * 3.7 + 1e-9   # reported on the stamps
+    assert av and max(tm for tm, _, _ in av) <= 0.4 * 3.7 + 1e-9  # reported on the stamps

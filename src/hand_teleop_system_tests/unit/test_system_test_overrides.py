@@ -1,8 +1,9 @@
-"""The system tests run the shipped configuration: nothing under src/hand_teleop_system_tests/system (config YAMLs, launch
-files, *.test: <rosparam> loads and inline blocks, <param>, arguments passed to included launch
+"""The system tests run the shipped configuration: nothing under src/hand_teleop_system_tests/system
+(config YAMLs, launch files, *.test: <rosparam> loads and inline blocks, <param>, arguments passed to included launch
 files) sets a parameter of the system under test outside the explicit allow-list below. A test
 that needs a safety or timing value (timeout, acceleration, speed limit, simulator lag) must ship
 it in the node's YAML instead, with its reason (docs/STOP_CHAIN.md)."""
+
 import os
 import re
 import xml.etree.ElementTree as ET
@@ -17,16 +18,24 @@ SYSTEM = os.path.join(WS, 'src', 'hand_teleop_system_tests', 'system')
 # of the graph under test:
 ALLOWED_PARAMS = {
     # test-only ports, so a simulator left running on the default ports never answers the drivers
-    'ur5_sim/primary_port', 'ur5_sim/secondary_port', 'ur5_sim/realtime_port', 'ur5_sim/modbus_port',
-    'ur_driver/primary_port', 'ur_driver/realtime_port', 'gripper_driver/gripper_port',
-    'hand_teleop_bridge/port', 'console_node/port',
+    'ur5_sim/primary_port',
+    'ur5_sim/secondary_port',
+    'ur5_sim/realtime_port',
+    'ur5_sim/modbus_port',
+    'ur_driver/primary_port',
+    'ur_driver/realtime_port',
+    'gripper_driver/gripper_port',
+    'hand_teleop_bridge/port',
+    'console_node/port',
     # addresses: the real-robot bringup test puts the simulated robot at its own loopback address
     'ur5_sim/host',
     # the ground-truth instrument: /sim/* exists only in the simulator and no node under test reads
     # it; its rate is the tests' time resolution (8 ms samples at 125 Hz for the 50 ms stop bounds)
     'ur5_sim/truth_rate',
     # the scene the system acts on (the generated-session test moves canister and target)
-    'ur5_sim/canister_xy', 'ur5_sim/canister_yaw', 'ur5_sim/place_target_xyz',
+    'ur5_sim/canister_xy',
+    'ur5_sim/canister_yaw',
+    'ur5_sim/place_target_xyz',
     # render load of the cameras in the browser console test: no node of the control path reads an
     # image; the console only has to show each camera changing
     'ur5_sim/camera_rate',
@@ -34,8 +43,20 @@ ALLOWED_PARAMS = {
 # Arguments a system test may pass to an included launch file: which components run, addresses and ports, the
 # scene file, roslaunch's required flag (kill tests), and extra_config (whose files are checked
 # like the others). Never a whole node config (regulator_config, sim_config, ...).
-ALLOWED_ARGS = {'sim', 'bridge', 'bridge_port', 'cameras', 'console', 'console_port', 'gripper_port',
-                'robot_ip', 'gripper_ip', 'scene', 'required', 'extra_config'}
+ALLOWED_ARGS = {
+    'sim',
+    'bridge',
+    'bridge_port',
+    'cameras',
+    'console',
+    'console_port',
+    'gripper_port',
+    'robot_ip',
+    'gripper_ip',
+    'scene',
+    'required',
+    'extra_config',
+}
 
 
 def _resolve(path, here):
@@ -79,13 +100,13 @@ def launch_settings(path, arg_values=None):
         for child in el:
             tag = child.tag
             if tag == 'test':
-                continue                              # the test node's own parameters
+                continue  # the test node's own parameters
             if tag == 'group':
                 walk(child, _join(ns, child.get('ns', '')))
             elif tag == 'node':
                 walk(child, _join(ns, child.get('ns', '') + '/' + child.get('name', '')))
             elif tag == 'include':
-                for a in child.findall('arg'):         # $(dirname) is the passing file's
+                for a in child.findall('arg'):  # $(dirname) is the passing file's
                     args.append((a.get('name'), (a.get('value') or '').replace('$(dirname)', here)))
             elif tag == 'param':
                 params.append(_join(ns, child.get('name')))
@@ -96,11 +117,12 @@ def launch_settings(path, arg_values=None):
                 if child.get('file'):
                     f = child.get('file')
                     m = re.fullmatch(r'\$\(arg (\w+)\)', f)
-                    for cand in ((arg_values or {}).get(m.group(1), []) if m else [f]):
+                    for cand in (arg_values or {}).get(m.group(1), []) if m else [f]:
                         r = _resolve(cand, here)
                         (files.append((r, where)) if r else unresolved.append(cand))
                 elif (child.text or '').strip():
                     params.extend(_flatten(where, yaml.safe_load(child.text) or {}))
+
     walk(tree.getroot(), '')
     return params, args, files, unresolved
 
@@ -118,7 +140,7 @@ def overrides(files):
     bad = []
     xml_files = [f for f in files if not f.endswith('.yaml')]
     passed = {}
-    for f in xml_files:                               # values given to $(arg ...) anywhere
+    for f in xml_files:  # values given to $(arg ...) anywhere
         for name, value in launch_settings(f)[1]:
             passed.setdefault(name, []).append(value)
     checked = set()
@@ -136,21 +158,31 @@ def overrides(files):
             if not os.path.isfile(path):
                 bad.append('%s: loads a missing file %s' % (rel, path))
             elif ns or os.path.abspath(path) not in checked:
-                bad += ['%s: %s (loaded by %s)' % (os.path.relpath(path, WS), p, rel)
-                        for p in yaml_params(path, ns) if p not in ALLOWED_PARAMS]
+                bad += [
+                    '%s: %s (loaded by %s)' % (os.path.relpath(path, WS), p, rel)
+                    for p in yaml_params(path, ns)
+                    if p not in ALLOWED_PARAMS
+                ]
     return sorted(set(bad))
 
 
 def test_system_tests_run_the_shipped_configuration():
     bad = overrides(system_test_files())
-    assert not bad, ('system test files override parameters of the system under test (ship the value in '
-                     'the node YAML with its reason instead):\n  ' + '\n  '.join(bad))
+    assert not bad, (
+        'system test files override parameters of the system under test (ship the value in '
+        'the node YAML with its reason instead):\n  ' + '\n  '.join(bad)
+    )
 
 
 def test_the_system_test_files_are_found():
     names = {os.path.basename(f) for f in system_test_files()}
-    assert {'system_test.yaml', 'bringup_under_test.launch', 'killable_cell.launch',
-            'stale_input_stop.test', 'pick_and_place_generated.test'} <= names
+    assert {
+        'system_test.yaml',
+        'bringup_under_test.launch',
+        'killable_cell.launch',
+        'stale_input_stop.test',
+        'pick_and_place_generated.test',
+    } <= names
 
 
 SAMPLE_TEST = '''<launch>
@@ -183,20 +215,32 @@ def sample(tmp_path):
     (tmp_path / 'sample.test').write_text(SAMPLE_TEST)
     (tmp_path / 'launch' / 'bringup_under_test.launch').write_text(SAMPLE_LAUNCH)
     (tmp_path / 'launch' / 'node.yaml').write_text('speedj_acceleration: 15.0\n')
-    (tmp_path / 'timing.yaml').write_text('publishing_regulator: {stop_acceleration: 40.0}\n'
-                                          'ur_driver: {realtime_port: 31003}\n')
-    (tmp_path / 'ports.yaml').write_text('ur5_sim: {primary_port: 31001, truth_rate: 125.0}\n'
-                                         'reaching_node: {a_max: [9, 9, 9, 9, 9, 9]}\n')
+    (tmp_path / 'timing.yaml').write_text(
+        'publishing_regulator: {stop_acceleration: 40.0}\nur_driver: {realtime_port: 31003}\n'
+    )
+    (tmp_path / 'ports.yaml').write_text(
+        'ur5_sim: {primary_port: 31001, truth_rate: 125.0}\nreaching_node: {a_max: [9, 9, 9, 9, 9, 9]}\n'
+    )
     return tmp_path
 
 
 def test_the_check_fails_on_each_kind_of_override(sample):
-    files = [str(sample / 'ports.yaml'), str(sample / 'launch' / 'bringup_under_test.launch'),
-             str(sample / 'sample.test')]
+    files = [
+        str(sample / 'ports.yaml'),
+        str(sample / 'launch' / 'bringup_under_test.launch'),
+        str(sample / 'sample.test'),
+    ]
     found = '\n'.join(overrides(files))
-    for what in ('reaching_node/a_max', 'regulator_config', 'reaching_node/hand_timeout',
-                 'ur_driver/command_timeout', 'ur5_sim/max_lag', 'publishing_regulator/stale_timeout',
-                 'publishing_regulator/stop_acceleration', 'manipulating_node/speedj_acceleration'):
+    for what in (
+        'reaching_node/a_max',
+        'regulator_config',
+        'reaching_node/hand_timeout',
+        'ur_driver/command_timeout',
+        'ur5_sim/max_lag',
+        'publishing_regulator/stale_timeout',
+        'publishing_regulator/stop_acceleration',
+        'manipulating_node/speedj_acceleration',
+    ):
         assert what in found, what
     for fine in ('primary_port', 'realtime_port', 'truth_rate', 'extra_config', '/bound'):
         assert fine not in found, fine

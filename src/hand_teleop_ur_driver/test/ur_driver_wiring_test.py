@@ -3,6 +3,7 @@
 /joint_states from the packets (names, values, ~125 Hz), speedj lines for /joint_speed
 (ur_modern_driver semantics), ignored bad messages, stopj on stale input, no stale joint_states
 while disconnected, and reconnect."""
+
 import math
 import re
 import socket
@@ -32,11 +33,11 @@ class FakeController:
         self.sock.bind(('127.0.0.1', PORT))
         self.sock.listen(2)
         self.sock.settimeout(0.1)
-        self.lines = []                 # (monotonic time, line)
+        self.lines = []  # (monotonic time, line)
         self.lock = threading.Lock()
         self.streaming = threading.Event()
         self.streaming.set()
-        self.kick = threading.Event()   # close the current connection
+        self.kick = threading.Event()  # close the current connection
         self.connections = 0
         self.stop = threading.Event()
         threading.Thread(target=self.run, daemon=True).start()
@@ -62,10 +63,19 @@ class FakeController:
                     if self.streaming.is_set():
                         k += 1
                         q = [0.1 * (i + 1) + 1e-4 * k for i in range(6)]
-                        conn.sendall(up.pack_realtime({
-                            'time': 0.008 * k, 'q_actual': q, 'qd_actual': [0.5] * 6, 'i_actual': [1.25] * 6,
-                            'tool_vector_actual': [0.4, 0.1, 0.3, 0.0, 0.0, math.pi / 2],
-                            'robot_mode': 7.0, 'safety_mode': 1.0}))
+                        conn.sendall(
+                            up.pack_realtime(
+                                {
+                                    'time': 0.008 * k,
+                                    'q_actual': q,
+                                    'qd_actual': [0.5] * 6,
+                                    'i_actual': [1.25] * 6,
+                                    'tool_vector_actual': [0.4, 0.1, 0.3, 0.0, 0.0, math.pi / 2],
+                                    'robot_mode': 7.0,
+                                    'safety_mode': 1.0,
+                                }
+                            )
+                        )
                 try:
                     data = conn.recv(4096)
                     if not data:
@@ -91,7 +101,7 @@ SPEEDJ = re.compile(r'^speedj\(\[([^\]]*)\],([^,]*),([^,]*)\)$')
 
 
 def parse_speedj(line):
-    line = line.strip()      # the driver sends speedj inside a program (speedj, then stopj)
+    line = line.strip()  # the driver sends speedj inside a program (speedj, then stopj)
     m = SPEEDJ.match(line)
     return ([float(x) for x in m.group(1).split(',')], float(m.group(2)), float(m.group(3))) if m else None
 
@@ -165,8 +175,8 @@ class URDriverWiring(unittest.TestCase):
         self.assertTrue(hits, 'no speedj reached the controller')
         qd, a, t = parse_speedj(hits[0])
         self.assertEqual(qd, [0.1, -0.2, 0.3, 0.0, 0.0, 0.05])
-        self.assertEqual(a, 3.0)                 # max(accelerations)
-        self.assertEqual(t, 0.02)                # speedj_time
+        self.assertEqual(a, 3.0)  # max(accelerations)
+        self.assertEqual(t, 0.02)  # speedj_time
         # No accelerations -> default_acceleration.
         t1 = time.monotonic()
         self.pub.publish(traj([0.2] * 6))
@@ -176,16 +186,20 @@ class URDriverWiring(unittest.TestCase):
 
     def test_3_bad_messages_ignored(self):
         t0 = time.monotonic()
-        for bad in (traj([0.7] * 5), traj([0.7] * 6, [math.nan]), traj([math.nan] + [0.7] * 5),
-                    JointTrajectory(joint_names=JOINTS)):
+        for bad in (
+            traj([0.7] * 5),
+            traj([0.7] * 6, [math.nan]),
+            traj([math.nan] + [0.7] * 5),
+            JointTrajectory(joint_names=JOINTS),
+        ):
             self.pub.publish(bad)
-            time.sleep(0.1)             # one at a time: the driver keeps only the newest message
+            time.sleep(0.1)  # one at a time: the driver keeps only the newest message
         time.sleep(0.3)
         self.assertFalse([l for l in self.ctl.lines_since(t0) if '0.700000' in l])
 
     def test_4_stale_input_stops(self):
         t0 = time.monotonic()
-        for _ in range(10):                         # 125 Hz input for 80 ms, then silence
+        for _ in range(10):  # 125 Hz input for 80 ms, then silence
             self.pub.publish(traj([0.3] * 6, [2.0]))
             time.sleep(0.008)
         hits = self.wait_lines(t0, lambda l: l.startswith('stopj'), timeout=2.0)
@@ -199,14 +213,14 @@ class URDriverWiring(unittest.TestCase):
         self.assertEqual(self.ctl.lines_since(t1), [])
 
     def test_5_no_stale_state_and_reconnect(self):
-        self.ctl.streaming.clear()                  # controller goes silent (still connected)
+        self.ctl.streaming.clear()  # controller goes silent (still connected)
         time.sleep(0.1)
         t0 = time.monotonic()
         time.sleep(0.3)
         self.assertEqual(self.js_since(t0), [], 'joint_states published without new packets')
         n = self.ctl.connections
         self.ctl.streaming.set()
-        self.ctl.kick.set()                         # drop the connection
+        self.ctl.kick.set()  # drop the connection
         end = time.monotonic() + 5.0
         while self.ctl.connections == n and time.monotonic() < end:
             time.sleep(0.01)
@@ -214,8 +228,8 @@ class URDriverWiring(unittest.TestCase):
         t1 = time.monotonic()
         time.sleep(0.5)
         self.assertGreater(len(self.js_since(t1)), 20)
-        self.assertIn(False, self.connected)          # the loss was reported ...
-        self.assertEqual(self.connected[-1], True)    # ... and the reconnect
+        self.assertIn(False, self.connected)  # the loss was reported ...
+        self.assertEqual(self.connected[-1], True)  # ... and the reconnect
         self.assertIn('NO_CONNECTION', self.mode)
         self.assertEqual(self.mode[-1], 'RUNNING')
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: the publishing_regulator node forwards /joint_speed_temp, repeats it at ~125 Hz,
 switches to zero velocities once the input is stale and resumes on fresh input."""
+
 import threading
 import time
 import unittest
@@ -9,8 +10,7 @@ import rospy
 import rostest
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-          'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
+JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
 
 
 def command(v):
@@ -27,15 +27,22 @@ class RegulatorWiring(unittest.TestCase):
         self.sub = rospy.Subscriber('/joint_speed', JointTrajectory, self.on_msg, tcp_nodelay=True)
         self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=10, tcp_nodelay=True)
         deadline = time.monotonic() + 10.0
-        while (self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0) \
-                and time.monotonic() < deadline:
+        while (
+            self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0
+        ) and time.monotonic() < deadline:
             time.sleep(0.05)
         self.assertGreater(self.pub.get_num_connections(), 0, 'regulator never subscribed')
 
     def on_msg(self, msg):
         with self.lock:
-            self.received.append((time.monotonic(), msg.points[0].velocities[0],
-                                  list(msg.points[0].accelerations), list(msg.joint_names)))
+            self.received.append(
+                (
+                    time.monotonic(),
+                    msg.points[0].velocities[0],
+                    list(msg.points[0].accelerations),
+                    list(msg.joint_names),
+                )
+            )
 
     def since(self, t0):
         with self.lock:

@@ -20,6 +20,7 @@ Services: /sim/reset (std_srvs/Trigger): arm back to q0 at rest, gripper reset, 
 The physics/socket loop runs in the main thread; camera frames are published from a second
 thread as they come back from the renderer process.
 """
+
 import threading
 import time
 
@@ -31,9 +32,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_description.scene_params import SCENE_PARAMS
 from hand_teleop_kinematics import so3, ur5_model
 from ur5_sim.cameras import CameraProcess, default_cameras, snapshot
-from hand_teleop_description.scene_params import SCENE_PARAMS
 from ur5_sim.sim_params import SIM_PARAMS, cell_config
 from ur5_sim.sim_runtime import SimRuntime
 
@@ -57,10 +58,10 @@ class CameraPublisher:
     def __init__(self, p, world_kwargs, cameras):
         self.cameras = cameras
         self.proc = CameraProcess(cameras, p.camera_width, p.camera_height, p.jpeg_quality, world_kwargs)
-        self.img_pubs = [rospy.Publisher('/%s/image/compressed' % c.name, CompressedImage, queue_size=1)
-                         for c in cameras]
-        self.info_pubs = [rospy.Publisher('/%s/camera_info' % c.name, CameraInfo, queue_size=1)
-                          for c in cameras]
+        self.img_pubs = [
+            rospy.Publisher('/%s/image/compressed' % c.name, CompressedImage, queue_size=1) for c in cameras
+        ]
+        self.info_pubs = [rospy.Publisher('/%s/camera_info' % c.name, CameraInfo, queue_size=1) for c in cameras]
         self.infos = []
         for c in cameras:
             fx, fy, cx, cy = c.intrinsics(p.camera_width, p.camera_height)
@@ -100,8 +101,9 @@ class CameraPublisher:
             t.header.frame_id = 'world'
             t.child_frame_id = c.name + '_optical_frame'
             t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = map(float, eye)
-            (t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
-             t.transform.rotation.w) = so3.quaternion_from_matrix(R)
+            (t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w) = (
+                so3.quaternion_from_matrix(R)
+            )
             msgs.append(t)
         self._tf.sendTransform(msgs)
 
@@ -161,16 +163,28 @@ def main():
     p = load_private_params(SIM_PARAMS + SCENE_PARAMS)
     cfg = cell_config(p)
     try:
-        runtime = SimRuntime(cfg, p.host, p.primary_port, p.secondary_port, p.realtime_port,
-                             p.modbus_port, on_log=_log, max_lag=p.max_lag)
+        runtime = SimRuntime(
+            cfg,
+            p.host,
+            p.primary_port,
+            p.secondary_port,
+            p.realtime_port,
+            p.modbus_port,
+            on_log=_log,
+            max_lag=p.max_lag,
+        )
     except OSError as e:
         rospy.logfatal('ur5_sim: cannot open the controller ports (%s); is another simulator running?', e)
         raise SystemExit(1)
     world = runtime.cell.world
     if p.set_robot_description:
         rospy.set_param('/robot_description', world.urdf_text)
-    rospy.loginfo('ur5_sim: UR ports %s, gripper Modbus port %d, physics %.0f Hz',
-                  runtime.ur.ports, runtime.modbus.port, p.physics_rate)
+    rospy.loginfo(
+        'ur5_sim: UR ports %s, gripper Modbus port %d, physics %.0f Hz',
+        runtime.ur.ports,
+        runtime.modbus.port,
+        p.physics_rate,
+    )
 
     js_pub = rospy.Publisher('/sim/joint_states', JointState, queue_size=5)
     tcp_pub = rospy.Publisher('/sim/tcp_pose', PoseStamped, queue_size=5)
@@ -223,23 +237,30 @@ def main():
 
     cams = None
     if p.cameras_enabled:
-        world_kwargs = dict(dt=runtime.cell.dt, table_height=p.table_height, q0=tuple(p.q0),
-                            canister_xyz=tuple(p.canister_xy),
-                            canister=dict(radius=p.canister_radius, height=p.canister_height,
-                                          mass=p.canister_mass, friction=p.canister_friction))
+        world_kwargs = dict(
+            dt=runtime.cell.dt,
+            table_height=p.table_height,
+            q0=tuple(p.q0),
+            canister_xyz=tuple(p.canister_xy),
+            canister=dict(
+                radius=p.canister_radius, height=p.canister_height, mass=p.canister_mass, friction=p.canister_friction
+            ),
+        )
         cams = CameraPublisher(p, world_kwargs, default_cameras(p.table_height))
         runtime.add_periodic(1.0 / p.camera_rate, cams.tick)
 
     def reset(_req):
         runtime.cell.request_reset()
         return TriggerResponse(success=True, message='arm at q0, gripper reset, canister re-placed')
+
     rospy.Service('/sim/reset', Trigger, reset)
 
     def report(loop):
         rtf_pub.publish(Float64(loop.rtf))
         if loop.rtf < 0.95:
-            rospy.logwarn_throttle(10.0, 'ur5_sim: real-time factor %.2f (tick busy %.0f %%)'
-                                   % (loop.rtf, 100 * loop.busy_fraction))
+            rospy.logwarn_throttle(
+                10.0, 'ur5_sim: real-time factor %.2f (tick busy %.0f %%)' % (loop.rtf, 100 * loop.busy_fraction)
+            )
 
     rospy.on_shutdown(runtime.stop)
     try:

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest for ur5_sim_node: ground-truth topics and their /sim/time, three JPEG camera streams with camera_info,
 robot_description, TF from robot_state_publisher, the realtime port, and /sim/reset."""
+
 import socket
 import struct
 import time
@@ -33,8 +34,17 @@ class SimTopics(unittest.TestCase):
         msgs = collect('/sim/joint_states', JointState, 20)
         self.assertGreaterEqual(len(msgs), 20)
         m = msgs[-1]
-        self.assertEqual(m.name[:6], ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-                                      'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint'])
+        self.assertEqual(
+            m.name[:6],
+            [
+                'shoulder_pan_joint',
+                'shoulder_lift_joint',
+                'elbow_joint',
+                'wrist_1_joint',
+                'wrist_2_joint',
+                'wrist_3_joint',
+            ],
+        )
         self.assertEqual(len(m.name), 17)
         q0 = [-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324]
         for a, b in zip(m.position[:6], q0):
@@ -66,7 +76,7 @@ class SimTopics(unittest.TestCase):
         self.assertEqual(tcp[-1].header.frame_id, 'base_link')
         # Q0 puts tool0 about 0.39 m in front of the base (base_link x forward)
         self.assertAlmostEqual(tcp[-1].pose.position.x, 0.39, delta=0.02)
-        self.assertAlmostEqual(can[-1].pose.position.z, 0.0575, delta=0.005)   # standing on the table
+        self.assertAlmostEqual(can[-1].pose.position.z, 0.0575, delta=0.005)  # standing on the table
 
     def test_cameras(self):
         for n in (1, 2, 3):
@@ -80,6 +90,7 @@ class SimTopics(unittest.TestCase):
 
     def test_robot_description_and_tf(self):
         import tf2_ros
+
         self.assertIn('ur5_robotiq_cell', rospy.get_param('/robot_description'))
         buf = tf2_ros.Buffer()
         tf2_ros.TransformListener(buf)
@@ -89,6 +100,7 @@ class SimTopics(unittest.TestCase):
     def test_realtime_port_and_reset(self):
         s = socket.create_connection(('127.0.0.1', self.rt_port), timeout=5.0)
         try:
+
             def packet():
                 head = b''
                 while len(head) < 4:
@@ -98,10 +110,11 @@ class SimTopics(unittest.TestCase):
                 while len(body) < size - 4:
                     body += s.recv(size - 4 - len(body))
                 return size, struct.unpack('>%dd' % ((size - 4) // 8), body)
+
             size, d = packet()
             self.assertEqual(size, 1060)
             s.sendall(b'speedj([0.3,0,0,0,0,0], 3.0, 2.0)\n')
-            for _ in range(75):          # 0.6 s of packets, read as they come (no stale backlog)
+            for _ in range(75):  # 0.6 s of packets, read as they come (no stale backlog)
                 _, d = packet()
             q_moved = d[31]
             self.assertGreater(abs(q_moved + 0.1269), 0.03)

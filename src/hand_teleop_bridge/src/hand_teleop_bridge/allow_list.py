@@ -3,6 +3,7 @@
 Patterns are fnmatch globs matched case-sensitively against resolved names ('*' also matches '/',
 as in rosbridge's topics_glob). An empty list allows nothing.
 """
+
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from typing import Tuple

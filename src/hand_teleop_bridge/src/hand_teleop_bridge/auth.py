@@ -5,6 +5,7 @@ mac = hex(sha512(secret + client + dest + rand + str(t) + level + str(end))); t 
 seconds since the epoch (numbers). The request is valid if the mac matches, |now - t| is at most
 max_skew seconds and now < end.
 """
+
 import hashlib
 import hmac
 

@@ -3,6 +3,7 @@
 Bounded: at most `max_pending` messages in reassembly and `max_bytes` characters in total; lists
 untouched for `timeout` seconds are dropped. A fragment that does not fit raises ProtocolError.
 """
+
 from hand_teleop_bridge.errors import ProtocolError
 
 
@@ -34,8 +35,7 @@ class FragmentAssembler:
             raise ProtocolError('invalid fragment: id must be a string or an integer', None)
         if not isinstance(data, str):
             raise ProtocolError('invalid fragment: data must be a string', fid)
-        if isinstance(num, bool) or isinstance(total, bool) or not isinstance(num, int) \
-                or not isinstance(total, int):
+        if isinstance(num, bool) or isinstance(total, bool) or not isinstance(num, int) or not isinstance(total, int):
             raise ProtocolError('invalid fragment: num and total must be integers', fid)
         if total < 1 or not 0 <= num < total:
             raise ProtocolError(f'invalid fragment: need 0 <= num < total, got num={num} total={total}', fid)

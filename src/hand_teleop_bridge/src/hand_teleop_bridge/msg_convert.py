@@ -12,6 +12,7 @@ Conventions (rosbridge_suite's, see reference/rosbridge_protocol.md §2.5-2.6):
 - Non-finite floats: on input rejected with the field path when reject_nonfinite is true (a NaN
   must not reach a controller); on output kept as float NaN/inf and handled by wire.dumps_json.
 """
+
 import base64
 import binascii
 import math
@@ -23,11 +24,16 @@ import genpy
 from hand_teleop_bridge.errors import ConversionError
 
 INT_RANGES = {
-    'int8': (-2 ** 7, 2 ** 7 - 1), 'byte': (-2 ** 7, 2 ** 7 - 1),
-    'uint8': (0, 2 ** 8 - 1), 'char': (0, 2 ** 8 - 1),
-    'int16': (-2 ** 15, 2 ** 15 - 1), 'uint16': (0, 2 ** 16 - 1),
-    'int32': (-2 ** 31, 2 ** 31 - 1), 'uint32': (0, 2 ** 32 - 1),
-    'int64': (-2 ** 63, 2 ** 63 - 1), 'uint64': (0, 2 ** 64 - 1),
+    'int8': (-(2**7), 2**7 - 1),
+    'byte': (-(2**7), 2**7 - 1),
+    'uint8': (0, 2**8 - 1),
+    'char': (0, 2**8 - 1),
+    'int16': (-(2**15), 2**15 - 1),
+    'uint16': (0, 2**16 - 1),
+    'int32': (-(2**31), 2**31 - 1),
+    'uint32': (0, 2**32 - 1),
+    'int64': (-(2**63), 2**63 - 1),
+    'uint64': (0, 2**64 - 1),
 }
 FLOAT_MAX = {'float32': 3.4028234663852886e38, 'float64': math.inf}
 BYTE_ARRAY_BASES = ('uint8', 'char')
@@ -77,6 +83,7 @@ def _nested_classes(cls):
 
 def _class_for_type(base, owner_cls):
     import roslib.message
+
     c = roslib.message.get_message_class(base)
     if c is None:
         raise ConversionError(f'cannot load nested message type {base} of {owner_cls._type}')
@@ -136,6 +143,7 @@ def to_dict(msg, binary='b64'):
 
 # ---------------------------------------------------------------- dict -> ROS
 
+
 def _tname(v):
     return 'null' if v is None else type(v).__name__
 
@@ -165,8 +173,9 @@ def _time(base, v, path, tname, now):
     if base == 'time' and v == 'now':
         return now()
     if not isinstance(v, dict):
-        raise ConversionError(f'{tname} message requires a {base} {{secs, nsecs}} for field {path}, '
-                              f'but got a {_tname(v)}')
+        raise ConversionError(
+            f'{tname} message requires a {base} {{secs, nsecs}} for field {path}, but got a {_tname(v)}'
+        )
     extra = set(v) - {'secs', 'nsecs'}
     if extra:
         raise ConversionError(f'Message type {base} does not have a field {path}.{sorted(extra)[0]}')
@@ -189,8 +198,9 @@ def _bytes(v, path, tname, n):
             _int('uint8', x, f'{path}[{i}]', tname)
         b = bytes(v)
     else:
-        raise ConversionError(f'{tname} message requires base64 or a list of uint8 for field {path}, '
-                              f'but got a {_tname(v)}')
+        raise ConversionError(
+            f'{tname} message requires base64 or a list of uint8 for field {path}, but got a {_tname(v)}'
+        )
     if n is not None and len(b) != n:
         raise ConversionError(f'field {path} of {tname}: needs exactly {n} bytes, got {len(b)}')
     return b
@@ -237,8 +247,9 @@ def from_dict(cls, obj, now=default_now, reject_nonfinite=True, _path=''):
     """Build an instance of `cls` from a JSON-ready dict. Raises ConversionError with the path."""
     tname = cls._type
     if not isinstance(obj, dict):
-        raise ConversionError(f'Expected a JSON object for type {tname} but received a {_tname(obj)}'
-                              + (f' at {_path}' if _path else ''))
+        raise ConversionError(
+            f'Expected a JSON object for type {tname} but received a {_tname(obj)}' + (f' at {_path}' if _path else '')
+        )
     plan = _in_plan(cls)
     opts = (reject_nonfinite, now)
     values = {}
@@ -258,8 +269,7 @@ def from_dict(cls, obj, now=default_now, reject_nonfinite=True, _path=''):
             value = from_dict(sub, v, now, reject_nonfinite, path + '.')
         else:
             if not isinstance(v, list):
-                raise ConversionError(f'{tname} message requires a list for field {path}, '
-                                      f'but got a {_tname(v)}')
+                raise ConversionError(f'{tname} message requires a list for field {path}, but got a {_tname(v)}')
             if n is not None and len(v) != n:
                 raise ConversionError(f'field {path} of {tname}: needs exactly {n} elements, got {len(v)}')
             if kind == 'prim_arr':
@@ -271,6 +281,7 @@ def from_dict(cls, obj, now=default_now, reject_nonfinite=True, _path=''):
 
 
 # ---------------------------------------------------------------- typedefs (rosapi)
+
 
 def _constants(cls):
     names, values = [], []
@@ -285,8 +296,14 @@ def _constants(cls):
     return names, values
 
 
-TIME_TYPEDEF = {'fieldnames': ['secs', 'nsecs'], 'fieldtypes': ['int32', 'int32'],
-                'fieldarraylen': [-1, -1], 'examples': ['0', '0'], 'constnames': [], 'constvalues': []}
+TIME_TYPEDEF = {
+    'fieldnames': ['secs', 'nsecs'],
+    'fieldtypes': ['int32', 'int32'],
+    'fieldarraylen': [-1, -1],
+    'examples': ['0', '0'],
+    'constnames': [],
+    'constvalues': [],
+}
 
 
 def typedefs(cls):

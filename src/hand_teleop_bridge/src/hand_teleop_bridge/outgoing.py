@@ -1,4 +1,5 @@
 """One ROS message on its way to the clients, encoded lazily and at most once per encoding."""
+
 import io
 
 from hand_teleop_bridge import msg_convert, wire
@@ -6,6 +7,7 @@ from hand_teleop_bridge import msg_convert, wire
 
 class OutgoingMessage:
     """Shared by every client subscribed to the topic; caches the JSON text and the raw dict."""
+
     __slots__ = ('msg', 'receipt_time', '_json', '_raw', '_serialized')
 
     def __init__(self, msg, receipt_time=None):

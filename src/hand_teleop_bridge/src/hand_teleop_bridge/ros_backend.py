@@ -6,6 +6,7 @@ still connect, as rosbridge does). Subscribers use TCP_NODELAY and hand each mes
 an OutgoingMessage (encoded once), to every client sink; sinks never block. Service calls and
 rosapi queries run on a small thread pool so the WebSocket loop never waits on the master.
 """
+
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -123,8 +124,10 @@ class RosBackend:
             except ProtocolError:
                 other = None
             if other is None or not self.registry.same_type(other, cls):
-                raise BackendError(f'Tried to register topic {topic} with type {cls._type} but it is already '
-                                   f'established with type {existing}')
+                raise BackendError(
+                    f'Tried to register topic {topic} with type {cls._type} but it is already '
+                    f'established with type {existing}'
+                )
             return other
         return cls
 
@@ -134,13 +137,20 @@ class RosBackend:
             pub = self._pubs.get(topic)
             if pub is not None:
                 if not self.registry.same_type(pub.cls, cls):
-                    raise BackendError(f'Tried to register topic {topic} with type {cls._type} but it is '
-                                       f'already established with type {pub.cls._type}')
+                    raise BackendError(
+                        f'Tried to register topic {topic} with type {cls._type} but it is '
+                        f'already established with type {pub.cls._type}'
+                    )
             else:
                 cls = self._check_against_master(topic, cls)
                 listener = _ConsistencyListener()
-                pub = _Pub(rospy.Publisher(topic, cls, latch=latch, queue_size=queue_size, tcp_nodelay=True,
-                                           subscriber_listener=listener), cls, listener)
+                pub = _Pub(
+                    rospy.Publisher(
+                        topic, cls, latch=latch, queue_size=queue_size, tcp_nodelay=True, subscriber_listener=listener
+                    ),
+                    cls,
+                    listener,
+                )
                 self._pubs[topic] = pub
             if pub.timer is not None:
                 pub.timer.cancel()
@@ -193,12 +203,15 @@ class RosBackend:
                 sub = _Sub(cls)
                 sub.sinks[owner] = sink
                 self._subs[topic] = sub
-                sub.subscriber = rospy.Subscriber(topic, cls, self._callback, callback_args=sub,
-                                                  tcp_nodelay=True, queue_size=10, buff_size=2 ** 20)
+                sub.subscriber = rospy.Subscriber(
+                    topic, cls, self._callback, callback_args=sub, tcp_nodelay=True, queue_size=10, buff_size=2**20
+                )
                 return cls
             if cls is not None and not self.registry.same_type(sub.cls, cls):
-                raise BackendError(f'Tried to register topic {topic} with type {cls._type} but it is already '
-                                   f'established with type {sub.cls._type}')
+                raise BackendError(
+                    f'Tried to register topic {topic} with type {cls._type} but it is already '
+                    f'established with type {sub.cls._type}'
+                )
             sub.sinks[owner] = sink
             latched = sub.latched
         if latched is not None:
@@ -209,8 +222,10 @@ class RosBackend:
         with self._lock:
             sub = self._subs.get(topic)
             if sub is not None and not self.registry.same_type(sub.cls, cls):
-                raise BackendError(f'Tried to register topic {topic} with type {cls._type} but it is already '
-                                   f'established with type {sub.cls._type}')
+                raise BackendError(
+                    f'Tried to register topic {topic} with type {cls._type} but it is already '
+                    f'established with type {sub.cls._type}'
+                )
 
     def unsubscribe(self, owner, topic):
         with self._lock:
@@ -241,6 +256,7 @@ class RosBackend:
     # ---------------------------------------------------------------- services
     def submit(self, fn, done):
         """Run fn() on the pool; done(True, result) or done(False, exception)."""
+
         def run():
             try:
                 result = fn()
@@ -248,6 +264,7 @@ class RosBackend:
                 done(False, e)
                 return
             done(True, result)
+
         self.executor.submit(run)
 
     def call_service(self, service, args, done):
@@ -274,6 +291,7 @@ class RosBackend:
                 done(True, value)
             else:
                 done(False, value.text if isinstance(value, ProtocolError) else f'{type(value).__name__}: {value}')
+
         self.submit(run, finish)
 
     def advertise_service(self, owner, service, srv_cls, handler):
@@ -288,6 +306,7 @@ class RosBackend:
                 return handler(req)
             except RuntimeError as e:
                 raise rospy.ServiceException(str(e)) from None
+
         with self._lock:
             self._services[service] = (owner, rospy.Service(service, srv_cls, serve))
 

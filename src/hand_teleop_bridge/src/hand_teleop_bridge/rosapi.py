@@ -12,6 +12,7 @@ rosapi does with its globs. Param values travel as JSON text.
   delete_param(name) (KeyError if missing)  search_param(name) -> str or None
   param_names() -> [str]
 """
+
 import json
 
 from hand_teleop_bridge import msg_convert
@@ -23,14 +24,26 @@ PKG = 'hand_teleop_bridge'
 
 # service name (after /rosapi/) -> srv type name in this package
 SERVICES = {
-    'topics': 'Topics', 'topic_type': 'TopicType', 'topics_for_type': 'TopicsForType',
-    'topics_and_raw_types': 'TopicsAndRawTypes', 'services': 'Services',
-    'service_type': 'ServiceType', 'services_for_type': 'ServicesForType',
-    'message_details': 'MessageDetails', 'service_request_details': 'ServiceRequestDetails',
-    'service_response_details': 'ServiceResponseDetails', 'get_param': 'GetParam',
-    'set_param': 'SetParam', 'has_param': 'HasParam', 'delete_param': 'DeleteParam',
-    'search_param': 'SearchParam', 'get_param_names': 'GetParamNames', 'get_time': 'GetTime',
-    'nodes': 'Nodes', 'node_details': 'NodeDetails', 'publishers': 'Publishers',
+    'topics': 'Topics',
+    'topic_type': 'TopicType',
+    'topics_for_type': 'TopicsForType',
+    'topics_and_raw_types': 'TopicsAndRawTypes',
+    'services': 'Services',
+    'service_type': 'ServiceType',
+    'services_for_type': 'ServicesForType',
+    'message_details': 'MessageDetails',
+    'service_request_details': 'ServiceRequestDetails',
+    'service_response_details': 'ServiceResponseDetails',
+    'get_param': 'GetParam',
+    'set_param': 'SetParam',
+    'has_param': 'HasParam',
+    'delete_param': 'DeleteParam',
+    'search_param': 'SearchParam',
+    'get_param_names': 'GetParamNames',
+    'get_time': 'GetTime',
+    'nodes': 'Nodes',
+    'node_details': 'NodeDetails',
+    'publishers': 'Publishers',
     'subscribers': 'Subscribers',
 }
 
@@ -47,17 +60,16 @@ class Rosapi:
 
     @staticmethod
     def handles(service):
-        return service.startswith(PREFIX) and service[len(PREFIX):] in SERVICES
+        return service.startswith(PREFIX) and service[len(PREFIX) :] in SERVICES
 
     def srv_type(self, service):
-        return f'{PKG}/{SERVICES[service[len(PREFIX):]]}'
+        return f'{PKG}/{SERVICES[service[len(PREFIX) :]]}'
 
     def call(self, service, args):
         """Answer one rosapi call; returns the response as a JSON-ready dict."""
-        short = service[len(PREFIX):]
+        short = service[len(PREFIX) :]
         srv = self.registry.service_class(self.srv_type(service))
-        req = msg_convert.from_dict(srv._request_class, args_to_dict(srv._request_class, args),
-                                    now=self.graph.now)
+        req = msg_convert.from_dict(srv._request_class, args_to_dict(srv._request_class, args), now=self.graph.now)
         values = getattr(self, '_' + short)(req)
         resp = msg_convert.from_dict(srv._response_class, values, now=self.graph.now)
         return msg_convert.to_dict(resp)
@@ -133,8 +145,10 @@ class Rosapi:
         try:
             value = json.loads(req.value)
         except ValueError:
-            raise ProtocolError('Due to the type flexibility of the ROS parameter server, the value '
-                                'argument to set_param must be a JSON-formatted string.') from None
+            raise ProtocolError(
+                'Due to the type flexibility of the ROS parameter server, the value '
+                'argument to set_param must be a JSON-formatted string.'
+            ) from None
         self.graph.set_param(req.name, value)
         return {}
 
@@ -170,18 +184,19 @@ class Rosapi:
 
         def of(entries, visible):
             return sorted(name for name, nodes in entries if req.node in nodes and visible(name))
-        return {'subscribing': of(subs, self.allow.topic_visible),
-                'publishing': of(pubs, self.allow.topic_visible),
-                'services': of(srvs, self.allow.may_call)}
+
+        return {
+            'subscribing': of(subs, self.allow.topic_visible),
+            'publishing': of(pubs, self.allow.topic_visible),
+            'services': of(srvs, self.allow.may_call),
+        }
 
     def _publishers(self, req):
         if not self.allow.topic_visible(req.topic):
             return {'publishers': []}
-        return {'publishers': sorted(n for t, nodes in self.graph.system_state()[0] if t == req.topic
-                                     for n in nodes)}
+        return {'publishers': sorted(n for t, nodes in self.graph.system_state()[0] if t == req.topic for n in nodes)}
 
     def _subscribers(self, req):
         if not self.allow.topic_visible(req.topic):
             return {'subscribers': []}
-        return {'subscribers': sorted(n for t, nodes in self.graph.system_state()[1] if t == req.topic
-                                      for n in nodes)}
+        return {'subscribers': sorted(n for t, nodes in self.graph.system_state()[1] if t == req.topic for n in nodes)}

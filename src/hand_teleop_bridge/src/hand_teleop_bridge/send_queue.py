@@ -8,6 +8,7 @@
   thread under back-pressure; we never block, so the queue is bounded by `cap` instead.
 Times are seconds on a monotonic clock supplied by the caller.
 """
+
 from collections import deque
 
 

@@ -11,8 +11,10 @@ def args_to_dict(req_cls, args):
     if isinstance(args, list):
         if len(args) > len(req_cls.__slots__):
             from hand_teleop_bridge.errors import ConversionError
-            raise ConversionError(f'{len(args)} positional args for {req_cls._type}, '
-                                  f'which has {len(req_cls.__slots__)} fields')
+
+            raise ConversionError(
+                f'{len(args)} positional args for {req_cls._type}, which has {len(req_cls.__slots__)} fields'
+            )
         return dict(zip(req_cls.__slots__, args))
     return {}
 

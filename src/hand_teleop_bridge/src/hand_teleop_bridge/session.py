@@ -17,6 +17,7 @@ Backend interface (hand_teleop_bridge.ros_backend.RosBackend; see there for deta
   call_service(service, args, done), advertise_service/unadvertise_service, submit(fn, done),
   plus the rosapi graph methods (see rosapi.py).
 """
+
 import itertools
 import threading
 import time as walltime
@@ -29,9 +30,21 @@ from hand_teleop_bridge.fragments import FragmentAssembler
 from hand_teleop_bridge.rosapi import Rosapi
 from hand_teleop_bridge.service_args import split_legacy_id
 
-OPS = ('advertise', 'unadvertise', 'publish', 'subscribe', 'unsubscribe', 'call_service',
-       'service_response', 'advertise_service', 'unadvertise_service', 'set_level', 'fragment',
-       'auth', 'status')
+OPS = (
+    'advertise',
+    'unadvertise',
+    'publish',
+    'subscribe',
+    'unsubscribe',
+    'call_service',
+    'service_response',
+    'advertise_service',
+    'unadvertise_service',
+    'set_level',
+    'fragment',
+    'auth',
+    'status',
+)
 COMPRESSIONS = ('none', 'png', 'cbor', 'cbor-raw')  # order = strength, as rosbridge
 LEVELS = ('info', 'warning', 'error', 'none')
 
@@ -106,10 +119,10 @@ class ClientSession:
         self.fragments = FragmentAssembler(config.fragment_timeout, config.max_fragment_bytes)
         self.authenticated = not config.auth_secret
         self.status_level = 'error'
-        self.advertised = {}      # resolved topic -> set of ids
-        self.subs = {}            # client topic string -> _Subscription
-        self.provided = {}        # resolved service -> client service string
-        self._pending = {}        # request id -> [event, ok, values]
+        self.advertised = {}  # resolved topic -> set of ids
+        self.subs = {}  # client topic string -> _Subscription
+        self.provided = {}  # resolved service -> client service string
+        self._pending = {}  # request id -> [event, ok, values]
         self._pending_lock = threading.Lock()
         self._req_counter = itertools.count()
         self.closed = False
@@ -152,10 +165,10 @@ class ClientSession:
         req_id = msg.get('id')
         if 'op' not in msg:
             if 'receiver' in msg:
-                raise ProtocolError('Received a rosbridge v1.0 message. Please use the rosbridge v2.0 format.',
-                                    req_id)
-            raise ProtocolError(f'Received a message without an op. All messages require an op field '
-                                f'with one of {list(OPS)}.', req_id)
+                raise ProtocolError('Received a rosbridge v1.0 message. Please use the rosbridge v2.0 format.', req_id)
+            raise ProtocolError(
+                f'Received a message without an op. All messages require an op field with one of {list(OPS)}.', req_id
+            )
         op = msg['op']
         if not isinstance(op, str):
             raise ProtocolError(f'op must be a string, got {op!r}', req_id)
@@ -229,8 +242,9 @@ class ClientSession:
             self.backend.advertise(self.owner, resolved, cls, latch, max(1, queue_size))
             self.advertised[resolved] = {_key(msg.get('id'))}
         cls = self.backend.publisher_class(resolved)
-        ros_msg = msg_convert.from_dict(cls, body, now=self.backend.now,
-                                        reject_nonfinite=self.cfg.reject_nonfinite_input)
+        ros_msg = msg_convert.from_dict(
+            cls, body, now=self.backend.now, reject_nonfinite=self.cfg.reject_nonfinite_input
+        )
         self.backend.publish(resolved, ros_msg)
 
     def _op_subscribe(self, msg):
@@ -293,14 +307,16 @@ class ClientSession:
                 frame = _cbor({'op': 'publish', 'topic': topic, 'msg': out.raw_dict()})
             elif comp == 'cbor-raw':
                 secs, nsecs = out.receipt_time or (0, 0)
-                frame = _cbor({'op': 'publish', 'topic': topic,
-                               'msg': {'secs': secs, 'nsecs': nsecs, 'bytes': out.serialized()}})
+                frame = _cbor(
+                    {'op': 'publish', 'topic': topic, 'msg': {'secs': secs, 'nsecs': nsecs, 'bytes': out.serialized()}}
+                )
             else:
                 try:
                     frame = wire.publish_frame(topic, out.json(cfg.nonfinite))
                 except wire.NonFiniteInMessage:
                     return
             push(key, frame)
+
         return sink
 
     def _op_unsubscribe(self, msg):
@@ -342,8 +358,10 @@ class ClientSession:
             reply(False, text)
             return
         if self.rosapi.handles(resolved):
+
             def run():
                 return self.rosapi.call(resolved, args)
+
             self.backend.submit(run, lambda ok, v: reply(ok, v if ok else _error_text(v)))
             return
         self.backend.call_service(resolved, args, reply)
@@ -361,8 +379,9 @@ class ClientSession:
         srv_cls = self.registry.service_class(type_str)
         if resolved in self.provided:
             self.backend.unadvertise_service(self.owner, resolved)
-        self.backend.advertise_service(self.owner, resolved, srv_cls,
-                                       lambda req: self.request_from_ros(service, srv_cls, req))
+        self.backend.advertise_service(
+            self.owner, resolved, srv_cls, lambda req: self.request_from_ros(service, srv_cls, req)
+        )
         self.provided[resolved] = service
 
     def _op_unadvertise_service(self, msg):
@@ -372,8 +391,9 @@ class ClientSession:
         except ValueError as e:
             raise ProtocolError(f'{service!r} is not a valid service name: {e}') from None
         if resolved not in self.provided:
-            raise ProtocolError(f'unadvertise_service: service {resolved} is not provided by this client',
-                                level='warning')
+            raise ProtocolError(
+                f'unadvertise_service: service {resolved} is not provided by this client', level='warning'
+            )
         del self.provided[resolved]
         self.backend.unadvertise_service(self.owner, resolved)
         self._fail_pending(lambda p: p[3] == resolved, f'service {resolved} was unadvertised')
@@ -391,8 +411,9 @@ class ClientSession:
             if self.closed:
                 raise RuntimeError(f'client providing {service} has disconnected')
             self._pending[rid] = slot
-        self.conn.send_control({'op': 'call_service', 'id': rid, 'service': service,
-                                'args': msg_convert.to_dict(req_msg)})
+        self.conn.send_control(
+            {'op': 'call_service', 'id': rid, 'service': service, 'args': msg_convert.to_dict(req_msg)}
+        )
         if not ev.wait(self.cfg.service_timeout):
             with self._pending_lock:
                 self._pending.pop(rid, None)
@@ -412,8 +433,9 @@ class ClientSession:
             raise ProtocolError(f'service_response: no pending request with id {rid} (service {service})')
         srv_cls = slot[4]
         try:
-            resp = msg_convert.from_dict(srv_cls._response_class, values, now=self.backend.now,
-                                         reject_nonfinite=self.cfg.reject_nonfinite_input)
+            resp = msg_convert.from_dict(
+                srv_cls._response_class, values, now=self.backend.now, reject_nonfinite=self.cfg.reject_nonfinite_input
+            )
         except ProtocolError as e:
             with self._pending_lock:
                 self._pending.pop(rid, None)
@@ -501,4 +523,5 @@ def _error_text(v):
 
 def _cbor(obj):
     import cbor2
+
     return cbor2.dumps(obj)

@@ -6,6 +6,7 @@ type name to an installed class only if that class has the md5 sum the alias dec
 authors' Unity type 'rain_unity/Human_orion' -> hand_teleop_msgs/Human_Orion (both
 68d6ddc9f4bdf28d17d047e58c8d08d8), so their Unity app can advertise its own type name unchanged.
 """
+
 import threading
 
 import roslib.message

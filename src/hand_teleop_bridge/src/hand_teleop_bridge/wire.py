@@ -5,6 +5,7 @@ are parsed directly as UTF-8 JSON (no repr/brace-scan fallback as in rosbridge_s
 mode every incoming frame must be one BSON document. Outgoing JSON is ASCII-only (ROS# decodes
 frames as ASCII) and compact; non-finite floats are handled by `dumps_json` (see NONFINITE_*).
 """
+
 import json
 import math
 
@@ -53,6 +54,7 @@ def decode_json_frame(data):
 def decode_bson_frame(data):
     """Parse one binary frame as a BSON document (bson_only_mode)."""
     import bson  # pymongo's bson; imported lazily so JSON-only use needs no pymongo
+
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise ProtocolError('bson_only_mode: text frames are not accepted, send BSON in binary frames')
     try:
@@ -75,6 +77,7 @@ def _bson_plain(v):
 
 def encode_bson(obj):
     import bson
+
     return bson.encode(obj)
 
 
@@ -113,7 +116,9 @@ def split_fragments(text, fragment_size, msg_id):
     """
     if fragment_size <= 0 or len(text) <= fragment_size:
         return [text]
-    pieces = [text[i:i + fragment_size] for i in range(0, len(text), fragment_size)]
+    pieces = [text[i : i + fragment_size] for i in range(0, len(text), fragment_size)]
     total = len(pieces)
-    return [_dumps_strict({'op': 'fragment', 'id': msg_id, 'data': p, 'num': n, 'total': total})
-            for n, p in enumerate(pieces)]
+    return [
+        _dumps_strict({'op': 'fragment', 'id': msg_id, 'data': p, 'num': n, 'total': total})
+        for n, p in enumerate(pieces)
+    ]

@@ -9,6 +9,7 @@ Framing, continuation frames, masking, ping/pong and close are the library's. Th
 - thread-safe entry points (ROS callback threads post work into the event loop in batches);
 - outgoing JSON text frames longer than the client's fragment_size go out as `fragment` ops.
 """
+
 import asyncio
 import itertools
 import socket
@@ -144,10 +145,24 @@ class ClientConnection:
 class BridgeServer:
     """Runs the WebSocket server on an asyncio loop in a daemon thread."""
 
-    def __init__(self, session_factory, host='0.0.0.0', port=9090, max_message_size=10 * 2 ** 20,
-                 write_limit=64 * 1024, control_cap=1000, stream_cap=100, ping_interval=0.0,
-                 ping_timeout=30.0, compression=False, bson_only=False, fragment_size=0,
-                 log=None, on_clients_changed=None, blocking_executor=None):
+    def __init__(
+        self,
+        session_factory,
+        host='0.0.0.0',
+        port=9090,
+        max_message_size=10 * 2**20,
+        write_limit=64 * 1024,
+        control_cap=1000,
+        stream_cap=100,
+        ping_interval=0.0,
+        ping_timeout=30.0,
+        compression=False,
+        bson_only=False,
+        fragment_size=0,
+        log=None,
+        on_clients_changed=None,
+        blocking_executor=None,
+    ):
         self.session_factory = session_factory
         self.host = host
         self.port = port
@@ -229,10 +244,17 @@ class BridgeServer:
 
     async def _main(self):
         self._stop = asyncio.Event()
-        async with serve(self._handler, self.host, self.port, max_size=self.max_message_size,
-                         write_limit=self.write_limit, compression=self.compression,
-                         ping_interval=self.ping_interval, ping_timeout=self.ping_timeout,
-                         max_queue=64) as server:
+        async with serve(
+            self._handler,
+            self.host,
+            self.port,
+            max_size=self.max_message_size,
+            write_limit=self.write_limit,
+            compression=self.compression,
+            ping_interval=self.ping_interval,
+            ping_timeout=self.ping_timeout,
+            max_queue=64,
+        ) as server:
             self.actual_port = server.sockets[0].getsockname()[1]
             self._ready.set()
             await self._stop.wait()
@@ -253,8 +275,7 @@ class BridgeServer:
         conn = ClientConnection(self, ws, self.bson_only, self.control_cap, self.stream_cap, self.fragment_size)
         session = self.session_factory(conn)
         self.clients[session.client_id] = (conn, session, time.time())
-        self.log('info', f'client {session.client_id} connected from {conn.peer} '
-                         f'({len(self.clients)} connected)')
+        self.log('info', f'client {session.client_id} connected from {conn.peer} ({len(self.clients)} connected)')
         self._clients_changed()
         sender = asyncio.ensure_future(conn.sender())
         try:
@@ -268,8 +289,11 @@ class BridgeServer:
             # teardown talks to the ROS master: keep it off the loop thread
             await asyncio.get_running_loop().run_in_executor(self._executor, session.close)
             dropped = sum(q.dropped for q in conn.streams.values()) + conn.dropped_control
-            self.log('info', f'client {session.client_id} disconnected ({len(self.clients)} connected; '
-                             f'{conn.sent_frames} frames sent, {dropped} dropped by its queues)')
+            self.log(
+                'info',
+                f'client {session.client_id} disconnected ({len(self.clients)} connected; '
+                f'{conn.sent_frames} frames sent, {dropped} dropped by its queues)',
+            )
             self._clients_changed()
 
     def _clients_changed(self):

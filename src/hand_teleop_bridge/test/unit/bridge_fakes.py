@@ -1,4 +1,5 @@
 """Test doubles for the session's connection and backend (no ROS master needed)."""
+
 import genpy
 
 from hand_teleop_bridge import wire
@@ -10,7 +11,7 @@ class FakeConn:
     def __init__(self):
         self.control = []
         self.streams = {}
-        self.frames = []       # (key, frame) pushed to streams
+        self.frames = []  # (key, frame) pushed to streams
         self.fragment_size = 0
         self.closed = None
 
@@ -51,12 +52,12 @@ class FakeConn:
 class FakeBackend:
     def __init__(self, registry):
         self.registry = registry
-        self.graph_topics = {}      # topic -> type known to the "master"
-        self.pubs = {}              # topic -> [cls, owners]
-        self.published = []         # (topic, msg)
-        self.subs = {}              # topic -> [cls, {owner: sink}]
-        self.services = {}          # name -> (srv_cls, fn(req_dict) -> values dict)
-        self.provided = {}          # name -> (owner, srv_cls, handler)
+        self.graph_topics = {}  # topic -> type known to the "master"
+        self.pubs = {}  # topic -> [cls, owners]
+        self.published = []  # (topic, msg)
+        self.subs = {}  # topic -> [cls, {owner: sink}]
+        self.services = {}  # name -> (srv_cls, fn(req_dict) -> values dict)
+        self.provided = {}  # name -> (owner, srv_cls, handler)
         self.params = {'/robot_description': '<robot/>', '/a/b': 3}
 
     def resolve(self, name):
@@ -75,12 +76,13 @@ class FakeBackend:
     def advertise(self, owner, topic, cls, latch, queue_size):
         if topic in self.pubs:
             if not self.registry.same_type(self.pubs[topic][0], cls):
-                raise BackendError(f'Tried to register topic {topic} with type {cls._type} but it is already '
-                                   f'established with type {self.pubs[topic][0]._type}')
+                raise BackendError(
+                    f'Tried to register topic {topic} with type {cls._type} but it is already '
+                    f'established with type {self.pubs[topic][0]._type}'
+                )
         else:
             known = self.graph_topics.get(topic)
-            if known and known != cls._type and not self.registry.same_type(
-                    self.registry.message_class(known), cls):
+            if known and known != cls._type and not self.registry.same_type(self.registry.message_class(known), cls):
                 raise BackendError('type conflict')
             if known:
                 cls = self.registry.message_class(known)

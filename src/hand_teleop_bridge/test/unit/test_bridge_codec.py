@@ -1,4 +1,5 @@
 """wire, fragments, msg_convert, send_queue, type_registry, auth, bridge_params."""
+
 import base64
 import json
 import math
@@ -63,15 +64,19 @@ def test_fragments_out_of_order_limits_and_timeout():
     with pytest.raises(ProtocolError, match='exceeds'):
         fa.add({'id': 'z', 'data': 'q' * 200, 'num': 1, 'total': 2}, 21)
     with pytest.raises(ProtocolError, match='total changed'):
-        fa.add({'id': 'w', 'data': 'a', 'num': 0, 'total': 3}, 21) or \
-            fa.add({'id': 'w', 'data': 'a', 'num': 1, 'total': 4}, 21)
+        fa.add({'id': 'w', 'data': 'a', 'num': 0, 'total': 3}, 21) or fa.add(
+            {'id': 'w', 'data': 'a', 'num': 1, 'total': 4}, 21
+        )
 
 
 # ---------------------------------------------------------------- msg_convert
 def test_human_orion_round_trip_and_header_stamp():
     cls = REG.message_class('hand_teleop_msgs/Human_Orion')
-    d = {'header': {'frame_id': 'Unity'}, 'lmc_frame_id': 3,
-         'right_hand': {'palm_center': {'x': 1, 'y': 2.5, 'z': -1}, 'palm_velocity': [1, 2, 3]}}
+    d = {
+        'header': {'frame_id': 'Unity'},
+        'lmc_frame_id': 3,
+        'right_hand': {'palm_center': {'x': 1, 'y': 2.5, 'z': -1}, 'palm_velocity': [1, 2, 3]},
+    }
     m = msg_convert.from_dict(cls, d, now=lambda: genpy.Time(5, 6))
     assert m.header.stamp == genpy.Time(5, 6) and m.header.frame_id == 'Unity'
     assert m.right_hand.header.stamp == genpy.Time(0, 0)  # absent header keeps 0, as rosbridge
@@ -111,14 +116,21 @@ def test_fixed_float_array_length_checked():
     assert len(msg_convert.from_dict(cls, {'covariance': [0] * 36}).covariance) == 36
 
 
-@pytest.mark.parametrize('field,value,match', [
-    ('lmc_frame_id', 1.5, 'requires a int32'), ('lmc_frame_id', True, 'requires a int32'),
-    ('lmc_frame_id', 2 ** 31, 'out of range'), ('current_frames_per_second', 'x', 'requires a float32'),
-    ('current_frames_per_second', 1e39, 'out of range'), ('current_frames_per_second', None, 'got a null'),
-    ('to_string', 3, 'requires a string'), ('header', [], 'Expected a JSON object'),
-    ('right_hand', {'is_present': 1}, 'requires a bool'),
-    ('right_hand', {'palm_velocity': {'x': 1}}, 'requires a list'),
-])
+@pytest.mark.parametrize(
+    'field,value,match',
+    [
+        ('lmc_frame_id', 1.5, 'requires a int32'),
+        ('lmc_frame_id', True, 'requires a int32'),
+        ('lmc_frame_id', 2**31, 'out of range'),
+        ('current_frames_per_second', 'x', 'requires a float32'),
+        ('current_frames_per_second', 1e39, 'out of range'),
+        ('current_frames_per_second', None, 'got a null'),
+        ('to_string', 3, 'requires a string'),
+        ('header', [], 'Expected a JSON object'),
+        ('right_hand', {'is_present': 1}, 'requires a bool'),
+        ('right_hand', {'palm_velocity': {'x': 1}}, 'requires a list'),
+    ],
+)
 def test_conversion_errors_name_the_field(field, value, match):
     cls = REG.message_class('hand_teleop_msgs/Human_Orion')
     with pytest.raises(ConversionError, match=match):
@@ -215,7 +227,9 @@ def test_auth_check():
 # ---------------------------------------------------------------- params
 def test_bridge_yaml_is_complete_and_valid():
     import os
+
     from hand_teleop_common.params import load_yaml
+
     path = os.path.join(os.path.dirname(__file__), '..', '..', 'config', 'bridge.yaml')
     raw = load_yaml(path)
     assert set(raw) == {p.name for p in bridge_params.SPECS}
@@ -226,10 +240,17 @@ def test_bridge_yaml_is_complete_and_valid():
     assert not allow.may_subscribe('/leap_motion_input') and allow.may_call('/rosapi/get_param')
 
 
-@pytest.mark.parametrize('raw,name', [({'port': 70000}, 'port'), ({'json_nonfinite': 'zero'}, 'json_nonfinite'),
-                                      ({'publish_globs': [3]}, 'publish_globs'),
-                                      ({'type_aliases': ['a/B c/D']}, 'type_aliases'),
-                                      ({'prot': 1}, 'prot'), ({'service_timeout': 0}, 'service_timeout')])
+@pytest.mark.parametrize(
+    'raw,name',
+    [
+        ({'port': 70000}, 'port'),
+        ({'json_nonfinite': 'zero'}, 'json_nonfinite'),
+        ({'publish_globs': [3]}, 'publish_globs'),
+        ({'type_aliases': ['a/B c/D']}, 'type_aliases'),
+        ({'prot': 1}, 'prot'),
+        ({'service_timeout': 0}, 'service_timeout'),
+    ],
+)
 def test_bad_params_are_named(raw, name):
     with pytest.raises(ParamError, match=name):
         bridge_params.load(raw)

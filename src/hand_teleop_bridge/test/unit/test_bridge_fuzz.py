@@ -1,5 +1,6 @@
 """Hypothesis fuzz over frames: nothing a client sends may raise out of the session, and every
 frame that is not a valid request gets at most status errors, never a crash or a publish of junk."""
+
 import json
 
 from bridge_fakes import FakeBackend, FakeConn
@@ -11,23 +12,50 @@ from hand_teleop_bridge.session import OPS, ClientSession, SessionConfig
 from hand_teleop_bridge.type_registry import TypeRegistry
 
 REG = TypeRegistry()
-json_leaf = st.one_of(st.none(), st.booleans(), st.integers(-2 ** 70, 2 ** 70), st.floats(allow_nan=True),
-                      st.text(max_size=20))
-json_value = st.recursive(json_leaf, lambda c: st.one_of(st.lists(c, max_size=4),
-                                                         st.dictionaries(st.text(max_size=8), c, max_size=4)),
-                          max_leaves=12)
-fields = st.fixed_dictionaries({}, optional={
-    'op': st.one_of(st.sampled_from(OPS), json_value),
-    'id': json_value,
-    'topic': st.one_of(st.sampled_from(['/leap_motion_input', '/system_mode', '/joint_states', 'x', '']), json_value),
-    'type': st.one_of(st.sampled_from(['std_msgs/String', 'rain_unity/Human_orion', 'hand_teleop_msgs/Human_Orion',
-                                       'std_srvs/SetBool', 'a/b/c']), json_value),
-    'service': st.one_of(st.sampled_from(['/rosapi/get_param', '/rosapi/topics', '/s']), json_value),
-    'msg': json_value, 'args': json_value, 'values': json_value, 'result': json_value,
-    'queue_length': json_value, 'throttle_rate': json_value, 'fragment_size': json_value,
-    'compression': json_value, 'data': json_value, 'num': json_value, 'total': json_value,
-    'level': json_value, 'latch': json_value,
-})
+json_leaf = st.one_of(
+    st.none(), st.booleans(), st.integers(-(2**70), 2**70), st.floats(allow_nan=True), st.text(max_size=20)
+)
+json_value = st.recursive(
+    json_leaf,
+    lambda c: st.one_of(st.lists(c, max_size=4), st.dictionaries(st.text(max_size=8), c, max_size=4)),
+    max_leaves=12,
+)
+fields = st.fixed_dictionaries(
+    {},
+    optional={
+        'op': st.one_of(st.sampled_from(OPS), json_value),
+        'id': json_value,
+        'topic': st.one_of(
+            st.sampled_from(['/leap_motion_input', '/system_mode', '/joint_states', 'x', '']), json_value
+        ),
+        'type': st.one_of(
+            st.sampled_from(
+                [
+                    'std_msgs/String',
+                    'rain_unity/Human_orion',
+                    'hand_teleop_msgs/Human_Orion',
+                    'std_srvs/SetBool',
+                    'a/b/c',
+                ]
+            ),
+            json_value,
+        ),
+        'service': st.one_of(st.sampled_from(['/rosapi/get_param', '/rosapi/topics', '/s']), json_value),
+        'msg': json_value,
+        'args': json_value,
+        'values': json_value,
+        'result': json_value,
+        'queue_length': json_value,
+        'throttle_rate': json_value,
+        'fragment_size': json_value,
+        'compression': json_value,
+        'data': json_value,
+        'num': json_value,
+        'total': json_value,
+        'level': json_value,
+        'latch': json_value,
+    },
+)
 
 
 def session():
@@ -47,6 +75,7 @@ def test_structured_fuzz(frames, binary):
         assert c['op'] in ('status', 'service_response', 'call_service')
     for topic, m in s.backend.published:  # whatever got published is a well-formed ROS message
         import io
+
         m.serialize(io.BytesIO())
     s.close()
 

@@ -1,4 +1,5 @@
 """ClientSession against fake connection/backend: ops, ids, errors, allow-list, aliases, cleanup."""
+
 import base64
 import json
 import threading
@@ -11,9 +12,12 @@ from hand_teleop_bridge.session import ClientSession, SessionConfig
 from hand_teleop_bridge.type_registry import TypeRegistry
 
 REG = TypeRegistry()
-UNITY_ALLOW = AllowList(publish=('/leap_motion_input', '/system_mode'),
-                        subscribe=('/joint_states', '/camera*/image/compressed', '/teleop/*'),
-                        call=('/rosapi/*',), param_read=('*',))
+UNITY_ALLOW = AllowList(
+    publish=('/leap_motion_input', '/system_mode'),
+    subscribe=('/joint_states', '/camera*/image/compressed', '/teleop/*'),
+    call=('/rosapi/*',),
+    param_read=('*',),
+)
 
 
 def make(allow=ALLOW_ALL, **kw):
@@ -31,23 +35,42 @@ def test_advertise_publish_text_and_binary_frames():
     s, conn, be = make()
     send(s, {'op': 'advertise', 'topic': '/system_mode', 'type': 'std_msgs/String'})
     send(s, {'op': 'publish', 'topic': '/system_mode', 'msg': {'data': 'reaching'}})
-    send(s, {'msg': {'data': 'manipulating/grasping'}, 'topic': '/system_mode', 'op': 'publish',
-             'id': '/system_mode'}, binary=True)
+    send(
+        s,
+        {'msg': {'data': 'manipulating/grasping'}, 'topic': '/system_mode', 'op': 'publish', 'id': '/system_mode'},
+        binary=True,
+    )
     assert [m.data for _, m in be.published] == ['reaching', 'manipulating/grasping']
     assert conn.statuses() == []
 
 
 def test_ros_sharp_alias_type_advertise_by_md5():
     s, conn, be = make()
-    send(s, {'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion', 'op': 'advertise',
-             'id': '/leap_motion_input'}, binary=True)
+    send(
+        s,
+        {
+            'topic': '/leap_motion_input',
+            'type': 'rain_unity/Human_orion',
+            'op': 'advertise',
+            'id': '/leap_motion_input',
+        },
+        binary=True,
+    )
     assert be.pubs['/leap_motion_input'][0]._type == 'hand_teleop_msgs/Human_Orion'
-    send(s, {'topic': '/leap_motion_input', 'msg': {'lmc_frame_id': 7, 'right_hand': {'grab_strength': 0.5}},
-             'op': 'publish', 'id': '/leap_motion_input'}, binary=True)
-    (topic, msg), = be.published
+    send(
+        s,
+        {
+            'topic': '/leap_motion_input',
+            'msg': {'lmc_frame_id': 7, 'right_hand': {'grab_strength': 0.5}},
+            'op': 'publish',
+            'id': '/leap_motion_input',
+        },
+        binary=True,
+    )
+    ((topic, msg),) = be.published
     assert msg.lmc_frame_id == 7 and abs(msg.right_hand.grab_strength - 0.5) < 1e-6
     # a second client advertising the real name is compatible (same md5)
-    s2, conn2, _ = ClientSession(FakeConn(), be, REG, SessionConfig(allow=ALLOW_ALL)), None, None
+    s2 = ClientSession(FakeConn(), be, REG, SessionConfig(allow=ALLOW_ALL))
     send(s2, {'op': 'advertise', 'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion'})
     assert s2.conn.statuses() == []
     assert conn.statuses() == []
@@ -56,7 +79,7 @@ def test_ros_sharp_alias_type_advertise_by_md5():
 def test_publish_without_advertise_infers_type_or_errors():
     s, conn, be = make()
     send(s, {'op': 'publish', 'topic': '/system_mode', 'msg': {'data': 'x'}, 'id': 7})
-    err, = conn.statuses()
+    (err,) = conn.statuses()
     assert 'Cannot infer topic type' in err['msg'] and err['id'] == 7
     be.graph_topics['/system_mode'] = 'std_msgs/String'
     send(s, {'op': 'publish', 'topic': 'system_mode', 'msg': {'data': 'x'}})
@@ -66,14 +89,25 @@ def test_publish_without_advertise_infers_type_or_errors():
 def test_subscribe_echoes_topic_string_and_honours_queue_params():
     s, conn, be = make()
     be.graph_topics['/joint_states'] = 'sensor_msgs/JointState'
-    send(s, {'topic': 'joint_states', 'type': 'sensor_msgs/JointState', 'throttle_rate': 0, 'queue_length': 1,
-             'fragment_size': 2147483647, 'compression': 'none', 'op': 'subscribe', 'id': 'joint_states:1'},
-         binary=True)
+    send(
+        s,
+        {
+            'topic': 'joint_states',
+            'type': 'sensor_msgs/JointState',
+            'throttle_rate': 0,
+            'queue_length': 1,
+            'fragment_size': 2147483647,
+            'compression': 'none',
+            'op': 'subscribe',
+            'id': 'joint_states:1',
+        },
+        binary=True,
+    )
     assert conn.stream('joint_states') == (1, 0)
     assert conn.fragment_size == 2147483647
     cls = REG.message_class('sensor_msgs/JointState')
     be.emit('/joint_states', cls(name=['a'], position=[float('nan')], velocity=[1.0]))
-    (key, frame), = conn.frames
+    ((key, frame),) = conn.frames
     d = json.loads(frame)
     assert key[0] == 'joint_states' and d['topic'] == 'joint_states' and d['op'] == 'publish'
     assert d['msg']['position'] == [None] and 'id' not in d  # rosbridge's NaN -> null
@@ -98,8 +132,13 @@ def test_call_service_success_failure_legacy_id():
     be.services['/set'] = (srv, lambda args: {'success': args.get('data', False), 'message': 'ok'})
     send(s, {'op': 'call_service', 'service': '/set', 'args': {'data': True}, 'id': 'c1'})
     r = conn.last('service_response')
-    assert r == {'op': 'service_response', 'service': '/set', 'values': {'success': True, 'message': 'ok'},
-                 'result': True, 'id': 'c1'}
+    assert r == {
+        'op': 'service_response',
+        'service': '/set',
+        'values': {'success': True, 'message': 'ok'},
+        'result': True,
+        'id': 'c1',
+    }
     send(s, {'op': 'call_service', 'service': '/missing#33'})
     r = conn.last('service_response')
     assert r['result'] is False and 'does not exist' in r['values'] and r['id'] == '33'
@@ -118,8 +157,15 @@ def test_rosapi_params_and_topics_through_allow_list():
     send(s, {'op': 'call_service', 'service': '/rosapi/set_param', 'args': {'name': '/x', 'value': '1'}, 'id': 4})
     r = conn.last('service_response')
     assert r['result'] is False and 'param_write_globs' in r['values'] and '/x' not in be.params
-    send(s, {'op': 'call_service', 'service': '/rosapi/message_details', 'args': {'type': 'rain_unity/Human_orion'},
-             'id': 5})
+    send(
+        s,
+        {
+            'op': 'call_service',
+            'service': '/rosapi/message_details',
+            'args': {'type': 'rain_unity/Human_orion'},
+            'id': 5,
+        },
+    )
     tds = conn.last('service_response')['values']['typedefs']
     assert tds[0]['type'] == 'hand_teleop_msgs/Human_Orion'
     assert 'hand_teleop_msgs/Hand_Orion' in [t['type'] for t in tds]
@@ -136,13 +182,15 @@ def test_set_param_requires_json_text():
 
 def test_client_provided_service_round_trip():
     s, conn, be = make()
-    send(s, {'type': 'std_srvs/SetBool', 'service': '/unity/toggle', 'op': 'advertise_service', 'id': None},
-         binary=True)
+    send(
+        s, {'type': 'std_srvs/SetBool', 'service': '/unity/toggle', 'op': 'advertise_service', 'id': None}, binary=True
+    )
     owner, srv_cls, handler = be.provided['/unity/toggle']
     result = {}
 
     def ros_caller():
         result['resp'] = handler(srv_cls._request_class(data=True))
+
     t = threading.Thread(target=ros_caller)
     t.start()
     for _ in range(200):
@@ -150,10 +198,19 @@ def test_client_provided_service_round_trip():
         if calls:
             break
         threading.Event().wait(0.01)
-    call, = calls
+    (call,) = calls
     assert call['service'] == '/unity/toggle' and call['args'] == {'data': True}
-    send(s, {'service': '/unity/toggle', 'values': {'success': True, 'message': 'done'}, 'result': True,
-             'op': 'service_response', 'id': call['id']}, binary=True)
+    send(
+        s,
+        {
+            'service': '/unity/toggle',
+            'values': {'success': True, 'message': 'done'},
+            'result': True,
+            'op': 'service_response',
+            'id': call['id'],
+        },
+        binary=True,
+    )
     t.join(2)
     assert result['resp'].success is True and result['resp'].message == 'done'
 
@@ -169,6 +226,7 @@ def test_client_provided_service_fails_fast_on_disconnect():
             handler(srv_cls._request_class())
         except RuntimeError as e:
             err['e'] = str(e)
+
     t = threading.Thread(target=ros_caller)
     t.start()
     threading.Event().wait(0.1)
@@ -190,19 +248,22 @@ def test_disconnect_cleans_up_everything():
 
 
 # ------------------------------------------------------------------ allow-list
-@pytest.mark.parametrize('req', [
-    {'op': 'advertise', 'topic': '/joint_states', 'type': 'sensor_msgs/JointState'},
-    {'op': 'publish', 'topic': '/joint_speed', 'msg': {}},
-    {'op': 'subscribe', 'topic': '/leap_motion_input'},
-    {'op': 'subscribe', 'topic': '/joint_speed'},
-    {'op': 'advertise_service', 'service': '/rosapi/get_param', 'type': 'std_srvs/SetBool'},
-])
+@pytest.mark.parametrize(
+    'req',
+    [
+        {'op': 'advertise', 'topic': '/joint_states', 'type': 'sensor_msgs/JointState'},
+        {'op': 'publish', 'topic': '/joint_speed', 'msg': {}},
+        {'op': 'subscribe', 'topic': '/leap_motion_input'},
+        {'op': 'subscribe', 'topic': '/joint_speed'},
+        {'op': 'advertise_service', 'service': '/rosapi/get_param', 'type': 'std_srvs/SetBool'},
+    ],
+)
 def test_allow_list_refusals(req):
     s, conn, be = make(allow=UNITY_ALLOW)
     be.graph_topics.update({'/joint_speed': 'std_msgs/String', '/leap_motion_input': 'hand_teleop_msgs/Human_Orion'})
     req = dict(req, id='r1')
     send(s, req)
-    err, = conn.statuses()
+    (err,) = conn.statuses()
     assert err['id'] == 'r1' and 'allow-list' in err['msg']
     assert not be.pubs and not be.subs and not be.published and not be.provided
 
@@ -217,8 +278,9 @@ def test_allow_list_call_refusal_answers_service_response_too():
 
 def test_allowed_by_default_unity_list():
     s, conn, be = make(allow=UNITY_ALLOW)
-    be.graph_topics.update({'/camera2/image/compressed': 'sensor_msgs/CompressedImage',
-                            '/teleop/status': 'std_msgs/String'})
+    be.graph_topics.update(
+        {'/camera2/image/compressed': 'sensor_msgs/CompressedImage', '/teleop/status': 'std_msgs/String'}
+    )
     send(s, {'op': 'subscribe', 'topic': '/camera2/image/compressed'})
     send(s, {'op': 'subscribe', 'topic': '/teleop/status'})
     send(s, {'op': 'advertise', 'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion'})
@@ -289,7 +351,7 @@ def test_bad_publish_bodies(msg, expect):
     s, conn, be = make()
     send(s, {'op': 'advertise', 'topic': '/system_mode', 'type': 'std_msgs/String'})
     send(s, {'op': 'publish', 'topic': '/system_mode', 'msg': msg, 'id': 'p'})
-    err, = conn.statuses()
+    (err,) = conn.statuses()
     assert expect in err['msg'] and err['id'] == 'p'
     assert not be.published
 
@@ -298,7 +360,7 @@ def test_nan_in_hand_frame_is_refused_not_published():
     s, conn, be = make()
     send(s, {'op': 'advertise', 'topic': '/leap_motion_input', 'type': 'hand_teleop_msgs/Human_Orion'})
     s.handle_frame('{"op":"publish","topic":"/leap_motion_input","msg":{"right_hand":{"grab_strength":NaN}}}')
-    err, = conn.statuses()
+    (err,) = conn.statuses()
     assert 'right_hand.grab_strength' in err['msg'] and 'non-finite' in err['msg']
     # Newtonsoft writes NaN as a string: a type error
     send(s, {'op': 'publish', 'topic': '/leap_motion_input', 'msg': {'current_frames_per_second': 'NaN'}})
@@ -309,7 +371,7 @@ def test_nan_in_hand_frame_is_refused_not_published():
 def test_fragment_reassembly_dispatches_inner_message():
     s, conn, be = make()
     inner = json.dumps({'op': 'advertise', 'topic': '/system_mode', 'type': 'std_msgs/String'})
-    parts = [inner[i:i + 10] for i in range(0, len(inner), 10)]
+    parts = [inner[i : i + 10] for i in range(0, len(inner), 10)]
     for n, p in reversed(list(enumerate(parts))):
         send(s, {'op': 'fragment', 'id': 'big', 'data': p, 'num': n, 'total': len(parts)})
     assert '/system_mode' in be.pubs and conn.statuses() == []
@@ -325,31 +387,34 @@ def test_set_level_filters_warnings():
 
 
 def test_auth_required_first_and_checked():
-    from hand_teleop_bridge import auth
     import time
+
+    from hand_teleop_bridge import auth
+
     s, conn, be = make(auth_secret='s3cret')
     send(s, {'op': 'advertise', 'topic': '/system_mode', 'type': 'std_msgs/String'})
     assert conn.closed and 'not authenticated' in conn.statuses()[0]['msg'] and not be.pubs
     s, conn, be = make(auth_secret='s3cret')
     t = time.time()
     mac = auth.make_mac('s3cret', 'c', 'd', 'r', t, 'user', t + 60)
-    send(s, {'op': 'auth', 'mac': mac, 'client': 'c', 'dest': 'd', 'rand': 'r', 't': t, 'level': 'user',
-             'end': t + 60})
+    send(s, {'op': 'auth', 'mac': mac, 'client': 'c', 'dest': 'd', 'rand': 'r', 't': t, 'level': 'user', 'end': t + 60})
     send(s, {'op': 'advertise', 'topic': '/system_mode', 'type': 'std_msgs/String'})
     assert not conn.closed and '/system_mode' in be.pubs
     s, conn, be = make(auth_secret='s3cret')
-    send(s, {'op': 'auth', 'mac': 'bad', 'client': 'c', 'dest': 'd', 'rand': 'r', 't': t, 'level': 'user',
-             'end': t + 60})
+    send(
+        s, {'op': 'auth', 'mac': 'bad', 'client': 'c', 'dest': 'd', 'rand': 'r', 't': t, 'level': 'user', 'end': t + 60}
+    )
     assert conn.closed and 'mac does not match' in conn.statuses()[0]['msg']
 
 
 def test_cbor_subscription_sends_binary():
     import cbor2
+
     s, conn, be = make()
     be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
     send(s, {'op': 'subscribe', 'topic': '/c', 'compression': 'cbor'})
     be.emit('/c', REG.message_class('sensor_msgs/CompressedImage')(format='jpeg', data=b'\xff\xd8'))
-    (_, frame), = conn.frames
+    ((_, frame),) = conn.frames
     d = cbor2.loads(frame)
     assert d['msg']['data'] == b'\xff\xd8' and d['topic'] == '/c'
 
@@ -366,6 +431,7 @@ def test_json_nonfinite_drop_mode_skips_message():
 
 def test_bson_only_mode_in_and_out():
     from hand_teleop_bridge import wire
+
     s, conn, be = make(bson_only=True)
     be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
     s.handle_frame(wire.encode_bson({'op': 'advertise', 'topic': '/c', 'type': 'sensor_msgs/CompressedImage'}))
@@ -374,6 +440,7 @@ def test_bson_only_mode_in_and_out():
     s.handle_frame(wire.encode_bson({'op': 'subscribe', 'topic': '/c'}))
     be.emit('/c', REG.message_class('sensor_msgs/CompressedImage')(data=b'\x00\xff', format='png'))
     import bson
+
     d = bson.decode(conn.frames[0][1])
     assert d['msg']['data'] == b'\x00\xff' and d['topic'] == '/c'
     s.handle_frame('{"op": "advertise"}')  # JSON text is refused in BSON mode
@@ -382,7 +449,9 @@ def test_bson_only_mode_in_and_out():
 
 def test_cbor_raw_sends_ros1_serialized_bytes():
     import io
+
     import cbor2
+
     s, conn, be = make()
     be.graph_topics['/j'] = 'sensor_msgs/JointState'
     send(s, {'op': 'subscribe', 'topic': '/j', 'compression': 'cbor-raw'})
@@ -404,7 +473,9 @@ def test_frame_from_replaced_subscription_never_reaches_the_new_stream():
     # CI flake: a ROS thread took its sink list before a JSON unsubscribe, pushed after the
     # client's cbor subscribe; the frame landed in the cbor stream (data as 1368 base64 chars)
     import cbor2
+
     from hand_teleop_bridge.outgoing import OutgoingMessage
+
     s, conn, be = make()
     be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
     send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'a'})
@@ -414,22 +485,24 @@ def test_frame_from_replaced_subscription_never_reaches_the_new_stream():
     for sink in stale_sinks:
         sink(OutgoingMessage(_image()))
     be.emit('/c', _image())
-    (key, frame), = conn.frames
+    ((key, frame),) = conn.frames
     assert key in conn.streams and isinstance(frame, bytes)
     assert len(cbor2.loads(frame)['msg']['data']) == 1024
 
 
 def test_compression_switch_drops_frames_encoded_before_it():
     import cbor2
+
     from hand_teleop_bridge.outgoing import OutgoingMessage
+
     s, conn, be = make()
     be.graph_topics['/c'] = 'sensor_msgs/CompressedImage'
     send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'a'})
-    sink, = be.subs['/c'][1].values()
-    sink(OutgoingMessage(_image()))          # queued as JSON
+    (sink,) = be.subs['/c'][1].values()
+    sink(OutgoingMessage(_image()))  # queued as JSON
     send(s, {'op': 'subscribe', 'topic': '/c', 'id': 'b', 'compression': 'cbor'})
     json_key = conn.frames[0][0]
-    assert json_key not in conn.streams      # the JSON-encoded stream is gone
+    assert json_key not in conn.streams  # the JSON-encoded stream is gone
     be.emit('/c', _image())
     key, frame = conn.frames[-1]
     assert key in conn.streams and len(cbor2.loads(frame)['msg']['data']) == 1024

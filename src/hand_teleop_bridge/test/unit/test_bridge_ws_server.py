@@ -1,4 +1,5 @@
 """The WebSocket transport with a fake backend: real `websockets` clients, no ROS master."""
+
 import asyncio
 import json
 import socket
@@ -26,9 +27,17 @@ def bridge():
         s = ClientSession(conn, backend, REG, SessionConfig(allow=ALLOW_ALL))
         sessions.append(s)
         return s
+
     counts = []
-    server = BridgeServer(factory, '127.0.0.1', 0, write_limit=4096, stream_cap=5,
-                          max_message_size=64 * 1024, on_clients_changed=lambda c: counts.append(len(c)))
+    server = BridgeServer(
+        factory,
+        '127.0.0.1',
+        0,
+        write_limit=4096,
+        stream_cap=5,
+        max_message_size=64 * 1024,
+        on_clients_changed=lambda c: counts.append(len(c)),
+    )
     port = server.start()
     yield server, backend, port, sessions, counts
     server.stop()
@@ -43,14 +52,27 @@ def test_binary_continuation_frames_like_ros_sharp(bridge):
 
     async def go():
         async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
-            adv = json.dumps({'topic': '/leap_motion_input', 'type': 'rain_unity/Human_orion',
-                              'op': 'advertise', 'id': '/leap_motion_input'}).encode()
-            pub = json.dumps({'topic': '/leap_motion_input', 'msg': {'lmc_frame_id': 42, 'to_string': 'x' * 3000},
-                              'op': 'publish', 'id': '/leap_motion_input'}).encode()
+            adv = json.dumps(
+                {
+                    'topic': '/leap_motion_input',
+                    'type': 'rain_unity/Human_orion',
+                    'op': 'advertise',
+                    'id': '/leap_motion_input',
+                }
+            ).encode()
+            pub = json.dumps(
+                {
+                    'topic': '/leap_motion_input',
+                    'msg': {'lmc_frame_id': 42, 'to_string': 'x' * 3000},
+                    'op': 'publish',
+                    'id': '/leap_motion_input',
+                }
+            ).encode()
             for payload in (adv, pub):  # 1024-byte continuation frames, as WebSocketNetProtocol sends
-                await ws.send([payload[i:i + 1024] for i in range(0, len(payload), 1024)])
+                await ws.send([payload[i : i + 1024] for i in range(0, len(payload), 1024)])
             await ws.send(json.dumps({'op': 'call_service', 'service': '/rosapi/get_time', 'id': 's'}).encode())
             return json.loads(await ws.recv())
+
     reply = run(go())
     assert reply['op'] == 'service_response' and reply['id'] == 's'
     assert [m.lmc_frame_id for _, m in backend.published] == [42]
@@ -66,6 +88,7 @@ def test_tcp_nodelay_on_accepted_socket(bridge):
             conn = next(iter(server.clients.values()))[0]
             sock = conn.ws.transport.get_extra_info('socket')
             return sock.getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY)
+
     assert run(go()) and server.nodelay_ok
 
 
@@ -81,6 +104,7 @@ def test_errors_come_back_as_status_and_connection_survives(bridge):
             await ws.send('{"op":"call_service","service":"/rosapi/get_time","id":"ok"}')
             out.append(json.loads(await ws.recv()))
             return out
+
     out = run(go())
     assert [o['op'] for o in out] == ['status'] * 4 + ['service_response']
     assert out[2]['id'] == 3 and all(o['level'] == 'error' for o in out[:4])
@@ -96,6 +120,7 @@ def test_too_big_message_closes_with_1009(bridge):
                 await ws.recv()
             except websockets.exceptions.ConnectionClosed as e:
                 return e.rcvd.code
+
     assert run(go()) == 1009
 
 
@@ -104,14 +129,24 @@ def test_fragmented_output_when_client_asks(bridge):
 
     async def go():
         async with websockets.connect(f'ws://127.0.0.1:{port}') as ws:
-            await ws.send(json.dumps({'op': 'call_service', 'service': '/rosapi/message_details',
-                                      'args': {'type': 'sensor_msgs/JointState'}, 'fragment_size': 100, 'id': 7}))
+            await ws.send(
+                json.dumps(
+                    {
+                        'op': 'call_service',
+                        'service': '/rosapi/message_details',
+                        'args': {'type': 'sensor_msgs/JointState'},
+                        'fragment_size': 100,
+                        'id': 7,
+                    }
+                )
+            )
             frags = []
             while True:
                 f = json.loads(await ws.recv())
                 frags.append(f)
                 if f['num'] == f['total'] - 1:
                     return frags
+
     frags = run(go())
     assert all(f['op'] == 'fragment' and isinstance(f['total'], int) for f in frags)
     whole = json.loads(''.join(f['data'] for f in frags))
@@ -141,14 +176,15 @@ def test_slow_client_drops_old_frames_fast_client_unaffected(bridge):
                 break
         await asyncio.sleep(0.3)
         slow_conn = [c for c, s, _ in server.clients.values() if s is sessions[0]][0]
-        dropped, = [q.dropped for k, q in slow_conn.streams.items() if k[0] == '/joint_states']
+        (dropped,) = [q.dropped for k, q in slow_conn.streams.items() if k[0] == '/joint_states']
         await slow.close()
         await fast.close()
         return emit_s, got, dropped
+
     emit_s, got, dropped = run(go())
-    assert emit_s < 2.0             # the "ROS side" never waited on a socket
-    assert got[-1] == 299           # the fast client got the newest
-    assert dropped > 100            # the slow one lost old frames instead of stalling anyone
+    assert emit_s < 2.0  # the "ROS side" never waited on a socket
+    assert got[-1] == 299  # the fast client got the newest
+    assert dropped > 100  # the slow one lost old frames instead of stalling anyone
 
 
 def test_several_clients_and_cleanup_on_disconnect(bridge):
@@ -170,6 +206,7 @@ def test_several_clients_and_cleanup_on_disconnect(bridge):
         await clients[3].close()
         await asyncio.sleep(0.5)
         return n_sinks, recvd, left
+
     n_sinks, recvd, left = run(go())
     assert n_sinks == 4 and recvd == [['x']] * 4
     assert left == (1, ['/t3'])
@@ -183,7 +220,9 @@ def test_frame_pushed_across_unsubscribe_and_cbor_resubscribe_is_dropped(bridge)
     # 1368 base64 chars on the roslibjs cbor subscription). The loop runs its inbox in order, so
     # posting the two ops first and the stale push second fixes that order.
     import cbor2
+
     from hand_teleop_bridge.outgoing import OutgoingMessage
+
     server, backend, port, sessions, _ = bridge
     backend.graph_topics['/cam'] = 'sensor_msgs/CompressedImage'
     img = REG.message_class('sensor_msgs/CompressedImage')(format='jpeg', data=bytes(range(256)) * 4)
@@ -193,15 +232,19 @@ def test_frame_pushed_across_unsubscribe_and_cbor_resubscribe_is_dropped(bridge)
             await ws.send('{"op":"subscribe","topic":"/cam","id":"a"}')
             await ws.send('{"op":"call_service","service":"/rosapi/get_time","id":"m"}')
             assert json.loads(await ws.recv())['id'] == 'm'
-            stale, = backend.subs['/cam'][1].values()
+            (stale,) = backend.subs['/cam'][1].values()
             session = sessions[0]
-            server.call(lambda: (session.handle_frame('{"op":"unsubscribe","topic":"/cam","id":"a"}'),
-                                 session.handle_frame('{"op":"subscribe","topic":"/cam","id":"b",'
-                                                      '"compression":"cbor"}')))
+            server.call(
+                lambda: (
+                    session.handle_frame('{"op":"unsubscribe","topic":"/cam","id":"a"}'),
+                    session.handle_frame('{"op":"subscribe","topic":"/cam","id":"b","compression":"cbor"}'),
+                )
+            )
             stale(OutgoingMessage(img))
             await asyncio.sleep(0.2)
             backend.emit('/cam', img)
             return await ws.recv()
+
     frame = run(go())
     assert isinstance(frame, bytes), frame[:80]
     assert cbor2.loads(frame)['msg']['data'] == img.data

@@ -5,6 +5,7 @@ rospy's own handler shuts rospy down inside the signal handler, i.e. in the main
 arbitrary point; if that point is inside `with lock:` while a subscriber thread waits for the same
 lock, closing the subscriber can wait forever (seen as a node that ignores SIGTERM).
 """
+
 import signal
 import threading
 
@@ -18,6 +19,7 @@ def init_node(name: str) -> threading.Event:
 
     def _handler(signum, frame):
         stop.set()
+
     signal.signal(signal.SIGINT, _handler)
     signal.signal(signal.SIGTERM, _handler)
     return stop

@@ -6,6 +6,7 @@ read-only namespace, or raises `ParamError` naming the first bad parameter, so a
 to start with a message that says what to fix. Unknown keys are errors too (typos must not be
 silently ignored).
 """
+
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -21,14 +22,14 @@ class ParamError(ValueError):
 @dataclass(frozen=True)
 class Param:
     name: str
-    type: type                 # float, int, bool, str, list
+    type: type  # float, int, bool, str, list
     default: Any
-    unit: str = ''             # e.g. 'm', 's', 'rad/s', '' for unitless
+    unit: str = ''  # e.g. 'm', 's', 'rad/s', '' for unitless
     doc: str = ''
-    min: Optional[float] = None          # inclusive bounds for numbers
+    min: Optional[float] = None  # inclusive bounds for numbers
     max: Optional[float] = None
-    choices: Optional[Sequence] = None   # allowed values (str or numbers)
-    length: Optional[int] = None         # required length for lists
+    choices: Optional[Sequence] = None  # allowed values (str or numbers)
+    length: Optional[int] = None  # required length for lists
     check: Optional[Callable[[Any], Optional[str]]] = None  # returns an error text or None
 
 

@@ -1,5 +1,6 @@
 """Where a workspace package's files are (config/, launch/, msg/, ...) without a running ROS: the package
 directory beside this one in a source checkout, else the one rospkg finds on ROS_PACKAGE_PATH."""
+
 from pathlib import Path
 
 
@@ -9,4 +10,5 @@ def package_dir(name: str) -> Path:
     if (beside / 'package.xml').is_file():
         return beside
     import rospkg  # only outside the source layout (an install space)
+
     return Path(rospkg.RosPack().get_path(name))

@@ -6,13 +6,21 @@ sends stopj, and the simulator falls behind real time. Putting the cell, drivers
 control nodes under SCHED_FIFO (above everything else on the machine) avoids that. Needs
 CAP_SYS_NICE; without it nothing changes and every call reports 0 threads.
 """
+
 import os
 import xmlrpc.client
 
 import rosgraph
 
-GRAPH_NODES = ('ur5_sim', 'ur_driver', 'gripper_driver', 'publishing_regulator', 'reaching_node',
-               'manipulating_node', 'grasping_node')
+GRAPH_NODES = (
+    'ur5_sim',
+    'ur_driver',
+    'gripper_driver',
+    'publishing_regulator',
+    'reaching_node',
+    'manipulating_node',
+    'grasping_node',
+)
 
 
 def set_fifo(pid, priority):
@@ -47,7 +55,7 @@ def node_pids(caller, names=GRAPH_NODES):
             code, _msg, pid = xmlrpc.client.ServerProxy(master.lookupNode(n)).getPid(caller)
             if code == 1:
                 out[n] = int(pid)
-        except Exception:          # a node going down: nothing to prioritise
+        except Exception:  # a node going down: nothing to prioritise
             continue
     return out
 

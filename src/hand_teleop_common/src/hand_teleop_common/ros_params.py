@@ -1,5 +1,6 @@
 """ROS adapter for declared parameters: read a node's private parameters, validate them, and
 refuse to start (log + exit 1) with a message naming the bad parameter."""
+
 import sys
 
 import rospy
@@ -17,8 +18,8 @@ def load_private_params(specs):
         raw = {}
         ns = rospy.get_name() + '/'
         for key in rospy.get_param_names():
-            if key.startswith(ns) and '/' not in key[len(ns):]:
-                raw[key[len(ns):]] = rospy.get_param(key)
+            if key.startswith(ns) and '/' not in key[len(ns) :]:
+                raw[key[len(ns) :]] = rospy.get_param(key)
         return validate(specs, raw)
     except ParamError as e:
         rospy.logfatal('%s: refusing to start: %s', rospy.get_name(), e)

@@ -1,4 +1,5 @@
 """The shared vocabulary is consistent: categories only name declared events, modes are distinct."""
+
 from hand_teleop_common import vocabulary as V
 
 

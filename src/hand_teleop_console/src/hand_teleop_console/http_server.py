@@ -6,6 +6,7 @@ VENDOR_FILES; nothing else of node_modules is reachable). GET and HEAD only; no 
 listings; any path with '..', '.', hidden or odd segments is refused (403) before the file system
 is touched, and a resolved path must still lie inside its root (symlinks cannot lead out).
 """
+
 import http.server
 import json
 import os

@@ -7,6 +7,7 @@ master on a free port) must run the installed console_node.py, find web/ and the
 under <prefix>/share/hand_teleop_console and serve them with the right content types.
 Takes ~30 s (the build ~18 s) on the 2-core VM.
 """
+
 import glob
 import os
 import re
@@ -36,8 +37,13 @@ def free_port():
 
 def clean_env(home):
     """An environment that knows nothing of this workspace's devel space (nor any ROS workspace)."""
-    return {'HOME': home, 'LANG': 'C.UTF-8', 'ROS_PYTHON_VERSION': '3', 'ROS_HOME': os.path.join(home, 'ros'),
-            'PATH': os.pathsep.join([VENV_BIN, '/usr/local/bin', '/usr/bin', '/bin'])}
+    return {
+        'HOME': home,
+        'LANG': 'C.UTF-8',
+        'ROS_PYTHON_VERSION': '3',
+        'ROS_HOME': os.path.join(home, 'ros'),
+        'PATH': os.pathsep.join([VENV_BIN, '/usr/local/bin', '/usr/bin', '/bin']),
+    }
 
 
 def tail(path, n=40):
@@ -50,11 +56,23 @@ def install(tmp_path_factory):
     """<tmp>/install, built from this workspace's sources."""
     tmp = str(tmp_path_factory.mktemp('console_install'))
     log = os.path.join(tmp, 'catkin_make.log')
-    cmd = ['catkin_make', '-C', WS, '--source', os.path.join(WS, 'src'), '--build', os.path.join(tmp, 'build'),
-           '-DCATKIN_DEVEL_PREFIX=' + os.path.join(tmp, 'devel'),
-           '-DCMAKE_INSTALL_PREFIX=' + os.path.join(tmp, 'install'),
-           '-DPYTHON_EXECUTABLE=' + os.path.join(VENV_BIN, 'python3'), '-DCATKIN_ENABLE_TESTING=OFF',
-           '--only-pkg-with-deps', 'hand_teleop_console', '-j2', 'install']
+    cmd = [
+        'catkin_make',
+        '-C',
+        WS,
+        '--source',
+        os.path.join(WS, 'src'),
+        '--build',
+        os.path.join(tmp, 'build'),
+        '-DCATKIN_DEVEL_PREFIX=' + os.path.join(tmp, 'devel'),
+        '-DCMAKE_INSTALL_PREFIX=' + os.path.join(tmp, 'install'),
+        '-DPYTHON_EXECUTABLE=' + os.path.join(VENV_BIN, 'python3'),
+        '-DCATKIN_ENABLE_TESTING=OFF',
+        '--only-pkg-with-deps',
+        'hand_teleop_console',
+        '-j2',
+        'install',
+    ]
     with open(log, 'w') as out:
         rc = subprocess.call(cmd, cwd=tmp, env=clean_env(tmp), stdout=out, stderr=subprocess.STDOUT, timeout=300)
     assert rc == 0, 'catkin_make install failed (%s):\n%s' % (log, tail(log))
@@ -78,9 +96,13 @@ def test_files_installed(install):
     assert installed == web
     missing = [v for v in VENDOR_FILES.values() if not os.path.isfile(os.path.join(share, 'node_modules', v))]
     assert not missing, 'npm files the console serves, not installed (CMakeLists.txt install rules): %s' % missing
-    argv, env = in_install(prefix, tmp, 'rospack find hand_teleop_console && python3 -c '
-                                        '"import hand_teleop_console, hand_teleop_common; '
-                                        'print(hand_teleop_console.__file__); print(hand_teleop_common.__file__)"')
+    argv, env = in_install(
+        prefix,
+        tmp,
+        'rospack find hand_teleop_console && python3 -c '
+        '"import hand_teleop_console, hand_teleop_common; '
+        'print(hand_teleop_console.__file__); print(hand_teleop_common.__file__)"',
+    )
     out = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split()
@@ -96,7 +118,7 @@ def console(install):
     log_path = os.path.join(tmp, 'roslaunch.log')
     argv, env = in_install(prefix, tmp, 'exec roslaunch -p %d hand_teleop_console console.launch port:=0' % port)
     env['ROS_MASTER_URI'] = 'http://127.0.0.1:%d' % port
-    env['PYTHONUNBUFFERED'] = '1'     # the log is read while roslaunch runs
+    env['PYTHONUNBUFFERED'] = '1'  # the log is read while roslaunch runs
     log = open(log_path, 'w')
     proc = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
@@ -111,7 +133,7 @@ def console(install):
                 if code == 1:
                     http_port = value
             except OSError:
-                pass    # master not up yet
+                pass  # master not up yet
             time.sleep(0.3)
         yield 'http://127.0.0.1:%d' % http_port, log_path
     finally:
@@ -151,12 +173,12 @@ def test_console_serves_from_install_space(console, install):
     for url in vendor_urls + ['/vendor/' + k for k in VENDOR_FILES]:
         status, ctype, body = get(base + url)
         assert (status, ctype) == (200, JS), url
-        with open(os.path.join(share, 'node_modules', VENDOR_FILES[url[len('/vendor/'):]]), 'rb') as f:
+        with open(os.path.join(share, 'node_modules', VENDOR_FILES[url[len('/vendor/') :]]), 'rb') as f:
             assert body == f.read(), url
     status, ctype, _body = get(base + '/console.css')
     assert (status, ctype) == (200, 'text/css; charset=utf-8')
     assert get(base + '/config.json')[:2] == (200, 'application/json')
-    assert get(base + '/vendor/three/package.json')[0] == 404      # nothing else of node_modules
+    assert get(base + '/vendor/three/package.json')[0] == 404  # nothing else of node_modules
     log = tail(log_path, 200)
     assert 'npm files missing' not in log and 'no web/index.html' not in log, log
     assert re.search(r'process\[hand_teleop_console-\d+\]: started with pid', log), log

@@ -1,5 +1,6 @@
 """web/vocabulary.js is the one generated from hand_teleop_common.vocabulary, and the page's mode
 buttons publish exactly its system modes."""
+
 import os
 import re
 
@@ -11,8 +12,9 @@ WEB = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'web'
 def test_committed_vocabulary_js_is_current():
     with open(os.path.join(WEB, 'vocabulary.js'), encoding='utf-8') as f:
         committed = f.read()
-    assert committed == vocabulary.js_module(), \
+    assert committed == vocabulary.js_module(), (
         'regenerate: python3 -m hand_teleop_common.vocabulary --js > src/hand_teleop_console/web/vocabulary.js'
+    )
 
 
 def test_mode_buttons_are_the_system_modes():

@@ -1,5 +1,6 @@
 """Displacement budget (see control_laws): the hand motion between two frames is pending and
 spread over the next frame interval; each cycle executes v*dt, never more than what is pending."""
+
 import math
 from typing import Callable, Optional
 
@@ -11,7 +12,7 @@ POSITION, ROTATION = 0, 1
 def leash(v, limit):
     """v scaled down to norm `limit` if longer: motion held back (limits, a stalled arm) is
     kept pending up to the leash, never stored as a jump."""
-    n = math.sqrt(v.dot(v))          # = np.linalg.norm(v), without its call overhead
+    n = math.sqrt(v.dot(v))  # = np.linalg.norm(v), without its call overhead
     return v * (limit / n) if n > limit else v
 
 
@@ -19,23 +20,29 @@ class DisplacementBudget:
     """Pending translation [m] and rotation [rad] (base_link), their spreading speeds and the
     speed of the last command that took from them."""
 
-    def __init__(self, dt: float, max_run: float, max_pending: float, max_pending_rotation: float,
-                 on_drop: Callable[[np.ndarray, int], None] = lambda dropped, i: None):
+    def __init__(
+        self,
+        dt: float,
+        max_run: float,
+        max_pending: float,
+        max_pending_rotation: float,
+        on_drop: Callable[[np.ndarray, int], None] = lambda dropped, i: None,
+    ):
         self.dt = dt
-        self.max_run = max_run              # s, no command runs longer (regulator / driver stale timeouts)
-        self.max_pending = max_pending      # m, leash of the pending translation
-        self.max_pending_rotation = max_pending_rotation    # rad, same for the rotation
-        self.on_drop = on_drop              # (dropped m or rad, POSITION/ROTATION) by the leash
+        self.max_run = max_run  # s, no command runs longer (regulator / driver stale timeouts)
+        self.max_pending = max_pending  # m, leash of the pending translation
+        self.max_pending_rotation = max_pending_rotation  # rad, same for the rotation
+        self.on_drop = on_drop  # (dropped m or rad, POSITION/ROTATION) by the leash
         self.pending_p = np.zeros(3)
         self.pending_r = np.zeros(3)
-        self.v = np.zeros(3)                # m/s, spreading speed of pending_p
-        self.w = np.zeros(3)                # rad/s, of pending_r
-        self.cmd_v = np.zeros(3)            # m/s, translation velocity of the last command
-        self.cmd_w = np.zeros(3)            # rad/s, angular velocity of the last command
-        self.interval = 0.0                 # s, interval between the last two hand frames
-        self.taken_p = np.zeros(3)          # m, what the last consume() took (cmd_v * elapsed)
-        self.taken_r = np.zeros(3)          # rad, same for the rotation
-        self._t_used: Optional[float] = None    # accounted up to this time
+        self.v = np.zeros(3)  # m/s, spreading speed of pending_p
+        self.w = np.zeros(3)  # rad/s, of pending_r
+        self.cmd_v = np.zeros(3)  # m/s, translation velocity of the last command
+        self.cmd_w = np.zeros(3)  # rad/s, angular velocity of the last command
+        self.interval = 0.0  # s, interval between the last two hand frames
+        self.taken_p = np.zeros(3)  # m, what the last consume() took (cmd_v * elapsed)
+        self.taken_r = np.zeros(3)  # rad, same for the rotation
+        self._t_used: Optional[float] = None  # accounted up to this time
 
     def clear(self):
         """Nothing pending, nothing spreading, nothing commanded."""

@@ -19,9 +19,10 @@ Callbacks only store the input and wake the loop. Hand frames are queued, not ov
 loaded machine or rosbridge delivers them in bursts, and the control law needs every frame of a
 burst (positions are differenced frame to frame; skipping frames of a burst makes a > 0.1 s
 stamp gap, which the law treats as a tracking gap and re-anchors, losing that hand motion). The
-loop feeds all queued frames in order, then computes at once when a new hand frame (or mode) arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps
-between frames and the stale-input checks. Command header.stamp = ROS time at which the newest
-hand frame it is based on arrived (so downstream can see the input age); header.stamp +
+loop feeds all queued frames in order, then computes at once when a new hand frame (or mode)
+arrives, and otherwise every 1/rate s (125 Hz), which covers the gaps between frames and the
+stale-input checks. Command header.stamp = ROS time at which the newest hand frame it is based on
+arrived (so downstream can see the input age); header.stamp +
 points[0].time_from_start = the command time (ROS time of the control cycle that computed it),
 the time base on which the acceleration limit holds from command to command.
 
@@ -29,6 +30,7 @@ The node also listens to /joint_speed (what the regulator sends the arm) so that
 starts from the stream's previous command: after a hand-over, the other node's last command;
 after the regulator's stop zeros, the speed that braking has reached (control_laws).
 """
+
 import os
 import sys
 import threading
@@ -37,19 +39,24 @@ from collections import deque
 
 import numpy as np
 import rospy
-from hand_teleop_msgs.msg import ArmStatus, EventCount, Human_Orion
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from hand_teleop_control import control_params as cp
 from hand_teleop_common import node_runner, realtime
-from hand_teleop_common.vocabulary import (HAND_TOPIC, JOINT_STATES_TOPIC, REACHING, SOFTWARE_STOP_TOPIC,
-                                           SYSTEM_MODE_TOPIC)
+from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_common.vocabulary import (
+    HAND_TOPIC,
+    JOINT_STATES_TOPIC,
+    REACHING,
+    SOFTWARE_STOP_TOPIC,
+    SYSTEM_MODE_TOPIC,
+)
+from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.hand_pipeline import HandPipeline, feed_frame
-from hand_teleop_common.ros_params import load_private_params
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
+from hand_teleop_msgs.msg import ArmStatus, EventCount, Human_Orion
 
 
 def set_fifo_priority(priority):
@@ -58,8 +65,8 @@ def set_fifo_priority(priority):
     return realtime.set_fifo(os.getpid(), priority) if priority > 0 else 0
 
 
-STOPPED = 'software_stop'   # the mode the law is given while the software stop is engaged (no arm mode)
-HAND_QUEUE = 50     # hand frames buffered between callback and loop (a 0.5 s burst at 100 Hz)
+STOPPED = 'software_stop'  # the mode the law is given while the software stop is engaged (no arm mode)
+HAND_QUEUE = 50  # hand frames buffered between callback and loop (a 0.5 s burst at 100 Hz)
 
 
 class JointStateReader:
@@ -104,22 +111,21 @@ class ArmNode:
         self.joints = JointStateReader()
         self.lock = threading.Lock()
         self.wake = threading.Event()
-        self._hands = deque(maxlen=HAND_QUEUE)   # (msg, monotonic arrival, ROS time arrival)
+        self._hands = deque(maxlen=HAND_QUEUE)  # (msg, monotonic arrival, ROS time arrival)
         self._mode = ''
-        self._stop = False           # software stop engaged (latched until a false arrives)
-        self._js = None              # (q, qd, monotonic arrival) of the newest valid joint_states
-        self._stream = deque(maxlen=64)   # (velocities, monotonic command time, acceleration) of /joint_speed
+        self._stop = False  # software stop engaged (latched until a false arrives)
+        self._js = None  # (q, qd, monotonic arrival) of the newest valid joint_states
+        self._stream = deque(maxlen=64)  # (velocities, monotonic command time, acceleration) of /joint_speed
         # ROS (wall) time = monotonic + offset: one clock for command times, stamps and the limiter
         self._ros_offset = rospy.Time.now().to_sec() - time.monotonic()
-        self._bad_js = 0             # joint_states without the six UR5 joints / non-finite
+        self._bad_js = 0  # joint_states without the six UR5 joints / non-finite
         self._hand_stamp = rospy.Time(0)
         self.latencies = deque(maxlen=2000)
-        self.breakdown = deque(maxlen=2000)    # (wake, compute, publish) s per frame
+        self.breakdown = deque(maxlen=2000)  # (wake, compute, publish) s per frame
         self.events = {}
         self.pub = rospy.Publisher('/joint_speed_temp', JointTrajectory, queue_size=1, tcp_nodelay=True)
         self.status_pub = rospy.Publisher('~status', ArmStatus, queue_size=1)
-        rospy.Subscriber(HAND_TOPIC, Human_Orion, self._on_hand, queue_size=HAND_QUEUE,
-                         tcp_nodelay=True)
+        rospy.Subscriber(HAND_TOPIC, Human_Orion, self._on_hand, queue_size=HAND_QUEUE, tcp_nodelay=True)
         rospy.Subscriber(SYSTEM_MODE_TOPIC, String, self._on_mode, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber(JOINT_STATES_TOPIC, JointState, self._on_joints, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber(SOFTWARE_STOP_TOPIC, Bool, self._on_stop, queue_size=1, tcp_nodelay=True)
@@ -173,7 +179,7 @@ class ArmNode:
         last_mode = None
         last_stop = False
         last_now = None
-        hard_stop = False            # braking a dead hand input (hand_stop_timeout) until a fresh frame
+        hard_stop = False  # braking a dead hand input (hand_stop_timeout) until a fresh frame
         q = qd = None
         q_time = None
         while node_runner.running(stop):
@@ -197,7 +203,7 @@ class ArmNode:
             law_mode = STOPPED if stopped else mode
             if stopped != last_stop:
                 last_stop = stopped
-                next_status = now            # report the stop state at once
+                next_status = now  # report the stop state at once
                 rospy.loginfo('%s: software stop %s', rospy.get_name(), 'engaged' if stopped else 'released')
             if hand is None and law_mode == last_mode and now < next_tick:
                 continue
@@ -205,12 +211,12 @@ class ArmNode:
             for v, t_cmd, acc in stream:
                 self.ctrl.observe_command(v, t_cmd, acc)
             try:
-                for msg, t_arr, ros_arr in hands:      # a burst: every frame, in order
+                for msg, t_arr, ros_arr in hands:  # a burst: every frame, in order
                     t_wake = now
                     feed_frame(self.pipeline, self.ctrl, msg, t_arr)
                     self._hand_stamp = ros_arr
                 cmd = self.ctrl.step(now, law_mode, q, q_time, qd)
-            except Exception as e:       # never die with the arm moving: stop it and report
+            except Exception as e:  # never die with the arm moving: stop it and report
                 rospy.logerr_throttle(1.0, '%s: internal error, stopping the arm: %r' % (rospy.get_name(), e))
                 self._count('internal_error')
                 cmd = self.ctrl.emergency_stop(now) if law_mode == self.law else None
@@ -218,12 +224,21 @@ class ArmNode:
             last_now = now
             hard_stop = hard_stop and not hands and law_mode == self.law
             age = None if self.ctrl.last_frame_arrival is None else now - self.ctrl.last_frame_arrival
-            if cmd is not None and law_mode == self.law and age is not None and \
-                    age > self.ns.hand_stop_timeout and not overslept and np.any(cmd.velocities):
+            if (
+                cmd is not None
+                and law_mode == self.law
+                and age is not None
+                and age > self.ns.hand_stop_timeout
+                and not overslept
+                and np.any(cmd.velocities)
+            ):
                 cmd = self.ctrl.hard_stop(now)
                 hard_stop = True
-                rospy.logwarn_throttle(1.0, '%s: hand input %.0f ms old: stopping the arm at %.0f rad/s^2'
-                                       % (rospy.get_name(), 1e3 * age, self.ns.stop_acceleration))
+                rospy.logwarn_throttle(
+                    1.0,
+                    '%s: hand input %.0f ms old: stopping the arm at %.0f rad/s^2'
+                    % (rospy.get_name(), 1e3 * age, self.ns.stop_acceleration),
+                )
             next_tick = now + dt
             if cmd is not None:
                 t_pub = time.monotonic()
@@ -260,9 +275,14 @@ class ArmNode:
         msg = JointTrajectory()
         msg.header.stamp = self._hand_stamp if self._hand_stamp != rospy.Time(0) else t_cmd
         msg.joint_names = list(JOINT_NAMES)
-        msg.points.append(JointTrajectoryPoint(
-            positions=cmd.positions.tolist(), velocities=cmd.velocities.tolist(),
-            accelerations=[acceleration] * 6, time_from_start=t_cmd - msg.header.stamp))
+        msg.points.append(
+            JointTrajectoryPoint(
+                positions=cmd.positions.tolist(),
+                velocities=cmd.velocities.tolist(),
+                accelerations=[acceleration] * 6,
+                time_from_start=t_cmd - msg.header.stamp,
+            )
+        )
         self.pub.publish(msg)
 
     def _publish_status(self, now, mode, q_time, stopped=False):
@@ -270,13 +290,24 @@ class ArmNode:
         lat = sorted(self.latencies)
         self.latencies.clear()
         msg = ArmStatus(
-            law=self.law, mode=mode, software_stop=stopped, active=c.active, stopping=c.stopping,
-            hand_present=c.present, clutch_engaged=c.engaged if self.law == REACHING else c.present,
+            law=self.law,
+            mode=mode,
+            software_stop=stopped,
+            active=c.active,
+            stopping=c.stopping,
+            hand_present=c.present,
+            clutch_engaged=c.engaged if self.law == REACHING else c.present,
             input_age=-1.0 if c.last_frame_arrival is None else now - c.last_frame_arrival,
             joint_state_age=-1.0 if q_time is None else now - q_time,
-            last_reject=c.last_reject or '', events=event_counts(self.events), totals=event_counts(c.counters),
-            latency_n=len(lat), latency_p50_ms=-1.0, latency_p99_ms=-1.0, latency_max_ms=-1.0,
-            latency_parts_p50_ms=[-1.0] * 3)
+            last_reject=c.last_reject or '',
+            events=event_counts(self.events),
+            totals=event_counts(c.counters),
+            latency_n=len(lat),
+            latency_p50_ms=-1.0,
+            latency_p99_ms=-1.0,
+            latency_max_ms=-1.0,
+            latency_parts_p50_ms=[-1.0] * 3,
+        )
         msg.header.stamp = rospy.Time.now()
         if lat:
             msg.latency_p50_ms = 1e3 * lat[len(lat) // 2]

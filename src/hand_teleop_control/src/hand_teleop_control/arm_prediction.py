@@ -1,11 +1,12 @@
 """Prediction lead of the hand pose (see control_laws): what goes into the displacement budget is
 the motion of p + L, L = tau v s^2 / (s^2 + floor^2), v the hand velocity low-passed twice."""
+
 import math
 
 import numpy as np
 
 PREDICTION_SPEED_FLOOR = 0.02  # m/s, hand speeds well below this get (almost) no prediction lead
-PREDICTION_RATE_FLOOR = 0.1    # rad/s, same for the hand's angular speed
+PREDICTION_RATE_FLOOR = 0.1  # rad/s, same for the hand's angular speed
 POSITION, ROTATION = 0, 1
 
 
@@ -21,7 +22,7 @@ class HandPredictor:
     def reset(self):
         # per POSITION (m/s, m) and ROTATION (rad/s, rad): [stage 1 (3), stage 2 = v (3), lead L (3)]
         self._state = [[0.0] * 9, [0.0] * 9]
-        self._lead_share = [1.0, 1.0]       # share of the lead not dropped by a limit
+        self._lead_share = [1.0, 1.0]  # share of the lead not dropped by a limit
 
     def predict(self, dp, rv, interval):
         """The displacement (and rotation) between the last two frames of the predicted hand pose

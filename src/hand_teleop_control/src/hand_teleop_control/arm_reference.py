@@ -1,5 +1,6 @@
 """Execution reference of tool0 (see control_laws): where the hand has put the arm, whatever the
 arm executed; kept on a leash around the measured pose, with its recent history for old states."""
+
 import math
 from collections import deque
 from typing import Callable, List, Optional
@@ -14,16 +15,20 @@ POSITION, ROTATION = 0, 1
 class ExecutionReference:
     """Reference pose (p, R) in base_link; None until anchored at a measured pose."""
 
-    def __init__(self, max_error: float, max_rotation_error: float,
-                 on_drop: Callable[[np.ndarray, int], None] = lambda dropped, i: None):
-        self.max_error = max_error                  # m, leash of the position
-        self.max_rotation_error = max_rotation_error    # rad, leash of the orientation
-        self.on_drop = on_drop                      # (dropped m or rad, POSITION/ROTATION) by the leash
+    def __init__(
+        self,
+        max_error: float,
+        max_rotation_error: float,
+        on_drop: Callable[[np.ndarray, int], None] = lambda dropped, i: None,
+    ):
+        self.max_error = max_error  # m, leash of the position
+        self.max_rotation_error = max_rotation_error  # rad, leash of the orientation
+        self.on_drop = on_drop  # (dropped m or rad, POSITION/ROTATION) by the leash
         self.p: Optional[np.ndarray] = None
         self.R: Optional[np.ndarray] = None
-        self.events: List[str] = []                 # of the last update(): 'tracking_limit'
-        self.error = np.zeros(3)                    # m, reference minus tool0 at the last update
-        self._hist = deque(maxlen=64)               # (t, p, R) of the reference at the last updates
+        self.events: List[str] = []  # of the last update(): 'tracking_limit'
+        self.error = np.zeros(3)  # m, reference minus tool0 at the last update
+        self._hist = deque(maxlen=64)  # (t, p, R) of the reference at the last updates
 
     @property
     def anchored(self) -> bool:
@@ -56,14 +61,14 @@ class ExecutionReference:
         if self.p is None:
             self.p, self.R = p.copy(), R.copy()
             self._hist.clear()
-        self._hist.append((now, self.p, self.R))      # (p and R are replaced, never changed in place)
+        self._hist.append((now, self.p, self.R))  # (p and R are replaced, never changed in place)
         _t, rp, rR = self._hist[0]
         for t_h, p_h, R_h in reversed(self._hist):
             if t_h <= q_time:
                 rp, rR = p_h, R_h
                 break
         e = rp - p
-        n = math.sqrt(e.dot(e))         # = np.linalg.norm(e)
+        n = math.sqrt(e.dot(e))  # = np.linalg.norm(e)
         if n > self.max_error:
             shift = e * (self.max_error / n - 1.0)
             e = e + shift

@@ -1,4 +1,5 @@
 """Workspace clamp of the arm target: the TCP point stays in the box, braking towards its walls."""
+
 import math
 from typing import Optional, Sequence
 
@@ -14,7 +15,7 @@ class WorkspaceClamp:
         self.tcp = tuple(float(v) for v in tcp_offset)
         self.lo = box.lower.tolist()
         self.hi = box.upper.tolist()
-        self.brake = math.sqrt(2.0 * decel) * dt     # step cap towards a wall is brake * sqrt(d)
+        self.brake = math.sqrt(2.0 * decel) * dt  # step cap towards a wall is brake * sqrt(d)
 
     def clamp(self, B: np.ndarray, B_next: np.ndarray) -> Optional[np.ndarray]:
         """Keep the TCP point of B_next in the box (modifies B_next). Towards a wall the step is
@@ -29,7 +30,7 @@ class WorkspaceClamp:
         hit = False
         for i in range(3):
             step = nxt[i] - cur[i]
-            if cur[i] < lo[i] or cur[i] > hi[i]:                  # outside: never further out
+            if cur[i] < lo[i] or cur[i] > hi[i]:  # outside: never further out
                 if (cur[i] < lo[i] and step < 0.0) or (cur[i] > hi[i] and step > 0.0):
                     fixed[i] = cur[i]
                     hit = True

@@ -72,6 +72,7 @@ With the hand at rest, errors below REST_ERROR are left alone.
 
 Algorithm 3 (grasping): f_P and f_S map grab strength / grab speed to Robotiq registers.
 """
+
 import math
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -81,18 +82,17 @@ import numpy as np
 from hand_teleop_common.vocabulary import ARM_MODES, MANIPULATING, REACHING
 from hand_teleop_control import safety
 from hand_teleop_control.arm_budget import DisplacementBudget
-from hand_teleop_control.arm_prediction import (POSITION, PREDICTION_RATE_FLOOR,  # noqa: F401 (re-exported)
-                                                PREDICTION_SPEED_FLOOR, HandPredictor)
+from hand_teleop_control.arm_prediction import POSITION, PREDICTION_RATE_FLOOR, PREDICTION_SPEED_FLOOR, HandPredictor  # noqa: F401 (re-exported)
 from hand_teleop_control.arm_reference import ExecutionReference
 from hand_teleop_control.arm_stream import CommandStream
 from hand_teleop_control.arm_workspace import WorkspaceClamp
+from hand_teleop_control.hand_mapping import MappedHand
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_control.hand_mapping import MappedHand
 
 TWO_PI = 2.0 * math.pi
-REST_ERROR = 0.0005           # m, with the hand at rest a smaller execution error is not corrected
-REST_ROTATION_ERROR = 0.005   # rad, same for the orientation
+REST_ERROR = 0.0005  # m, with the hand at rest a smaller execution error is not corrected
+REST_ROTATION_ERROR = 0.005  # rad, same for the orientation
 
 
 # ----------------------------------------------------------------------------------------------
@@ -109,7 +109,7 @@ def manipulating_target(B_k: np.ndarray, dp: np.ndarray, T: np.ndarray) -> np.nd
     """Algorithm 2: B_{k+1} with p_{k+1} = p_k + dp and E_{k+1} = T E_k (T in base_link)."""
     B = np.array(B_k, dtype=float)
     B[:3, 3] += dp
-    B[:3, :3] = T @ B[:3, :3]          # product of rotations: orthonormal to round-off
+    B[:3, :3] = T @ B[:3, :3]  # product of rotations: orthonormal to round-off
     return B
 
 
@@ -153,8 +153,8 @@ def _beyond_braking(e: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The execution error e less the part of it, along the braking travel b, that braking
     covers: a lag along b is reduced by |b| (not below zero); being ahead, or off to the side,
     counts in full."""
-    bx, by, bz = b.tolist()                   # (Python floats: the same operations as numpy's, faster)
-    nb = math.sqrt(bx * bx + by * by + bz * bz)     # = np.linalg.norm(b)
+    bx, by, bz = b.tolist()  # (Python floats: the same operations as numpy's, faster)
+    nb = math.sqrt(bx * bx + by * by + bz * bz)  # = np.linalg.norm(b)
     if nb == 0.0:
         return e
     ux, uy, uz = bx / nb, by / nb, bz / nb
@@ -174,31 +174,33 @@ class ArmConfig:
     """Configuration of one arm controller. No defaults here: the shipped values are in the nodes'
     YAMLs (config/arm.yaml + reaching.yaml / manipulating.yaml); control_params.shipped_arm_config()
     builds this from them, for the nodes, tests and benches alike."""
-    law: str                                # REACHING or MANIPULATING
-    dt: float                               # s, control period (125 Hz)
-    hand_timeout: float                     # s, hand input older than this stops the arm
-    joint_state_timeout: float              # s, joint_states older than this -> zero speed
-    min_frame_interval: float               # s, lower bound of the frame interval used to spread dp
-    max_frame_interval: float               # s, frames further apart are not differenced (re-anchor)
-    max_hand_step: float                    # m, larger palm jump between frames = tracking glitch
-    tracking_gain: float                    # 1/s, correction of the execution error per second
-    max_tracking_error: float               # m, the execution reference stays this close to tool0
-    max_tracking_rotation_error: float      # rad, same for the orientation
+
+    law: str  # REACHING or MANIPULATING
+    dt: float  # s, control period (125 Hz)
+    hand_timeout: float  # s, hand input older than this stops the arm
+    joint_state_timeout: float  # s, joint_states older than this -> zero speed
+    min_frame_interval: float  # s, lower bound of the frame interval used to spread dp
+    max_frame_interval: float  # s, frames further apart are not differenced (re-anchor)
+    max_hand_step: float  # m, larger palm jump between frames = tracking glitch
+    tracking_gain: float  # 1/s, correction of the execution error per second
+    max_tracking_error: float  # m, the execution reference stays this close to tool0
+    max_tracking_rotation_error: float  # rad, same for the orientation
     limits: safety.Limits
     workspace: safety.WorkspaceBox
     tcp_offset: Tuple[float, float, float]  # m, tool0 frame, point kept in the box
-    workspace_decel: float                  # m/s^2, braking deceleration assumed towards a box wall
-    prediction_time: float                  # s, lead of the predicted hand pose (0 = no prediction)
-    prediction_cutoff: float                # Hz, low-pass of the hand velocity used for the prediction
-    c1: Optional[float] = None              # reaching only: grab strength that engages the clutch
-    c1_release: Optional[float] = None      # reaching only: grab strength below which it releases
+    workspace_decel: float  # m/s^2, braking deceleration assumed towards a box wall
+    prediction_time: float  # s, lead of the predicted hand pose (0 = no prediction)
+    prediction_cutoff: float  # Hz, low-pass of the hand velocity used for the prediction
+    c1: Optional[float] = None  # reaching only: grab strength that engages the clutch
+    c1_release: Optional[float] = None  # reaching only: grab strength below which it releases
     max_hand_rotation_step: Optional[float] = None  # manipulating only: rad, larger hand rotation = glitch
 
     def __post_init__(self):
         if self.law not in ARM_MODES:
             raise ValueError(f'law must be one of {ARM_MODES}')
-        if self.law == REACHING and not (self.c1 is not None and self.c1_release is not None and
-                                         0.0 <= self.c1_release <= self.c1 <= 1.0):
+        if self.law == REACHING and not (
+            self.c1 is not None and self.c1_release is not None and 0.0 <= self.c1_release <= self.c1 <= 1.0
+        ):
             raise ValueError('need 0 <= c1_release <= c1 <= 1')
         if self.law == MANIPULATING and not (self.max_hand_rotation_step or 0.0) > 0.0:
             raise ValueError('need max_hand_rotation_step > 0')
@@ -215,12 +217,13 @@ class ArmConfig:
 @dataclass
 class ArmCommand:
     """One joint-speed command (JOINT_NAMES order)."""
-    velocities: np.ndarray            # rad/s
-    positions: np.ndarray             # rad, theta_{k+1} (the target; theta_k when not moving)
-    acceleration: float               # rad/s^2, for the speedj acceleration field
-    events: List[str]                 # what limited or stopped this command
-    hand_arrival: Optional[float]     # monotonic s at which the newest hand frame used arrived
-    new_frame: bool                   # True if this cycle consumed a newly arrived hand frame
+
+    velocities: np.ndarray  # rad/s
+    positions: np.ndarray  # rad, theta_{k+1} (the target; theta_k when not moving)
+    acceleration: float  # rad/s^2, for the speedj acceleration field
+    events: List[str]  # what limited or stopped this command
+    hand_arrival: Optional[float]  # monotonic s at which the newest hand frame used arrived
+    new_frame: bool  # True if this cycle consumed a newly arrived hand frame
 
 
 class ArmController:
@@ -233,8 +236,8 @@ class ArmController:
 
     def __init__(self, cfg: ArmConfig):
         self.cfg = cfg
-        self.active = False           # this node is the one commanding the arm
-        self.stopping = False         # mode left for 'no arm mode': ramping down, then silent
+        self.active = False  # this node is the one commanding the arm
+        self.stopping = False  # mode left for 'no arm mode': ramping down, then silent
         self.qd_prev = np.zeros(6)
         self.t_prev: Optional[float] = None
         self.engaged = False
@@ -250,10 +253,16 @@ class ArmController:
         self._a_max = [float(a) for a in cfg.limits.a_max]
         self._a_max_top = float(max(cfg.limits.a_max))
         self.predictor = HandPredictor(cfg.prediction_time, cfg.prediction_cutoff, self._manipulating)
-        self.budget = DisplacementBudget(cfg.dt, cfg.max_frame_interval, cfg.max_tracking_error,
-                                         cfg.max_tracking_rotation_error, self.predictor.drop_lead)
-        self.reference = ExecutionReference(cfg.max_tracking_error, cfg.max_tracking_rotation_error,
-                                            self.predictor.drop_lead)
+        self.budget = DisplacementBudget(
+            cfg.dt,
+            cfg.max_frame_interval,
+            cfg.max_tracking_error,
+            cfg.max_tracking_rotation_error,
+            self.predictor.drop_lead,
+        )
+        self.reference = ExecutionReference(
+            cfg.max_tracking_error, cfg.max_tracking_rotation_error, self.predictor.drop_lead
+        )
         self.workspace = WorkspaceClamp(cfg.workspace, cfg.tcp_offset, cfg.workspace_decel, cfg.dt)
         self.stream = CommandStream(cfg.dt, cfg.max_frame_interval, self._a_max_top)
 
@@ -306,7 +315,7 @@ class ArmController:
             return
         prev, self._prev = self._prev, hand
         prev_arrival, self._prev_arrival = self._prev_arrival, arrival
-        if prev is not None:                          # else (re-)anchor: no displacement yet
+        if prev is not None:  # else (re-)anchor: no displacement yet
             self._frame_motion(hand, prev, arrival, prev_arrival)
 
     def _clutch(self, grab: float) -> bool:
@@ -330,8 +339,9 @@ class ArmController:
         self.budget.interval = interval
         dp = hand.position - prev.position
         rv = so3.log(hand.rotation @ prev.rotation.T) if self._manipulating else np.zeros(3)
-        if math.sqrt(dp.dot(dp)) > cfg.max_hand_step or \
-                (self._manipulating and math.sqrt(rv.dot(rv)) > cfg.max_hand_rotation_step):
+        if math.sqrt(dp.dot(dp)) > cfg.max_hand_step or (
+            self._manipulating and math.sqrt(rv.dot(rv)) > cfg.max_hand_rotation_step
+        ):
             self._drop_motion()
             self._prev = hand
             self._count('hand_jump')
@@ -385,8 +395,14 @@ class ArmController:
         return self._command(qd, positions, events, now)
 
     # -- cycle ---------------------------------------------------------------------------------
-    def step(self, now: float, mode: str, q: Optional[Sequence[float]], q_time: Optional[float],
-             qd_measured: Optional[Sequence[float]] = None) -> Optional[ArmCommand]:
+    def step(
+        self,
+        now: float,
+        mode: str,
+        q: Optional[Sequence[float]],
+        q_time: Optional[float],
+        qd_measured: Optional[Sequence[float]] = None,
+    ) -> Optional[ArmCommand]:
         """One control cycle. Returns the command to publish, or None to publish nothing.
 
         mode: the current /system_mode string. Own mode -> command; the other arm mode -> silent at
@@ -398,8 +414,13 @@ class ArmController:
         self.qd_prev, elapsed = self.stream.limiter_start(now, self.t_prev, self.qd_prev, qd_measured)
         self._consume(now)
         cfg = self.cfg
-        if not (q is not None and q_time is not None and now - q_time <= cfg.joint_state_timeout
-                and len(q) == 6 and math.isfinite(sum(q))):
+        if not (
+            q is not None
+            and q_time is not None
+            and now - q_time <= cfg.joint_state_timeout
+            and len(q) == 6
+            and math.isfinite(sum(q))
+        ):
             self._keep_motion_in_reference()
             return self._ramp_down(q if q is not None else np.zeros(6), ['stale_joint_states'], now, elapsed)
         q = np.asarray(q, dtype=float)
@@ -465,7 +486,7 @@ class ArmController:
         e_p, e_r = self.reference.update(B, now, q_time)
         events = list(self.reference.events)
         if not self._manipulating:
-            e_r = np.zeros(3)          # Algorithm 1 keeps E_k
+            e_r = np.zeros(3)  # Algorithm 1 keeps E_k
         # A lag the arm's braking would recover is not a shortfall yet: if the hand stopped now,
         # the arm (ramping down within a_max, all joints together) would still travel
         # b = v t_stop / 2. Making up that share of the lag would make an acceleration-limited
@@ -473,8 +494,12 @@ class ArmController:
         b_p, b_r = self._braking_travel(q)
         corr_p = self._gain * _beyond_braking(e_p, b_p)
         corr_r = self._gain * _beyond_braking(e_r, b_r) if self._manipulating else np.zeros(3)
-        if float(dp @ dp) < 1e-18 and float(dr @ dr) < 1e-18 and \
-                float(e_p @ e_p) < REST_ERROR ** 2 and float(e_r @ e_r) < REST_ROTATION_ERROR ** 2:
+        if (
+            float(dp @ dp) < 1e-18
+            and float(dr @ dr) < 1e-18
+            and float(e_p @ e_p) < REST_ERROR**2
+            and float(e_r @ e_r) < REST_ROTATION_ERROR**2
+        ):
             # Nothing to follow this cycle: come to rest along the path (no IK round-off noise).
             return self._ramp_down(q, events, now, elapsed)
         if self._manipulating:
@@ -483,7 +508,7 @@ class ArmController:
             B_next = reaching_target(B, dp + corr_p)
         held_back = self.workspace.clamp(B, B_next)
         if held_back is not None:
-            events.append('workspace')      # what the wall holds back is dropped, not stored
+            events.append('workspace')  # what the wall holds back is dropped, not stored
             self.reference.shift(held_back)
             self.predictor.drop_lead(held_back, POSITION)
         ik = kin.inverse_nearest(B_next, q, (cfg.limits.q_min, cfg.limits.q_max))
@@ -497,11 +522,12 @@ class ArmController:
         """(joint speed, target, events) of the IK step within the safety limits. A limited cycle
         loses no hand displacement: the reference holds it."""
         cfg = self.cfg
-        qd_des = _joint_speed_rows(q_next.tolist(), q.tolist(), cfg.dt)     # = joint_speed(q_next, q, dt)
+        qd_des = _joint_speed_rows(q_next.tolist(), q.tolist(), cfg.dt)  # = joint_speed(q_next, q, dt)
         w_now, w_next = kin.manipulability(q), kin.manipulability(q_next)
         # Slow down only when approaching a singularity, so the arm can always back out of one.
-        qd, rep = safety.limit_joint_speed(qd_des, q, self.qd_prev, cfg.limits, elapsed,
-                                           w_next if w_next < w_now else None)
+        qd, rep = safety.limit_joint_speed(
+            qd_des, q, self.qd_prev, cfg.limits, elapsed, w_next if w_next < w_now else None
+        )
         if rep.singularity < 1.0:
             events.append('singularity')
         if rep.margin < 1.0 - 1e-9:
@@ -529,8 +555,14 @@ class ArmController:
         new, self._new_frame = self._new_frame, False
         for e in events:
             self._count(e)
-        return ArmCommand(self.qd_prev.copy(), np.asarray(positions, dtype=float),
-                          self._a_max_top, events, self.last_frame_arrival, new)
+        return ArmCommand(
+            self.qd_prev.copy(),
+            np.asarray(positions, dtype=float),
+            self._a_max_top,
+            events,
+            self.last_frame_arrival,
+            new,
+        )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -538,14 +570,14 @@ class ArmController:
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class GraspConfig:
-    c2: float = 0.1               # grab strength below which the gripper opens fully
-    position_max: int = 255       # rPRx at a full fist
-    speed_floor: int = 40         # rSPx at zero grab speed
-    speed_full: float = 2.0       # 1/s, grab speed (grab units per second) that gives rSPx 255
-    force: int = 100              # rFRx
-    mode: int = 0                 # rMOD: 0 basic, 1 pinch, 2 wide, 3 scissor
-    min_frame_interval: float = 0.004   # s, lower bound of the interval for the grab speed
-    max_frame_interval: float = 0.1     # s, older previous frames give grab speed 0
+    c2: float = 0.1  # grab strength below which the gripper opens fully
+    position_max: int = 255  # rPRx at a full fist
+    speed_floor: int = 40  # rSPx at zero grab speed
+    speed_full: float = 2.0  # 1/s, grab speed (grab units per second) that gives rSPx 255
+    force: int = 100  # rFRx
+    mode: int = 0  # rMOD: 0 basic, 1 pinch, 2 wide, 3 scissor
+    min_frame_interval: float = 0.004  # s, lower bound of the interval for the grab speed
+    max_frame_interval: float = 0.1  # s, older previous frames give grab speed 0
 
 
 class GraspController:
@@ -558,7 +590,7 @@ class GraspController:
 
     def __init__(self, cfg: GraspConfig = GraspConfig()):
         self.cfg = cfg
-        self._prev: Optional[Tuple[float, float]] = None   # (grab, time)
+        self._prev: Optional[Tuple[float, float]] = None  # (grab, time)
 
     def reset(self):
         self._prev = None
@@ -575,17 +607,49 @@ class GraspController:
             if 0.0 < dt <= self.cfg.max_frame_interval:
                 speed = abs(grab - g0) / max(dt, self.cfg.min_frame_interval)
             elif dt <= 0.0:
-                return None                                  # duplicate / reordered frame
+                return None  # duplicate / reordered frame
         self._prev = (grab, t)
         c = self.cfg
         pos = f_P(grab, c.c2, c.position_max)
         spd = f_S(speed, c.speed_floor, c.speed_full)
-        regs = dict(rACT=1, rMOD=c.mode, rGTO=1, rATR=0, rGLV=0, rICF=0, rICS=0,
-                    rPRA=pos, rSPA=spd, rFRA=c.force, rPRB=pos, rSPB=spd, rFRB=c.force,
-                    rPRC=pos, rSPC=spd, rFRC=c.force, rPRS=0, rSPS=0, rFRS=0)
+        regs = dict(
+            rACT=1,
+            rMOD=c.mode,
+            rGTO=1,
+            rATR=0,
+            rGLV=0,
+            rICF=0,
+            rICS=0,
+            rPRA=pos,
+            rSPA=spd,
+            rFRA=c.force,
+            rPRB=pos,
+            rSPB=spd,
+            rFRB=c.force,
+            rPRC=pos,
+            rSPC=spd,
+            rFRC=c.force,
+            rPRS=0,
+            rSPS=0,
+            rFRS=0,
+        )
         return regs
 
 
-__all__ = ['REACHING', 'MANIPULATING', 'ARM_MODES', 'reaching_target', 'manipulating_target',
-           'hand_rotation_change', 'joint_speed', 'wrap_to_pi', 'f_P', 'f_S', 'ArmConfig',
-           'ArmCommand', 'ArmController', 'GraspConfig', 'GraspController']
+__all__ = [
+    'REACHING',
+    'MANIPULATING',
+    'ARM_MODES',
+    'reaching_target',
+    'manipulating_target',
+    'hand_rotation_change',
+    'joint_speed',
+    'wrap_to_pi',
+    'f_P',
+    'f_S',
+    'ArmConfig',
+    'ArmCommand',
+    'ArmController',
+    'GraspConfig',
+    'GraspController',
+]

@@ -13,6 +13,7 @@ filter uses the angular speed (rad/s) and moves the estimate along the geodesic.
 is ignored (the previous estimate is returned); a gap longer than `reset_after` restarts the
 filter at the new sample, so a hand that reappears is not dragged from its old position.
 """
+
 import math
 from dataclasses import dataclass
 
@@ -23,17 +24,16 @@ from hand_teleop_kinematics import so3
 
 @dataclass(frozen=True)
 class OneEuroParams:
-    min_cutoff: float = 1.0     # Hz, cutoff at rest
-    beta: float = 0.5           # Hz per (m/s) for position, Hz per (rad/s) for rotation
-    d_cutoff: float = 1.0       # Hz, cutoff of the speed estimate
+    min_cutoff: float = 1.0  # Hz, cutoff at rest
+    beta: float = 0.5  # Hz per (m/s) for position, Hz per (rad/s) for rotation
+    d_cutoff: float = 1.0  # Hz, cutoff of the speed estimate
     enabled: bool = True
-    reset_after: float = 0.5    # s, a longer gap between samples restarts the filter
+    reset_after: float = 0.5  # s, a longer gap between samples restarts the filter
 
     def __post_init__(self):
         for name in ('min_cutoff', 'beta', 'd_cutoff', 'reset_after'):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)) or v < 0 or \
-                    (name != 'beta' and v == 0):
+            if not (isinstance(v, (int, float)) and math.isfinite(v)) or v < 0 or (name != 'beta' and v == 0):
                 raise ValueError(f'One-Euro {name} must be {"> 0" if name != "beta" else ">= 0"}, got {v!r}')
 
 
@@ -91,7 +91,7 @@ class OneEuroRotation:
         self.reset()
 
     def reset(self):
-        self._R = None        # estimate, three row tuples
+        self._R = None  # estimate, three row tuples
         self._w = 0.0
         self._t = None
 
@@ -99,8 +99,9 @@ class OneEuroRotation:
         R = np.asarray(R, dtype=float)
         S = R.tolist()
         (s00, s01, s02), (s10, s11, s12), (s20, s21, s22) = S
-        if not (math.isfinite(s00 + s01 + s02 + s10 + s11 + s12 + s20 + s21 + s22)
-                or np.all(np.isfinite(R))) or not math.isfinite(t):
+        if not (
+            math.isfinite(s00 + s01 + s02 + s10 + s11 + s12 + s20 + s21 + s22) or np.all(np.isfinite(R))
+        ) or not math.isfinite(t):
             raise ValueError('One-Euro input must be finite')
         if not self.p.enabled:
             return R.copy()
@@ -112,11 +113,13 @@ class OneEuroRotation:
             return np.array(self._R)
         (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = self._R
         # rotation from estimate to sample, in the estimate's frame: E^T S
-        M = ((e00 * s00 + e10 * s10 + e20 * s20, e00 * s01 + e10 * s11 + e20 * s21, e00 * s02 + e10 * s12 + e20 * s22),
-             (e01 * s00 + e11 * s10 + e21 * s20, e01 * s01 + e11 * s11 + e21 * s21, e01 * s02 + e11 * s12 + e21 * s22),
-             (e02 * s00 + e12 * s10 + e22 * s20, e02 * s01 + e12 * s11 + e22 * s21, e02 * s02 + e12 * s12 + e22 * s22))
+        M = (
+            (e00 * s00 + e10 * s10 + e20 * s20, e00 * s01 + e10 * s11 + e20 * s21, e00 * s02 + e10 * s12 + e20 * s22),
+            (e01 * s00 + e11 * s10 + e21 * s20, e01 * s01 + e11 * s11 + e21 * s21, e01 * s02 + e11 * s12 + e21 * s22),
+            (e02 * s00 + e12 * s10 + e22 * s20, e02 * s01 + e12 * s11 + e22 * s21, e02 * s02 + e12 * s12 + e22 * s22),
+        )
         rv = so3.log_rows(M)
-        if rv is None:                          # within 1e-4 rad of a half turn
+        if rv is None:  # within 1e-4 rad of a half turn
             rv = so3.log(np.array(M)).tolist()
         x, y, z = rv
         a_d = smoothing_factor(self.p.d_cutoff, dt)
@@ -124,10 +127,25 @@ class OneEuroRotation:
         cutoff = self.p.min_cutoff + self.p.beta * self._w
         a = smoothing_factor(cutoff, dt)
         (x00, x01, x02), (x10, x11, x12), (x20, x21, x22) = so3.exp_rows((a * x, a * y, a * z))
-        self._R = so3.renormalize_rows((
-            (e00 * x00 + e01 * x10 + e02 * x20, e00 * x01 + e01 * x11 + e02 * x21, e00 * x02 + e01 * x12 + e02 * x22),
-            (e10 * x00 + e11 * x10 + e12 * x20, e10 * x01 + e11 * x11 + e12 * x21, e10 * x02 + e11 * x12 + e12 * x22),
-            (e20 * x00 + e21 * x10 + e22 * x20, e20 * x01 + e21 * x11 + e22 * x21, e20 * x02 + e21 * x12 + e22 * x22)))
+        self._R = so3.renormalize_rows(
+            (
+                (
+                    e00 * x00 + e01 * x10 + e02 * x20,
+                    e00 * x01 + e01 * x11 + e02 * x21,
+                    e00 * x02 + e01 * x12 + e02 * x22,
+                ),
+                (
+                    e10 * x00 + e11 * x10 + e12 * x20,
+                    e10 * x01 + e11 * x11 + e12 * x21,
+                    e10 * x02 + e11 * x12 + e12 * x22,
+                ),
+                (
+                    e20 * x00 + e21 * x10 + e22 * x20,
+                    e20 * x01 + e21 * x11 + e22 * x21,
+                    e20 * x02 + e21 * x12 + e22 * x22,
+                ),
+            )
+        )
         self._t = t
         return np.array(self._R)
 

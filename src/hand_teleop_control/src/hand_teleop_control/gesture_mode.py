@@ -1,6 +1,7 @@
 """gesture_mode_node's per-frame rule (no ROS import): one hand of each Human_Orion frame ->
 GestureClassifier -> the newly selected mode. A hand that cannot be mapped (absent, invalid or a
 malformed message) is no gesture, and why is kept in `last_reject`."""
+
 from typing import Optional
 
 from hand_teleop_control.gestures import GestureClassifier, GestureConfig
@@ -19,7 +20,7 @@ class GestureModeSelector:
         try:
             mh = map_hand(from_msg(hand_of(human, self.side), self.side), self.mapping)
             self.last_reject = ''
-        except Exception as e:       # InvalidHand or a malformed message: no gesture
+        except Exception as e:  # InvalidHand or a malformed message: no gesture
             mh, self.last_reject = None, str(e) or type(e).__name__
         return self.clf.update(mh, t)
 

@@ -25,6 +25,7 @@ with the fingers pressed together is still an "open hand". Use the gesture hand 
 drive the arm (default right; the arm follows the left hand), otherwise opening the fist to
 release the reaching clutch would also select manipulating mode after hold_time.
 """
+
 import math
 from dataclasses import dataclass
 from typing import Optional
@@ -41,16 +42,16 @@ MODE_OF = {THUMBS_UP: REACHING, OPEN_HAND: MANIPULATING}
 
 @dataclass(frozen=True)
 class GestureConfig:
-    hold_time: float = 0.3               # s, a gesture must persist this long to switch modes
-    thumbs_grab_on: float = 0.8          # grab strength at/above which the fingers count as curled
-    thumbs_grab_off: float = 0.6         # ... and below which they no longer do
-    thumbs_pinch_max: float = 0.5        # pinch strength above which the thumb is not "up"
-    thumb_up_on_angle: float = 25.0      # deg, thumb axis to world up, turns on
-    thumb_up_off_angle: float = 35.0     # deg, turns off
-    open_grab_on: float = 0.1            # grab strength at/below which the hand counts as open
-    open_grab_off: float = 0.25          # ... and above which it no longer does
-    open_pinch_max: float = 0.3          # pinch strength above which the hand is not open
-    up: tuple = (0.0, 0.0, 1.0)          # world up in base_link (REP 103: +z)
+    hold_time: float = 0.3  # s, a gesture must persist this long to switch modes
+    thumbs_grab_on: float = 0.8  # grab strength at/above which the fingers count as curled
+    thumbs_grab_off: float = 0.6  # ... and below which they no longer do
+    thumbs_pinch_max: float = 0.5  # pinch strength above which the thumb is not "up"
+    thumb_up_on_angle: float = 25.0  # deg, thumb axis to world up, turns on
+    thumb_up_off_angle: float = 35.0  # deg, turns off
+    open_grab_on: float = 0.1  # grab strength at/below which the hand counts as open
+    open_grab_off: float = 0.25  # ... and above which it no longer does
+    open_pinch_max: float = 0.3  # pinch strength above which the hand is not open
+    up: tuple = (0.0, 0.0, 1.0)  # world up in base_link (REP 103: +z)
 
     def __post_init__(self):
         if not (0 < self.thumbs_grab_off <= self.thumbs_grab_on <= 1):

@@ -13,6 +13,7 @@ is refused as "gripper_command_unknown".
 
 Times are seconds of one caller clock (monotonic in the node).
 """
+
 from dataclasses import dataclass
 from typing import Dict, Optional
 
@@ -27,9 +28,10 @@ Registers = Dict[str, int]
 @dataclass(frozen=True)
 class CommandOutcome:
     """What became of one console gripper command."""
+
     command: str
     accepted: bool
-    reason: str = ''          # '' when accepted, else 'unknown' or 'hand_driving'
+    reason: str = ''  # '' when accepted, else 'unknown' or 'hand_driving'
 
 
 class GraspPolicy:
@@ -37,13 +39,13 @@ class GraspPolicy:
 
     def __init__(self, ctrl: GraspController, hand_timeout: float, command_speed: int):
         self.ctrl = ctrl
-        self.hand_timeout = hand_timeout          # s
-        self.command_speed = command_speed        # register counts
+        self.hand_timeout = hand_timeout  # s
+        self.command_speed = command_speed  # register counts
         self.events: Dict[str, int] = {}
-        self.last_command: Optional[Registers] = None        # of the newest hand frame (None: it gave none)
+        self.last_command: Optional[Registers] = None  # of the newest hand frame (None: it gave none)
         self.last_gripper_command: Optional[CommandOutcome] = None
-        self._last_regs: Optional[Registers] = None          # last registers sent (activate keeps them)
-        self._hand_seen = None                               # (present, arrival) of the newest hand frame
+        self._last_regs: Optional[Registers] = None  # last registers sent (activate keeps them)
+        self._hand_seen = None  # (present, arrival) of the newest hand frame
 
     def count(self, ev: str) -> None:
         self.events[ev] = self.events.get(ev, 0) + 1
@@ -64,8 +66,9 @@ class GraspPolicy:
         self._last_regs = dict(regs)
         return regs
 
-    def on_hand(self, present: bool, grab_strength: float, stamp: float, t_arr: float, mode: str,
-                stopped: bool) -> Optional[Registers]:
+    def on_hand(
+        self, present: bool, grab_strength: float, stamp: float, t_arr: float, mode: str, stopped: bool
+    ) -> Optional[Registers]:
         """One hand frame (stamp: its header time, <= 0 if unset; t_arr: its arrival). Returns the
         registers to send, or None (the gripper holds)."""
         regs = self._frame(bool(present), grab_strength, stamp, t_arr, mode, stopped)
@@ -79,7 +82,7 @@ class GraspPolicy:
             # speed estimate would take for reordered frames): start a new estimate.
             self.ctrl.reset()
         if mode != MANIPULATING or stopped:
-            self.ctrl.reset()            # stopped: no command, the gripper holds where it is
+            self.ctrl.reset()  # stopped: no command, the gripper holds where it is
             if stopped and mode == MANIPULATING:
                 self.count('software_stop')
             return None
@@ -106,7 +109,7 @@ class GraspPolicy:
             self.last_gripper_command = CommandOutcome(cmd, False, 'hand_driving')
             return None
         regs = self._command_registers(cmd)
-        self.ctrl.reset()                # the next hand frame starts a new grab-speed estimate
+        self.ctrl.reset()  # the next hand frame starts a new grab-speed estimate
         self.count('gripper_command_' + cmd)
         self.last_gripper_command = CommandOutcome(cmd, True)
         return self._sent(regs)
@@ -118,13 +121,29 @@ class GraspPolicy:
         if cmd == 'reset':
             return zero
         if cmd == 'activate':
-            regs = dict(self._last_regs) if self._last_regs and self._last_regs.get('rACT') == 1 else \
-                dict(zero, rMOD=c.mode, rSPA=spd, rSPB=spd, rSPC=spd, rFRA=c.force, rFRB=c.force, rFRC=c.force)
+            regs = (
+                dict(self._last_regs)
+                if self._last_regs and self._last_regs.get('rACT') == 1
+                else dict(zero, rMOD=c.mode, rSPA=spd, rSPB=spd, rSPC=spd, rFRA=c.force, rFRB=c.force, rFRC=c.force)
+            )
             regs.update(rACT=1, rGTO=1)
             return regs
         pos = 0 if cmd == 'open' else c.position_max
-        return dict(zero, rACT=1, rMOD=c.mode, rGTO=1, rPRA=pos, rSPA=spd, rFRA=c.force,
-                    rPRB=pos, rSPB=spd, rFRB=c.force, rPRC=pos, rSPC=spd, rFRC=c.force)
+        return dict(
+            zero,
+            rACT=1,
+            rMOD=c.mode,
+            rGTO=1,
+            rPRA=pos,
+            rSPA=spd,
+            rFRA=c.force,
+            rPRB=pos,
+            rSPB=spd,
+            rFRB=c.force,
+            rPRC=pos,
+            rSPC=spd,
+            rFRC=c.force,
+        )
 
 
 __all__ = ['GRIPPER_COMMANDS', 'CommandOutcome', 'GraspPolicy']

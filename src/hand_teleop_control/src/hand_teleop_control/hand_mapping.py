@@ -23,6 +23,7 @@ H is re-orthonormalised (Gram-Schmidt, direction kept exactly). For the right ha
 `rotation` is always the proper rotation [n, d, n x d], and H_k H_{k-1}^-1 equals
 rotation_k rotation_{k-1}^T for both hands, so the control law can use either.
 """
+
 import math
 from dataclasses import dataclass, field
 from typing import Optional, Sequence
@@ -30,13 +31,9 @@ from typing import Optional, Sequence
 import numpy as np
 
 # ROS# Unity2Ros: (x, y, z) -> (z, -x, y), row-major.
-UNITY2ROS = (0.0, 0.0, 1.0,
-             -1.0, 0.0, 0.0,
-             0.0, 1.0, 0.0)
+UNITY2ROS = (0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
 # Swap y and z, as the authors' later ROS code did.
-UNITY_SWAP_YZ = (1.0, 0.0, 0.0,
-                 0.0, 0.0, 1.0,
-                 0.0, 1.0, 0.0)
+UNITY_SWAP_YZ = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0)
 
 
 class InvalidHand(ValueError):
@@ -46,20 +43,21 @@ class InvalidHand(ValueError):
 @dataclass
 class HandSample:
     """One hand from a Human_Orion message, plain numbers, Unity world frame (m, m/s)."""
-    side: str                        # 'left' or 'right'
+
+    side: str  # 'left' or 'right'
     is_present: bool
-    grab_strength: float             # 0 open .. 1 fist
-    pinch_strength: float            # 0 .. 1
-    palm_position: np.ndarray        # (3,) m, Unity frame
-    palm_normal: np.ndarray          # (3,) unit, Unity frame
-    palm_direction: np.ndarray       # (3,) unit, Unity frame, palm -> fingers
-    palm_velocity: Optional[np.ndarray] = None   # (3,) m/s, Unity frame, None if not sent
-    palm_width: float = 0.0          # m
-    sphere_radius: float = 0.0       # m
-    confidence: float = 0.0          # 0..1
-    time_visible: float = 0.0        # s
+    grab_strength: float  # 0 open .. 1 fist
+    pinch_strength: float  # 0 .. 1
+    palm_position: np.ndarray  # (3,) m, Unity frame
+    palm_normal: np.ndarray  # (3,) unit, Unity frame
+    palm_direction: np.ndarray  # (3,) unit, Unity frame, palm -> fingers
+    palm_velocity: Optional[np.ndarray] = None  # (3,) m/s, Unity frame, None if not sent
+    palm_width: float = 0.0  # m
+    sphere_radius: float = 0.0  # m
+    confidence: float = 0.0  # 0..1
+    time_visible: float = 0.0  # s
     hand_id: int = 0
-    stamp: float = 0.0               # s, header stamp of the hand (0 if unset)
+    stamp: float = 0.0  # s, header stamp of the hand (0 if unset)
 
 
 def _vec3(v):
@@ -117,41 +115,50 @@ def check_unity_to_base(m: Sequence[float]) -> Optional[str]:
     if np.max(np.abs(M @ M.T - np.eye(3))) > 1e-6:
         return 'must be orthonormal (M M^T = I)'
     if np.linalg.det(M) > 0:
-        return ('must have det -1: Unity is left-handed and base_link right-handed, '
-                'det +1 would mirror the operator\'s motion')
+        return (
+            'must have det -1: Unity is left-handed and base_link right-handed, '
+            'det +1 would mirror the operator\'s motion'
+        )
     return None
 
 
 @dataclass(frozen=True)
 class HandMapping:
     """Unity world -> base_link: v_base = unity_to_base @ v_unity; positions also * scale."""
+
     unity_to_base: np.ndarray = field(default_factory=lambda: np.array(UNITY2ROS).reshape(3, 3))
-    scale: float = 1.0                 # motion scale, robot m per hand m
-    unit_tolerance: float = 0.05       # accepted | |v| - 1 | for palm normal / direction
-    orthogonality_tolerance: float = 0.2   # accepted |normal . direction| (cos of angle)
+    scale: float = 1.0  # motion scale, robot m per hand m
+    unit_tolerance: float = 0.05  # accepted | |v| - 1 | for palm normal / direction
+    orthogonality_tolerance: float = 0.2  # accepted |normal . direction| (cos of angle)
 
     @staticmethod
-    def from_params(matrix: Sequence[float], scale: float, unit_tolerance: float = 0.05,
-                    orthogonality_tolerance: float = 0.2) -> 'HandMapping':
+    def from_params(
+        matrix: Sequence[float], scale: float, unit_tolerance: float = 0.05, orthogonality_tolerance: float = 0.2
+    ) -> 'HandMapping':
         err = check_unity_to_base(matrix)
         if err:
             raise ValueError(f'unity_to_base {err}')
         if not (math.isfinite(scale) and scale > 0):
             raise ValueError('scale must be > 0')
-        return HandMapping(np.asarray(matrix, dtype=float).reshape(3, 3), float(scale),
-                           float(unit_tolerance), float(orthogonality_tolerance))
+        return HandMapping(
+            np.asarray(matrix, dtype=float).reshape(3, 3),
+            float(scale),
+            float(unit_tolerance),
+            float(orthogonality_tolerance),
+        )
 
 
 @dataclass
 class MappedHand:
     """A validated hand in base_link."""
+
     side: str
-    position: np.ndarray      # (3,) m, base_link, already multiplied by the motion scale
-    H: np.ndarray             # 3x3, columns [normal, direction, thumb] as in the paper
-    rotation: np.ndarray      # 3x3 proper rotation [normal, direction, normal x direction]
-    grab_strength: float      # clipped to 0..1
-    pinch_strength: float     # clipped to 0..1
-    stamp: float              # s, from the sample
+    position: np.ndarray  # (3,) m, base_link, already multiplied by the motion scale
+    H: np.ndarray  # 3x3, columns [normal, direction, thumb] as in the paper
+    rotation: np.ndarray  # 3x3 proper rotation [normal, direction, normal x direction]
+    grab_strength: float  # clipped to 0..1
+    pinch_strength: float  # clipped to 0..1
+    stamp: float  # s, from the sample
 
     @property
     def thumb_direction(self) -> np.ndarray:
@@ -177,9 +184,11 @@ def _mapped_unit(name, M, v, tol):
         raise InvalidHand(f'{name} is zero')
     if abs(n - 1.0) > tol:
         raise InvalidHand(f'{name} is not a unit vector (norm {n:.3f})')
-    return ((M[0][0] * x + M[0][1] * y + M[0][2] * z) / n,
-            (M[1][0] * x + M[1][1] * y + M[1][2] * z) / n,
-            (M[2][0] * x + M[2][1] * y + M[2][2] * z) / n)
+    return (
+        (M[0][0] * x + M[0][1] * y + M[0][2] * z) / n,
+        (M[1][0] * x + M[1][1] * y + M[1][2] * z) / n,
+        (M[2][0] * x + M[2][1] * y + M[2][2] * z) / n,
+    )
 
 
 def _strength(name, x):
@@ -199,31 +208,47 @@ def map_hand(sample: HandSample, mapping: HandMapping) -> MappedHand:
     px, py, pz = _finite3('palm position', sample.palm_position)
     grab = _strength('grab_strength', float(sample.grab_strength))
     pinch = _strength('pinch_strength', float(sample.pinch_strength))
-    M = mapping.unity_to_base.tolist()     # orthonormal: norms are the same in both frames
+    M = mapping.unity_to_base.tolist()  # orthonormal: norms are the same in both frames
     n0 = _finite3('palm_normal', sample.palm_normal)
     d0 = _finite3('palm_direction', sample.palm_direction)
     nx, ny, nz = _mapped_unit('palm_normal', M, n0, mapping.unit_tolerance)
     dx, dy, dz = _mapped_unit('palm_direction', M, d0, mapping.unit_tolerance)
     c = nx * dx + ny * dy + nz * dz
     if abs(c) > mapping.orthogonality_tolerance:
-        raise InvalidHand(f'palm_normal and palm_direction are not perpendicular '
-                          f'(angle {math.degrees(math.acos(max(-1.0, min(1.0, c)))):.1f} deg)')
+        raise InvalidHand(
+            f'palm_normal and palm_direction are not perpendicular '
+            f'(angle {math.degrees(math.acos(max(-1.0, min(1.0, c)))):.1f} deg)'
+        )
     # Gram-Schmidt keeping the pointing direction exact, then the third axis by the paper's rule.
     nx, ny, nz = nx - c * dx, ny - c * dy, nz - c * dz
     k = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
     nx, ny, nz = nx * k, ny * k, nz * k
-    tx, ty, tz = ny * dz - nz * dy, nz * dx - nx * dz, nx * dy - ny * dx      # normal x direction
+    tx, ty, tz = ny * dz - nz * dy, nz * dx - nx * dz, nx * dy - ny * dx  # normal x direction
     R = np.array([[nx, dx, tx], [ny, dy, ty], [nz, dz, tz]])
     if sample.side == 'left':
         H = R.copy()
     else:
         H = np.array([[nx, dx, -tx], [ny, dy, -ty], [nz, dz, -tz]])
     s = mapping.scale
-    pos = np.array([s * (M[0][0] * px + M[0][1] * py + M[0][2] * pz),
-                    s * (M[1][0] * px + M[1][1] * py + M[1][2] * pz),
-                    s * (M[2][0] * px + M[2][1] * py + M[2][2] * pz)])
+    pos = np.array(
+        [
+            s * (M[0][0] * px + M[0][1] * py + M[0][2] * pz),
+            s * (M[1][0] * px + M[1][1] * py + M[1][2] * pz),
+            s * (M[2][0] * px + M[2][1] * py + M[2][2] * pz),
+        ]
+    )
     return MappedHand(sample.side, pos, H, R, grab, pinch, float(sample.stamp))
 
 
-__all__ = ['HandSample', 'HandMapping', 'MappedHand', 'InvalidHand', 'from_msg', 'hand_of',
-           'map_hand', 'check_unity_to_base', 'UNITY2ROS', 'UNITY_SWAP_YZ']
+__all__ = [
+    'HandSample',
+    'HandMapping',
+    'MappedHand',
+    'InvalidHand',
+    'from_msg',
+    'hand_of',
+    'map_hand',
+    'check_unity_to_base',
+    'UNITY2ROS',
+    'UNITY_SWAP_YZ',
+]

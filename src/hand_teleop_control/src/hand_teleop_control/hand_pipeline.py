@@ -1,6 +1,7 @@
 """Per-node hand input pipeline (no ROS import): Human_Orion message -> validated MappedHand in
 base_link (hand_mapping) -> One-Euro filtered position and rotation (filters), on a strictly
 increasing filter clock built from the header stamps (or arrival times)."""
+
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import InvalidHand, MappedHand, from_msg, hand_of, map_hand
 
@@ -13,7 +14,7 @@ class HandPipeline:
         self.mapping = mapping
         self.fp = OneEuroPosition(pos_filter_params)
         self.fr = OneEuroRotation(rot_filter_params)
-        self._last = None            # (stamp, arrival) of the previous valid frame
+        self._last = None  # (stamp, arrival) of the previous valid frame
         self._tf = 0.0
 
     def restart_filters(self):
@@ -38,8 +39,7 @@ class HandPipeline:
 
     def __call__(self, human_msg, t):
         try:
-            sample = from_msg(hand_of(human_msg, self.side), self.side,
-                              stamp=human_msg.header.stamp.to_sec())
+            sample = from_msg(hand_of(human_msg, self.side), self.side, stamp=human_msg.header.stamp.to_sec())
             hand = map_hand(sample, self.mapping)
         except (InvalidHand, ValueError, TypeError, AttributeError) as e:
             self.restart_filters()

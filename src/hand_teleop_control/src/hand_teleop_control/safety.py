@@ -16,6 +16,7 @@ the same floating-point operations in the same order as the numpy functions (num
 overhead dominates on 6-vectors: ~50 us against ~8 us); anything else goes through the numpy
 functions, which define the semantics. test_safety_fast_path.py checks that both agree exactly.
 """
+
 import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
@@ -177,6 +178,7 @@ class WorkspaceBox:
     """Axis-aligned box [m] in ``base_link`` that a tool point must stay inside; z_min is the
     table top, a floor the gripper never goes below. Clamp the lowest point of the gripper (its
     TCP / fingertips), or the tool0 origin with z_min raised by the gripper length."""
+
     x_min: float
     x_max: float
     y_min: float
@@ -188,8 +190,7 @@ class WorkspaceBox:
         vals = (self.x_min, self.x_max, self.y_min, self.y_max, self.z_min, self.z_max)
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in vals):
             raise ValueError('WorkspaceBox bounds must be finite numbers [m], got %r' % (vals,))
-        for name, a, b in (('x', self.x_min, self.x_max), ('y', self.y_min, self.y_max),
-                           ('z', self.z_min, self.z_max)):
+        for name, a, b in (('x', self.x_min, self.x_max), ('y', self.y_min, self.y_max), ('z', self.z_min, self.z_max)):
             if a > b:
                 raise ValueError('WorkspaceBox: %s_min (%g) > %s_max (%g)' % (name, a, name, b))
 
@@ -262,7 +263,7 @@ def _decelerate_to_rest_numpy(qd_prev, a_max, dt) -> np.ndarray:
     lim = _limit(a_max, n)
     if p is None or lim is None or not _positive(dt):
         return np.zeros(n)
-    t_stop = float(np.max(np.abs(p) / lim))      # time to rest at the limit of the worst joint
+    t_stop = float(np.max(np.abs(p) / lim))  # time to rest at the limit of the worst joint
     if t_stop <= dt:
         return np.zeros(n)
     return p * (1.0 - dt / t_stop)
@@ -283,13 +284,14 @@ class Limits:
     q_min/q_max: joint position [rad]; +-2 pi, elbow +-pi (URD-k, joint_limited=false).
     q_margin: band [rad] inside the position limits that commands never drive into.
     """
+
     qd_max: Tuple[float, ...] = (math.pi,) * 6
     a_max: Tuple[float, ...] = (3.15, 3.15, 3.15, 3.2, 3.2, 3.2)
     q_min: Tuple[float, ...] = (-2 * math.pi, -2 * math.pi, -math.pi, -2 * math.pi, -2 * math.pi, -2 * math.pi)
     q_max: Tuple[float, ...] = (2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
     q_margin: float = 0.1
-    w_stop: float = 1e-4     # manipulability at which motion stops (see manipulability)
-    w_slow: float = 1e-3     # manipulability below which motion slows down
+    w_stop: float = 1e-4  # manipulability at which motion stops (see manipulability)
+    w_slow: float = 1e-3  # manipulability below which motion slows down
 
     def __post_init__(self):
         for name in ('qd_max', 'a_max', 'q_min', 'q_max'):
@@ -297,10 +299,18 @@ class Limits:
         self.validate()
         # Constants of the scalar path of limit_joint_speed (not fields: no effect on eq/repr).
         m = self.q_margin
-        object.__setattr__(self, '_fast', (
-            self.qd_max, self.a_max,
-            tuple(lo + m for lo in self.q_min), tuple(hi - m for hi in self.q_max),
-            tuple(0.5 * a for a in self.a_max), tuple(2.0 * a for a in self.a_max)))
+        object.__setattr__(
+            self,
+            '_fast',
+            (
+                self.qd_max,
+                self.a_max,
+                tuple(lo + m for lo in self.q_min),
+                tuple(hi - m for hi in self.q_max),
+                tuple(0.5 * a for a in self.a_max),
+                tuple(2.0 * a for a in self.a_max),
+            ),
+        )
 
     def validate(self):
         """Raise ValueError naming the first bad field."""
@@ -317,18 +327,20 @@ class Limits:
             if self.q_min[i] + self.q_margin >= self.q_max[i] - self.q_margin:
                 raise ValueError('Limits.q_min/q_max: joint %d range is empty after q_margin' % i)
         if not (math.isfinite(self.w_stop) and math.isfinite(self.w_slow) and 0.0 <= self.w_stop < self.w_slow):
-            raise ValueError('Limits.w_stop/w_slow must satisfy 0 <= w_stop < w_slow, got %r, %r'
-                             % (self.w_stop, self.w_slow))
+            raise ValueError(
+                'Limits.w_stop/w_slow must satisfy 0 <= w_stop < w_slow, got %r, %r' % (self.w_stop, self.w_slow)
+            )
 
 
 @dataclass
 class LimitReport:
     """What limit_joint_speed did (for logging/diagnostics)."""
-    singularity: float = 1.0     # singularity_scale factor applied
-    margin: float = 1.0          # factor from joint_position_margin
-    velocity: float = 1.0        # factor from scale_joint_velocity
+
+    singularity: float = 1.0  # singularity_scale factor applied
+    margin: float = 1.0  # factor from joint_position_margin
+    velocity: float = 1.0  # factor from scale_joint_velocity
     accel_limited: bool = False
-    rejected: bool = False       # non-finite input: zeros were returned
+    rejected: bool = False  # non-finite input: zeros were returned
 
 
 def limit_joint_speed(qd_cmd, q, qd_prev, limits: Limits, dt, manipulability=None):
@@ -345,7 +357,7 @@ def limit_joint_speed(qd_cmd, q, qd_prev, limits: Limits, dt, manipulability=Non
         if c is not None and qv is not None and p is not None:
             try:
                 return _limit_joint_speed_scalar(c, qv, p, limits, fast, dt, manipulability)
-            except ZeroDivisionError:      # a_max * dt underflowed to 0: let numpy decide
+            except ZeroDivisionError:  # a_max * dt underflowed to 0: let numpy decide
                 pass
     return _limit_joint_speed_numpy(qd_cmd, q, qd_prev, limits, dt, manipulability)
 
@@ -368,7 +380,7 @@ def _limit_joint_speed_scalar(c, q, p, limits, fast, dt, manipulability):
         elif v < 0.0:
             d = q[i] - lo_band[i]
         else:
-            continue                        # not moving: never limits the scale
+            continue  # not moving: never limits the scale
         d = d if d > 0.0 else 0.0
         allowed = d / dt
         brake = math.sqrt(two_a[i] * d) - half_a[i] * dt
@@ -425,6 +437,15 @@ def _limit_joint_speed_numpy(qd_cmd, q, qd_prev, limits: Limits, dt, manipulabil
     return out, rep
 
 
-__all__ = ['Limits', 'LimitReport', 'WorkspaceBox', 'is_finite_vector', 'scale_joint_velocity',
-           'limit_acceleration', 'joint_position_margin', 'singularity_scale', 'decelerate_to_rest',
-           'limit_joint_speed']
+__all__ = [
+    'Limits',
+    'LimitReport',
+    'WorkspaceBox',
+    'is_finite_vector',
+    'scale_joint_velocity',
+    'limit_acceleration',
+    'joint_position_margin',
+    'singularity_scale',
+    'decelerate_to_rest',
+    'limit_joint_speed',
+]

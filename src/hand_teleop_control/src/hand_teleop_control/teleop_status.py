@@ -15,46 +15,92 @@ Event totals count episodes, not control cycles: an event category counts once w
 a node's status period after a period without it (the arm nodes report per-cycle counts, so a
 0.5 s limit episode is one event, not 60).
 """
+
 import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, Optional, Sequence
 
 from hand_teleop_common.params import Param
 from hand_teleop_common.vocabulary import ARM_MODES, LIMIT_EVENTS, SINGULARITY_EVENTS, STALE_EVENTS
+
 # The ArmStatus fields the aggregator reads.
-ARM_FIELDS = ('law', 'software_stop', 'hand_present', 'clutch_engaged', 'input_age', 'events', 'latency_n',
-              'latency_p50_ms', 'latency_p99_ms')
+ARM_FIELDS = (
+    'law',
+    'software_stop',
+    'hand_present',
+    'clutch_engaged',
+    'input_age',
+    'events',
+    'latency_n',
+    'latency_p50_ms',
+    'latency_p99_ms',
+)
 
 
 def param_specs():
     """Parameters of teleop_status_node."""
     return [
-        Param('status_rate', float, 10.0, 'Hz', 'rate of /teleop/status (it is also sent at once when the '
-              'mode, the software stop or object_detected changes)', min=10.0, max=100.0),
-        Param('rest_speed', float, 0.01, 'rad/s', 'the arm is at rest when every |joint speed| in /joint_states '
-              'is below this', min=1e-4, max=1.0),
+        Param(
+            'status_rate',
+            float,
+            10.0,
+            'Hz',
+            'rate of /teleop/status (it is also sent at once when the '
+            'mode, the software stop or object_detected changes)',
+            min=10.0,
+            max=100.0,
+        ),
+        Param(
+            'rest_speed',
+            float,
+            0.01,
+            'rad/s',
+            'the arm is at rest when every |joint speed| in /joint_states is below this',
+            min=1e-4,
+            max=1.0,
+        ),
         Param('rest_time', float, 0.1, 's', '... for at least this long', min=0.0, max=5.0),
-        Param('joint_state_timeout', float, 0.5, 's', '/joint_states older than this: arm_at_rest false',
-              min=0.01, max=10.0),
-        Param('node_timeout', float, 1.0, 's', 'a node status older than this is ignored (node gone)',
-              min=0.1, max=10.0),
-        Param('recent_window', float, 0.5, 's', 'recent_events holds the event names of the node statuses '
-              'received in this window', min=0.05, max=10.0),
+        Param(
+            'joint_state_timeout',
+            float,
+            0.5,
+            's',
+            '/joint_states older than this: arm_at_rest false',
+            min=0.01,
+            max=10.0,
+        ),
+        Param(
+            'node_timeout', float, 1.0, 's', 'a node status older than this is ignored (node gone)', min=0.1, max=10.0
+        ),
+        Param(
+            'recent_window',
+            float,
+            0.5,
+            's',
+            'recent_events holds the event names of the node statuses received in this window',
+            min=0.05,
+            max=10.0,
+        ),
     ]
 
 
 @dataclass(frozen=True)
 class StatusConfig:
-    rest_speed: float = 0.01          # rad/s
-    rest_time: float = 0.1            # s
+    rest_speed: float = 0.01  # rad/s
+    rest_time: float = 0.1  # s
     joint_state_timeout: float = 0.5  # s
-    node_timeout: float = 1.0         # s
-    recent_window: float = 0.5        # s
+    node_timeout: float = 1.0  # s
+    recent_window: float = 0.5  # s
 
     @classmethod
     def from_ns(cls, ns):
-        return cls(rest_speed=ns.rest_speed, rest_time=ns.rest_time, joint_state_timeout=ns.joint_state_timeout,
-                   node_timeout=ns.node_timeout, recent_window=ns.recent_window)
+        return cls(
+            rest_speed=ns.rest_speed,
+            rest_time=ns.rest_time,
+            joint_state_timeout=ns.joint_state_timeout,
+            node_timeout=ns.node_timeout,
+            recent_window=ns.recent_window,
+        )
 
 
 def next_publication(next_pub: float, period: float, now: float) -> float:
@@ -89,7 +135,7 @@ def event_dict(events: Iterable) -> Dict[str, int]:
 
 class _NodeStatus:
     def __init__(self):
-        self.data = None                  # the newest status message
+        self.data = None  # the newest status message
         self.t: Optional[float] = None
         self.prev_events = frozenset()
 
@@ -104,7 +150,7 @@ class TeleopStatusAggregator:
         self.bad_inputs = 0
         self._arm: Dict[str, _NodeStatus] = {}
         self._grasp = _NodeStatus()
-        self._recent = []                 # (t, frozenset of event names)
+        self._recent = []  # (t, frozenset of event names)
         self.limit_events = 0
         self.singularity_events = 0
         self.stale_events = 0
@@ -113,8 +159,8 @@ class TeleopStatusAggregator:
         self.grasp_contacts = 0
         self._latency = (-1.0, -1.0)
         self._js_t: Optional[float] = None
-        self._js_prev = None               # (t, positions) for speeds from position differences
-        self._still_since: Optional[float] = None   # every sample since then below rest_speed
+        self._js_prev = None  # (t, positions) for speeds from position differences
+        self._still_since: Optional[float] = None  # every sample since then below rest_speed
 
     # -- inputs ----------------------------------------------------------------------------------
     def on_mode(self, mode: str, t: float) -> bool:
@@ -195,10 +241,10 @@ class TeleopStatusAggregator:
             dt = t - self._js_prev[0]
             speed = max(abs(a - b) for a, b in zip(pos, self._js_prev[1])) / dt
         else:
-            speed = math.inf               # unknown yet: not at rest
+            speed = math.inf  # unknown yet: not at rest
         self._js_prev = (t, pos)
         if self._js_t is not None and t - self._js_t > self.cfg.joint_state_timeout:
-            self._still_since = None        # the stream restarts: rest must be seen for rest_time again
+            self._still_since = None  # the stream restarts: rest must be seen for rest_time again
         self._js_t = t
         if speed >= self.cfg.rest_speed:
             self._still_since = None
@@ -207,8 +253,7 @@ class TeleopStatusAggregator:
 
     # -- derived fields ---------------------------------------------------------------------------
     def _fresh_arm(self, t):
-        return {n: s.data for n, s in self._arm.items()
-                if s.t is not None and t - s.t <= self.cfg.node_timeout}
+        return {n: s.data for n, s in self._arm.items() if s.t is not None and t - s.t <= self.cfg.node_timeout}
 
     def software_stop(self, t: float) -> bool:
         return any(d.software_stop is True for d in self._fresh_arm(t).values())
@@ -237,18 +282,34 @@ class TeleopStatusAggregator:
         recent = sorted(set().union(*[names for _, names in self._recent])) if self._recent else []
         g = self._gripper or {}
         return dict(
-            mode=self.mode, software_stop=stop, arm_at_rest=self.arm_at_rest(t),
-            hand_present=present, clutch_engaged=clutch,
+            mode=self.mode,
+            software_stop=stop,
+            arm_at_rest=self.arm_at_rest(t),
+            hand_present=present,
+            clutch_engaged=clutch,
             input_age=min(ages) if ages else -1.0,
             recent_events=recent,
-            limit_events=self.limit_events, singularity_events=self.singularity_events,
+            limit_events=self.limit_events,
+            singularity_events=self.singularity_events,
             stale_events=self.stale_events,
             gripper_activated=gripper_activated(g),
             gripper_position=[min(255, max(0, g.get(k, 0))) for k in ('gPOA', 'gPOB', 'gPOC')],
-            object_detected=self.object_detected, grasp_contacts=self.grasp_contacts,
-            latency_p50_ms=self._latency[0], latency_p99_ms=self._latency[1],
+            object_detected=self.object_detected,
+            grasp_contacts=self.grasp_contacts,
+            latency_p50_ms=self._latency[0],
+            latency_p99_ms=self._latency[1],
         )
 
 
-__all__ = ['param_specs', 'StatusConfig', 'TeleopStatusAggregator', 'object_detected', 'gripper_activated',
-           'event_dict', 'next_publication', 'LIMIT_EVENTS', 'SINGULARITY_EVENTS', 'STALE_EVENTS']
+__all__ = [
+    'param_specs',
+    'StatusConfig',
+    'TeleopStatusAggregator',
+    'object_detected',
+    'gripper_activated',
+    'event_dict',
+    'next_publication',
+    'LIMIT_EVENTS',
+    'SINGULARITY_EVENTS',
+    'STALE_EVENTS',
+]

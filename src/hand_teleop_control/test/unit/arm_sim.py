@@ -1,18 +1,27 @@
 """Test helper: an ideal velocity-controlled UR5 (q integrates the last command exactly) driven by
 an ArmController with hand frames and 125 Hz ticks interleaved on a simulated clock."""
+
 import numpy as np
 
-from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import ArmController
 from hand_teleop_control.hand_mapping import HandMapping, HandSample, map_hand
+from hand_teleop_kinematics import ur5_kinematics as kin
 
-Q0 = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])   # tool0 ~ (0.35, 0.11, 0.41) in base_link, well-conditioned
+Q0 = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])  # tool0 ~ (0.35, 0.11, 0.41) in base_link, well-conditioned
 
 
 def left_hand(pos, grab=1.0, normal=(0.0, -1.0, 0.0), direction=(0.0, 0.0, 1.0), stamp=0.0, side='left'):
     """Unity-frame sample: default palm down, fingers forward."""
-    return HandSample(side, True, grab, 0.0, np.asarray(pos, float), np.asarray(normal, float),
-                      np.asarray(direction, float), stamp=stamp)
+    return HandSample(
+        side,
+        True,
+        grab,
+        0.0,
+        np.asarray(pos, float),
+        np.asarray(normal, float),
+        np.asarray(direction, float),
+        stamp=stamp,
+    )
 
 
 class ArmSim:
@@ -25,11 +34,11 @@ class ArmSim:
         self.qd = np.zeros(6)
         self.t = 0.0
         self.next_tick = 0.0
-        self.commands = []        # (t, ArmCommand)
+        self.commands = []  # (t, ArmCommand)
         self.silent_steps = 0
         self.joint_states_fresh = True
-        self.post = None          # optional (MappedHand, t) -> MappedHand, e.g. the One-Euro filters
-        self.trace = None         # a list: (t, q) is appended at every step
+        self.post = None  # optional (MappedHand, t) -> MappedHand, e.g. the One-Euro filters
+        self.trace = None  # a list: (t, q) is appended at every step
 
     def _advance(self, t):
         self.q = self.q + self.qd * (t - self.t)
@@ -42,7 +51,7 @@ class ArmSim:
         cmd = self.ctrl.step(self.t, self.mode, self.q, q_time, self.qd)
         if cmd is None:
             self.silent_steps += 1
-            self.qd = np.zeros(6) if not self.commands else self.qd   # nobody commands: keep (regulator repeats)
+            self.qd = np.zeros(6) if not self.commands else self.qd  # nobody commands: keep (regulator repeats)
         else:
             self.commands.append((self.t, cmd))
             self.qd = cmd.velocities

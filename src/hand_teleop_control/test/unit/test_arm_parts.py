@@ -1,5 +1,6 @@
 """The state machines ArmController composes, each on its own: displacement budget, execution
 reference, prediction lead, workspace clamp and the command stream the limits start from."""
+
 import math
 
 import numpy as np
@@ -65,7 +66,7 @@ def test_reference_error_uses_the_reference_as_it_was_at_the_measurement():
     ref = ExecutionReference(0.03, 0.3)
     ref.update(pose([0.0, 0.0, 0.5]), 0.0, 0.0)
     ref.advance(np.array([0.01, 0.0, 0.0]))
-    e, _ = ref.update(pose([0.0, 0.0, 0.5]), 0.01, 0.0)      # joint_states from t = 0
+    e, _ = ref.update(pose([0.0, 0.0, 0.5]), 0.01, 0.0)  # joint_states from t = 0
     assert not e.any()
 
 
@@ -76,7 +77,7 @@ def test_prediction_lead_telescopes():
         d = np.array([0.001 if k < 100 else 0.0, 0.0, 0.0])  # 0.1 m/s for 1 s, then at rest
         ins.append(d)
         outs.append(p.predict(d, np.zeros(3), 0.01)[0])
-    assert sum(o[0] for o in outs[:100]) > sum(i[0] for i in ins[:100])   # leads while moving
+    assert sum(o[0] for o in outs[:100]) > sum(i[0] for i in ins[:100])  # leads while moving
     assert sum(o[0] for o in outs) == pytest.approx(sum(i[0] for i in ins), abs=1e-6)
 
 
@@ -87,8 +88,8 @@ def test_workspace_clamp_keeps_the_tcp_above_the_floor():
     B_next = pose([0.4, 0.0, 0.25])
     shift = c.clamp(B, B_next)
     assert shift is not None and B_next[2, 3] >= 0.3
-    assert 0.31 - B_next[2, 3] == pytest.approx(c.brake * math.sqrt(0.01))   # braking towards the wall
-    assert c.clamp(B, pose([0.401, 0.0, 0.31])) is None                       # a small step inside
+    assert 0.31 - B_next[2, 3] == pytest.approx(c.brake * math.sqrt(0.01))  # braking towards the wall
+    assert c.clamp(B, pose([0.401, 0.0, 0.31])) is None  # a small step inside
     # the TCP point, not tool0: tool0 pointing down with a 0.2 m finger offset
     R_down = so3.exp([math.pi, 0.0, 0.0])
     c2 = WorkspaceClamp(box, (0.0, 0.0, 0.2), 0.5, DT)
@@ -98,17 +99,17 @@ def test_workspace_clamp_keeps_the_tcp_above_the_floor():
 def test_command_stream_start():
     s = CommandStream(DT, 0.1, 3.0)
     qd_prev = np.full(6, 0.2)
-    v, step = s.limiter_start(1.0, 0.99, qd_prev, None)       # no stream: this node's own last command
+    v, step = s.limiter_start(1.0, 0.99, qd_prev, None)  # no stream: this node's own last command
     assert v is qd_prev and step == pytest.approx(0.008)
-    v, step = s.limiter_start(1.0, None, qd_prev, [0.1] * 6)   # activation: the measured speed
+    v, step = s.limiter_start(1.0, None, qd_prev, [0.1] * 6)  # activation: the measured speed
     np.testing.assert_allclose(v, [0.1] * 6)
-    s.observe([0.5] * 6, 0.995, 3.0)                            # the other node commanded later
+    s.observe([0.5] * 6, 0.995, 3.0)  # the other node commanded later
     v, step = s.limiter_start(1.0, 0.99, qd_prev, None)
     np.testing.assert_allclose(v, [0.5] * 6)
     assert step == pytest.approx(0.005)
-    s.observe([0.0] * 6, 0.996, 40.0)                           # a stop, braking from 0.5 at 40 rad/s^2
+    s.observe([0.0] * 6, 0.996, 40.0)  # a stop, braking from 0.5 at 40 rad/s^2
     v, _ = s.limiter_start(1.0, 0.99, qd_prev, None)
     np.testing.assert_allclose(v, safety.decelerate_to_rest(np.full(6, 0.5), 40.0, 0.004))
-    s.observe([math.nan] * 6, 0.997, 3.0)                       # ignored
+    s.observe([math.nan] * 6, 0.997, 3.0)  # ignored
     v2, _ = s.limiter_start(1.0, 0.99, qd_prev, None)
     np.testing.assert_array_equal(v, v2)

@@ -1,18 +1,28 @@
 """Algorithms 1-3: pure step functions and the arm/grasp state machines with an ideal robot."""
+
 import dataclasses
 import math
 
 import numpy as np
 import pytest
+from arm_sim import Q0, ArmSim, left_hand
 
 from hand_teleop_control import safety
+from hand_teleop_control.control_laws import (
+    MANIPULATING,
+    REACHING,
+    GraspConfig,
+    GraspController,
+    f_P,
+    f_S,
+    hand_rotation_change,
+    joint_speed,
+    manipulating_target,
+    reaching_target,
+)
+from hand_teleop_control.control_params import shipped_arm_config
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
-from hand_teleop_control.control_params import shipped_arm_config
-from hand_teleop_control.control_laws import (MANIPULATING, REACHING, GraspConfig,
-                                              GraspController, f_P, f_S, hand_rotation_change, joint_speed,
-                                              manipulating_target, reaching_target)
-from arm_sim import Q0, ArmSim, left_hand
 
 R_CFG = shipped_arm_config(REACHING)
 M_CFG = shipped_arm_config(MANIPULATING)
@@ -24,7 +34,7 @@ def test_reaching_target_moves_position_keeps_orientation():
     B1 = reaching_target(B, np.array([0.01, -0.02, 0.03]))
     np.testing.assert_allclose(B1[:3, 3] - B[:3, 3], [0.01, -0.02, 0.03], atol=1e-15)
     np.testing.assert_array_equal(B1[:3, :3], B[:3, :3])
-    assert B[0, 3] != B1[0, 3]          # input not modified in place
+    assert B[0, 3] != B1[0, 3]  # input not modified in place
 
 
 def test_manipulating_target_applies_T_on_the_left():
@@ -68,13 +78,13 @@ def test_grasp_controller_registers():
     r = g.registers(0.05, 0.0)
     assert r['rACT'] == 1 and r['rGTO'] == 1 and r['rPRA'] == r['rPRB'] == r['rPRC'] == 0
     assert r['rFRA'] == r['rFRB'] == r['rFRC'] == 120 and r['rSPA'] == 40
-    r = g.registers(1.0, 0.1)                       # 0.95 in 0.1 s = 9.5 /s -> full speed
+    r = g.registers(1.0, 0.1)  # 0.95 in 0.1 s = 9.5 /s -> full speed
     assert r['rPRA'] == 255 and r['rSPA'] == r['rSPB'] == r['rSPC'] == 255
-    r = g.registers(0.9, 0.2)                       # slow: 1 /s -> mid speed
+    r = g.registers(0.9, 0.2)  # slow: 1 /s -> mid speed
     assert 40 < r['rSPA'] < 255 and 0 < r['rPRA'] < 255
-    assert g.registers(0.9, 0.2) is None            # duplicate stamp
+    assert g.registers(0.9, 0.2) is None  # duplicate stamp
     assert g.registers(math.nan, 0.3) is None
-    r = g.registers(0.9, 5.0)                       # long gap: no speed from the stale sample
+    r = g.registers(0.9, 5.0)  # long gap: no speed from the stale sample
     assert r['rSPA'] == 40
     assert all(0 <= v <= 255 for v in r.values())
 
@@ -98,6 +108,7 @@ def moving_hand(v_unity, grab=1.0, t_stop=None, **kw):
     def fn(t):
         tt = t if t_stop is None else min(t, t_stop)
         return left_hand(np.array([0.0, 0.2, 0.0]) + v * tt, grab=grab, stamp=100.0 + t, **kw)
+
     return fn
 
 
@@ -112,17 +123,18 @@ def test_reaching_follows_palm_displacement(frame_dt, prediction_time):
     sim.run(0.8 + settle, moving_hand([0.0, 0.0, 0.1], t_stop=0.8), frame_dt)
     B1 = sim.tool()
     dp = B1[:3, 3] - B0[:3, 3]
-    assert dp[0] == pytest.approx(0.08, abs=0.006)                       # base_link +x
+    assert dp[0] == pytest.approx(0.08, abs=0.006)  # base_link +x
     assert abs(dp[1]) < 0.003 and abs(dp[2]) < 0.003
-    assert so3.angle_between(B0[:3, :3], B1[:3, :3]) < 1e-6               # orientation held
-    assert np.all(np.abs(sim.commands[-1][1].velocities) < 1e-9)          # at rest at the end
+    assert so3.angle_between(B0[:3, :3], B1[:3, :3]) < 1e-6  # orientation held
+    assert np.all(np.abs(sim.commands[-1][1].velocities) < 1e-9)  # at rest at the end
 
 
 def test_reaching_scaled_and_up():
     from hand_teleop_control.hand_mapping import UNITY2ROS, HandMapping
+
     sim = ArmSim(R_CFG, mapping=HandMapping.from_params(UNITY2ROS, 0.5))
     z0 = sim.tool()[2, 3]
-    sim.run(1.0, moving_hand([0.0, 0.1, 0.0], t_stop=0.6), 0.01)         # 6 cm up
+    sim.run(1.0, moving_hand([0.0, 0.1, 0.0], t_stop=0.6), 0.01)  # 6 cm up
     assert sim.tool()[2, 3] - z0 == pytest.approx(0.03, abs=0.003)
 
 
@@ -148,11 +160,11 @@ def test_clutch_open_no_motion_and_reengage_without_jump():
 def test_clutch_hysteresis():
     sim = ArmSim(R_CFG)
     sim.run(0.1, lambda t: left_hand([0, 0.2, 0], grab=0.88, stamp=1 + t))
-    assert not sim.ctrl.engaged                  # below c1 = 0.9
+    assert not sim.ctrl.engaged  # below c1 = 0.9
     sim.run(0.1, lambda t: left_hand([0, 0.2, 0], grab=0.92, stamp=2 + t))
     assert sim.ctrl.engaged
     sim.run(0.1, lambda t: left_hand([0, 0.2, 0], grab=0.87, stamp=3 + t))
-    assert sim.ctrl.engaged                      # above c1_release = 0.85
+    assert sim.ctrl.engaged  # above c1_release = 0.85
     sim.run(0.1, lambda t: left_hand([0, 0.2, 0], grab=0.8, stamp=4 + t))
     assert not sim.ctrl.engaged
 
@@ -172,12 +184,12 @@ def test_stale_hand_decelerates_to_rest_within_accel_limit():
     sim.run(0.5, moving_hand([0.0, 0.0, 0.25]), 0.01)
     assert np.max(np.abs(sim.qd)) > 0.1
     n0 = len(sim.commands)
-    sim.run(0.6, lambda t: 'skip', 0.01)          # frames stop arriving
+    sim.run(0.6, lambda t: 'skip', 0.01)  # frames stop arriving
     tail = sim.commands[n0:]
     assert any('stale_hand' in c.events for _, c in tail)
     assert np.all(tail[-1][1].velocities == 0)
     a = np.array(R_CFG.limits.a_max)
-    for (t0, c0), (t1, c1) in zip(sim.commands[n0 - 1:], tail):
+    for (t0, c0), (t1, c1) in zip(sim.commands[n0 - 1 :], tail):
         assert np.all(np.abs(c1.velocities - c0.velocities) <= a * (t1 - t0) + 1e-9)
     # ... and it stops within hand_timeout + (speed / a_max) + one cycle.
     t_zero = next(t for t, c in tail if np.all(c.velocities == 0))
@@ -214,7 +226,7 @@ def test_stale_joint_states_brake_to_rest_within_the_limit():
     sim.joint_states_fresh = False
     n0 = len(sim.commands)
     sim.run(0.4, moving_hand([0.0, 0.0, 0.25]), 0.01)
-    tail = sim.commands[n0 - 1:]
+    tail = sim.commands[n0 - 1 :]
     assert len(tail) > 2 and all('stale_joint_states' in c.events for _, c in tail[1:])
     a_dt = np.asarray(R_CFG.limits.a_max) * R_CFG.dt + 1e-12
     for (_, c0), (_, c1) in zip(tail, tail[1:]):
@@ -226,7 +238,7 @@ def test_stale_joint_states_brake_to_rest_within_the_limit():
 def test_mode_gating_and_handover():
     sim = ArmSim(R_CFG, mode=MANIPULATING)
     sim.run(0.3, moving_hand([0.0, 0.0, 0.25]), 0.01)
-    assert not sim.commands and sim.silent_steps > 0          # other arm mode: publishes nothing
+    assert not sim.commands and sim.silent_steps > 0  # other arm mode: publishes nothing
     # Hand-over: the node becomes active while the arm moves at 0.3 rad/s; the first command starts
     # from that measured speed (no jump to zero or to a new speed).
     sim.mode = REACHING
@@ -259,21 +271,23 @@ def test_mode_off_ramps_down_then_silent():
 
 
 def test_velocity_limit_scales_whole_vector():
-    cfg = dataclasses.replace(R_CFG, limits=safety.Limits(qd_max=(0.2,) * 6, a_max=(50.0,) * 6,
-                                                       w_stop=0.002, w_slow=0.01))
+    cfg = dataclasses.replace(
+        R_CFG, limits=safety.Limits(qd_max=(0.2,) * 6, a_max=(50.0,) * 6, w_stop=0.002, w_slow=0.01)
+    )
     sim = ArmSim(cfg)
-    sim.run(0.5, moving_hand([0.0, 0.0, 1.0]), 0.01)        # 1 m/s hand
+    sim.run(0.5, moving_hand([0.0, 0.0, 1.0]), 0.01)  # 1 m/s hand
     speeds = [np.max(np.abs(c.velocities)) for _, c in sim.commands]
     assert max(speeds) <= 0.2 + 1e-9
     assert any('velocity_limit' in c.events for _, c in sim.commands)
 
 
 def test_workspace_floor_never_crossed():
-    cfg = dataclasses.replace(R_CFG, workspace=safety.WorkspaceBox(-0.9, 0.9, -0.9, 0.9, 0.3, 1.0),
-                    tcp_offset=(0.0, 0.0, 0.0))
+    cfg = dataclasses.replace(
+        R_CFG, workspace=safety.WorkspaceBox(-0.9, 0.9, -0.9, 0.9, 0.3, 1.0), tcp_offset=(0.0, 0.0, 0.0)
+    )
     sim = ArmSim(cfg)
     assert sim.tool()[2, 3] > 0.3
-    sim.run(1.5, moving_hand([0.0, -0.2, 0.0]), 0.01)       # hand down 0.3 m
+    sim.run(1.5, moving_hand([0.0, -0.2, 0.0]), 0.01)  # hand down 0.3 m
     zs = [kin.forward(c.positions)[2, 3] for _, c in sim.commands]
     assert min(zs) >= 0.3 - 1e-3
     assert sim.tool()[2, 3] >= 0.3 - 2e-3
@@ -295,12 +309,12 @@ def test_unreachable_target_stops():
     sim = ArmSim(cfg, q0=q)
     out = kin.forward(q)[:3, 3].copy()
     out[2] = 0.0
-    out /= np.linalg.norm(out)                 # base_link, horizontal, from the base towards the tool
+    out /= np.linalg.norm(out)  # base_link, horizontal, from the base towards the tool
     sim.run(1.0, moving_hand(0.3 * base_to_unity(out)), 0.01)
     evs = set(e for _, c in sim.commands for e in c.events)
     assert any(e.startswith('ik_') for e in evs) or 'singularity' in evs, evs
     reach = np.linalg.norm(sim.tool()[:2, 3])
-    assert reach < 0.95                        # stopped before the arm's 0.95 m horizontal reach
+    assert reach < 0.95  # stopped before the arm's 0.95 m horizontal reach
     assert all(np.all(np.isfinite(c.velocities)) for _, c in sim.commands)
 
 
@@ -310,18 +324,19 @@ def test_manipulating_follows_rotation_and_position():
 
     def fn(t):
         tt = min(t, 0.5)
-        a = 0.8 * tt                                         # 0.4 rad about Unity +y (up)
+        a = 0.8 * tt  # 0.4 rad about Unity +y (up)
         n = (0.0, -1.0, 0.0)
         d = (math.sin(a), 0.0, math.cos(a))
         return left_hand([0.05 * tt, 0.2, 0.0], grab=0.0, normal=n, direction=d, stamp=1 + t)
+
     sim.run(0.9, fn, 0.011)
     B1 = sim.tool()
-    rv = so3.log(B1[:3, :3] @ B0[:3, :3].T)                # base_link rotation of the tool
+    rv = so3.log(B1[:3, :3] @ B0[:3, :3].T)  # base_link rotation of the tool
     # Unity +y = base_link +z; Unity's rotation from +z towards +x is about Unity +y in a left-handed
     # frame... computed: direction (sin a, 0, cos a) maps to (cos a, -sin a, 0): about base -z.
     np.testing.assert_allclose(rv, [0.0, 0.0, -0.4], atol=0.02)
     dp = B1[:3, 3] - B0[:3, 3]
-    np.testing.assert_allclose(dp, [0.0, -0.025, 0.0], atol=0.003)   # Unity +x = base_link -y
+    np.testing.assert_allclose(dp, [0.0, -0.025, 0.0], atol=0.003)  # Unity +x = base_link -y
 
 
 def test_manipulating_moves_with_open_hand_reaching_does_not():
@@ -336,7 +351,6 @@ def test_manipulating_moves_with_open_hand_reaching_does_not():
 def test_singularity_slowdown_towards_wrist_singularity():
     # q5 close to 0 is the wrist singularity; rotating the hand to drive q5 towards 0 must slow down.
     q = np.array([0.0, -1.9, 1.9, -1.57, -0.08, 0.0])
-    sim = ArmSim(M_CFG, q0=q)
     w0 = kin.manipulability(q)
     assert w0 < M_CFG.limits.w_slow
     # Try a range of hand rotations; any motion that lowers manipulability must be scaled.
@@ -348,6 +362,7 @@ def test_singularity_slowdown_towards_wrist_singularity():
             n = R @ np.array([0.0, -1.0, 0.0])
             d = R @ np.array([0.0, 0.0, 1.0])
             return left_hand([0, 0.2, 0], grab=0.0, normal=n, direction=d, stamp=1 + t)
+
         s.run(0.6, fn, 0.01)
         ws = [kin.manipulability(c.positions) for _, c in s.commands]
         assert min(ws) >= 0.0

@@ -1,16 +1,21 @@
 """The four node YAMLs validate against the declared parameters, set every key, and bad values
 are refused with the parameter's name."""
+
 import os
 
 import pytest
 
+from hand_teleop_common.params import ParamError, load_yaml, validate
 from hand_teleop_control import control_params as cp
 from hand_teleop_control.control_laws import MANIPULATING, REACHING
-from hand_teleop_common.params import ParamError, load_yaml, validate
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
-FILES = {'reaching_node': cp.ARM_CONFIG_FILES[REACHING], 'manipulating_node': cp.ARM_CONFIG_FILES[MANIPULATING],
-         'grasping_node': ('grasping.yaml',), 'gesture_mode_node': ('gesture_mode.yaml',)}
+FILES = {
+    'reaching_node': cp.ARM_CONFIG_FILES[REACHING],
+    'manipulating_node': cp.ARM_CONFIG_FILES[MANIPULATING],
+    'grasping_node': ('grasping.yaml',),
+    'gesture_mode_node': ('gesture_mode.yaml',),
+}
 
 
 def load(node):
@@ -46,11 +51,19 @@ def test_yaml_comments_have_units():
                 assert '# [' in line, line
 
 
-@pytest.mark.parametrize('node,key,value', [
-    ('reaching_node', 'c1', 1.5), ('reaching_node', 'qd_max', [1.0] * 5), ('reaching_node', 'hand', 'both'),
-    ('reaching_node', 'unity_to_base', [1, 0, 0, 0, 1, 0, 0, 0, 1]), ('manipulating_node', 'rate', 'fast'),
-    ('grasping_node', 'force', 300), ('gesture_mode_node', 'hold_time', -1.0), ('reaching_node', 'c_1', 0.9),
-])
+@pytest.mark.parametrize(
+    'node,key,value',
+    [
+        ('reaching_node', 'c1', 1.5),
+        ('reaching_node', 'qd_max', [1.0] * 5),
+        ('reaching_node', 'hand', 'both'),
+        ('reaching_node', 'unity_to_base', [1, 0, 0, 0, 1, 0, 0, 0, 1]),
+        ('manipulating_node', 'rate', 'fast'),
+        ('grasping_node', 'force', 300),
+        ('gesture_mode_node', 'hold_time', -1.0),
+        ('reaching_node', 'c_1', 0.9),
+    ],
+)
 def test_bad_values_name_the_parameter(node, key, value):
     with pytest.raises(ParamError) as e:
         validate(cp.NODE_SPECS[node](), {key: value})

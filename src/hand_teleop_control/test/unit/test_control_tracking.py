@@ -1,15 +1,16 @@
 """Closing the loop on the measured pose (control_laws.ArmController): limited cycles and an arm
 that does not execute its commands must not lose hand displacement; the reference stays on its
 leash. The arm is test/unit/arm_sim.ArmSim with a configurable execution shortfall."""
+
 import dataclasses
 
 import numpy as np
 import pytest
+from arm_sim import ArmSim, left_hand
 
 from hand_teleop_control import safety
 from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_control.control_params import shipped_arm_config
-from arm_sim import ArmSim, left_hand
 
 R_CFG = shipped_arm_config(REACHING)
 
@@ -34,6 +35,7 @@ def stroke(v_unity, t_stop, grab=1.0):
     def fn(t):
         tt = min(t, t_stop)
         return left_hand(np.array([0.0, 0.2, 0.0]) + v * tt, grab=grab, stamp=100.0 + t)
+
     return fn
 
 
@@ -58,25 +60,26 @@ def ideal_6cm():
 @pytest.mark.parametrize('fraction', [0.7, 0.85])
 def test_execution_shortfall_is_made_up(fraction):
     # 6 cm forward (base_link +x) at 0.1 m/s; the arm executes only `fraction` of each command.
-    assert travel(SlowArm(R_CFG, fraction), 1.6, stroke([0.0, 0.0, 0.1], 0.6)) == \
-        pytest.approx(ideal_6cm(), abs=0.001)
+    assert travel(SlowArm(R_CFG, fraction), 1.6, stroke([0.0, 0.0, 0.1], 0.6)) == pytest.approx(ideal_6cm(), abs=0.001)
     # The same arm with the correction off loses about (1 - fraction) of the stroke (the old law).
     cfg = dataclasses.replace(R_CFG, tracking_gain=0.0)
-    assert travel(SlowArm(cfg, fraction), 1.6, stroke([0.0, 0.0, 0.1], 0.6)) < \
-        ideal_6cm() * (1.0 - 0.5 * (1.0 - fraction))
+    assert travel(SlowArm(cfg, fraction), 1.6, stroke([0.0, 0.0, 0.1], 0.6)) < ideal_6cm() * (
+        1.0 - 0.5 * (1.0 - fraction)
+    )
 
 
 def test_velocity_limited_cycles_keep_the_displacement():
     # The hand is faster than the joint speed limit allows: the limiter scales the commands down;
     # the part it holds back stays pending, so the arm still ends where the hand put it.
-    cfg = dataclasses.replace(R_CFG, limits=safety.Limits(qd_max=(0.15,) * 6, a_max=(3.0,) * 6,
-                                                       w_stop=0.002, w_slow=0.01))
+    cfg = dataclasses.replace(
+        R_CFG, limits=safety.Limits(qd_max=(0.15,) * 6, a_max=(3.0,) * 6, w_stop=0.002, w_slow=0.01)
+    )
     sim = ArmSim(cfg)
-    d = travel(sim, 2.0, stroke([0.0, 0.0, 0.1], 0.4))          # 4 cm at 0.1 m/s
+    d = travel(sim, 2.0, stroke([0.0, 0.0, 0.1], 0.4))  # 4 cm at 0.1 m/s
     assert any('velocity_limit' in c.events for _, c in sim.commands)
     assert all(np.max(np.abs(c.velocities)) <= 0.15 + 1e-9 for _, c in sim.commands)
     free = travel(ArmSim(R_CFG), 2.0, stroke([0.0, 0.0, 0.1], 0.4))
-    assert d == pytest.approx(free, abs=0.002)          # the open-loop law: ~1.5 cm short
+    assert d == pytest.approx(free, abs=0.002)  # the open-loop law: ~1.5 cm short
 
 
 def test_stale_joint_states_pause_then_catch_up():
@@ -84,10 +87,10 @@ def test_stale_joint_states_pause_then_catch_up():
     x0 = sim.tool()[0, 3]
     fn = stroke([0.0, 0.0, 0.1], 0.6)
     sim.run(0.3, fn, 0.009)
-    sim.joint_states_fresh = False            # joint_states stop for 0.15 s mid-stroke
+    sim.joint_states_fresh = False  # joint_states stop for 0.15 s mid-stroke
     sim.run(0.15, fn, 0.009)
     stale = [c for t, c in sim.commands if t > 0.3]
-    assert stale and all('stale_joint_states' in c.events for c in stale)   # braking to rest at a_max
+    assert stale and all('stale_joint_states' in c.events for c in stale)  # braking to rest at a_max
     assert not np.any(stale[-1].velocities)
     sim.joint_states_fresh = True
     sim.run(1.15, fn, 0.009)
@@ -108,7 +111,7 @@ def test_reference_stays_on_its_leash():
     # hand motion, no more: no jump
     sim.fraction = 1.0
     x0 = sim.tool()[0, 3]
-    sim.run(1.0, lambda t: left_hand([0.0, 0.2, 0.1], stamp=100.0 + t), 0.009)   # hand still
+    sim.run(1.0, lambda t: left_hand([0.0, 0.2, 0.1], stamp=100.0 + t), 0.009)  # hand still
     assert 0.005 < sim.tool()[0, 3] - x0 <= 0.0205
 
 
@@ -128,7 +131,7 @@ def test_manipulating_rotation_shortfall_is_made_up():
     from hand_teleop_kinematics import so3
 
     def fn(t):
-        a = 0.5 * min(t, 0.6)                               # 0.3 rad about Unity up
+        a = 0.5 * min(t, 0.6)  # 0.3 rad about Unity up
         d = (np.sin(a), 0.0, np.cos(a))
         return left_hand([0.0, 0.2, 0.0], grab=0.0, direction=d, stamp=1.0 + t)
 
@@ -136,13 +139,14 @@ def test_manipulating_rotation_shortfall_is_made_up():
         R0 = sim.tool()[:3, :3]
         sim.run(1.8, fn, 0.009)
         return so3.log(sim.tool()[:3, :3] @ R0.T)
+
     cfg = shipped_arm_config(MANIPULATING)
     # the ideal arm without prediction: with it, the turn stopping dead is braked past by up to
     # REST_ROTATION_ERROR, which is then left alone (the other side of the dead band)
     ideal = turn(ArmSim(dataclasses.replace(cfg, prediction_time=0.0)))
     np.testing.assert_allclose(ideal, [0.0, 0.0, -0.3], atol=0.02)
     for c in (cfg, dataclasses.replace(cfg, prediction_time=0.0)):
-        np.testing.assert_allclose(turn(SlowArm(c, 0.8)), ideal, atol=0.007)   # REST_ROTATION_ERROR 0.005
+        np.testing.assert_allclose(turn(SlowArm(c, 0.8)), ideal, atol=0.007)  # REST_ROTATION_ERROR 0.005
     open_loop = turn(SlowArm(dataclasses.replace(cfg, tracking_gain=0.0), 0.8))
     assert abs(open_loop[2] - ideal[2]) > 0.03
 
@@ -151,7 +155,7 @@ def test_tracking_config_validation():
     with pytest.raises(ValueError):
         dataclasses.replace(R_CFG, tracking_gain=-1.0)
     with pytest.raises(ValueError):
-        dataclasses.replace(R_CFG, tracking_gain=200.0)          # gain * dt > 1: more than a dead-beat step
+        dataclasses.replace(R_CFG, tracking_gain=200.0)  # gain * dt > 1: more than a dead-beat step
     with pytest.raises(ValueError):
         dataclasses.replace(R_CFG, max_tracking_error=0.0)
 
@@ -180,6 +184,7 @@ def test_burst_of_late_frames_is_made_up():
                 self._step()
 
     from hand_teleop_control.hand_mapping import map_hand
+
     fn = stroke([0.0, 0.0, 0.1], 0.6)
     sim = BurstArm(R_CFG)
     x0 = sim.tool()[0, 3]
@@ -210,6 +215,7 @@ def test_old_joint_states_are_not_mistaken_for_a_shortfall():
                 self.commands.append((self.t, cmd))
                 self.qd = cmd.velocities
             self.next_tick = self.t + self.cfg.dt
+
     sim = LaggyArm(R_CFG)
     x0 = sim.tool()[0, 3]
     xs = []
@@ -217,5 +223,5 @@ def test_old_joint_states_are_not_mistaken_for_a_shortfall():
     for _ in range(16):
         sim.run(0.1, fn, 0.009)
         xs.append(sim.tool()[0, 3] - x0)
-    assert max(xs) < ideal_6cm() + 0.002          # without: ~4 mm overshoot here
+    assert max(xs) < ideal_6cm() + 0.002  # without: ~4 mm overshoot here
     assert xs[-1] == pytest.approx(ideal_6cm(), abs=0.003)

@@ -1,5 +1,6 @@
 """Every status event name the control package emits is declared in hand_teleop_common.vocabulary
 (the categories teleop_status counts and the console colours are built from those names)."""
+
 import ast
 import glob
 import os
@@ -7,8 +8,10 @@ import os
 from hand_teleop_common import vocabulary as V
 
 PKG = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..')
-SOURCES = sorted(glob.glob(os.path.join(PKG, 'src', 'hand_teleop_control', '**', '*.py'), recursive=True)
-                 + glob.glob(os.path.join(PKG, 'nodes', '*.py')))
+SOURCES = sorted(
+    glob.glob(os.path.join(PKG, 'src', 'hand_teleop_control', '**', '*.py'), recursive=True)
+    + glob.glob(os.path.join(PKG, 'nodes', '*.py'))
+)
 PREFIXES = (V.IK_EVENT_PREFIX, V.GRIPPER_COMMAND_PREFIX)
 
 
@@ -43,8 +46,13 @@ def emitted_event_names(tree):
         elif isinstance(node, ast.Subscript) and _name(node.value) == 'events':
             names.update(_strings(node.slice))
         elif isinstance(node, ast.FunctionDef) and node.name.startswith('_reason'):
-            names.update(s for r in ast.walk(node) if isinstance(r, ast.Return) and r.value is not None
-                         for s in _strings(r.value) if s)
+            names.update(
+                s
+                for r in ast.walk(node)
+                if isinstance(r, ast.Return) and r.value is not None
+                for s in _strings(r.value)
+                if s
+            )
     return names
 
 

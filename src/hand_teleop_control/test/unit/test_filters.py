@@ -1,13 +1,14 @@
 """One-Euro filters: pass-through switch, jitter reduction, low lag on fast motion, robustness."""
+
 import math
 
 import numpy as np
 import pytest
 
-from hand_teleop_kinematics import so3
 from hand_teleop_control.filters import OneEuroParams, OneEuroPosition, OneEuroRotation, smoothing_factor
+from hand_teleop_kinematics import so3
 
-RATE = 100.0     # Hz, Leap-like frame rate
+RATE = 100.0  # Hz, Leap-like frame rate
 POS = OneEuroParams(min_cutoff=2.0, beta=40.0, d_cutoff=1.0)
 ROT = OneEuroParams(min_cutoff=2.0, beta=4.0, d_cutoff=1.0)
 
@@ -34,7 +35,7 @@ def test_jitter_at_rest_is_reduced():
     f = OneEuroPosition(POS)
     raw, out = [], []
     for i in range(400):
-        x = np.array([0.1, 0.2, 0.3]) + rng.normal(scale=0.001, size=3)     # 1 mm noise
+        x = np.array([0.1, 0.2, 0.3]) + rng.normal(scale=0.001, size=3)  # 1 mm noise
         raw.append(x)
         out.append(f(x, i / RATE))
     raw, out = np.array(raw[100:]), np.array(out[100:])
@@ -51,8 +52,8 @@ def test_fast_motion_lags_little():
         t = i / RATE
         y = f(v * t, t)
         err = np.linalg.norm(y - v * t)
-    ma_lag = 0.5 * (40 - 1) / RATE * 0.5      # moving average of 40 samples lags 19.5 frames
-    assert err < 0.01                          # < 10 mm (~20 ms at 0.5 m/s)
+    ma_lag = 0.5 * (40 - 1) / RATE * 0.5  # moving average of 40 samples lags 19.5 frames
+    assert err < 0.01  # < 10 mm (~20 ms at 0.5 m/s)
     assert err < 0.15 * ma_lag
 
 
@@ -69,9 +70,9 @@ def test_timestamps_and_reset():
     f = OneEuroPosition(POS)
     f(np.zeros(3), 1.0)
     y1 = f(np.array([0.01, 0, 0]), 1.01)
-    np.testing.assert_array_equal(f(np.array([1.0, 0, 0]), 1.01), y1)     # same stamp: ignored
-    np.testing.assert_array_equal(f(np.array([1.0, 0, 0]), 1.0), y1)      # older stamp: ignored
-    np.testing.assert_array_equal(f(np.array([2.0, 0, 0]), 5.0), [2.0, 0, 0])   # gap: restart
+    np.testing.assert_array_equal(f(np.array([1.0, 0, 0]), 1.01), y1)  # same stamp: ignored
+    np.testing.assert_array_equal(f(np.array([1.0, 0, 0]), 1.0), y1)  # older stamp: ignored
+    np.testing.assert_array_equal(f(np.array([2.0, 0, 0]), 5.0), [2.0, 0, 0])  # gap: restart
     with pytest.raises(ValueError):
         f(np.array([math.nan, 0, 0]), 6.0)
     with pytest.raises(ValueError):
@@ -80,8 +81,7 @@ def test_timestamps_and_reset():
     np.testing.assert_array_equal(f(np.array([3.0, 0, 0]), 0.0), [3.0, 0, 0])
 
 
-@pytest.mark.parametrize('kw', [dict(min_cutoff=0.0), dict(beta=-1.0), dict(d_cutoff=math.nan),
-                                dict(reset_after=0.0)])
+@pytest.mark.parametrize('kw', [dict(min_cutoff=0.0), dict(beta=-1.0), dict(d_cutoff=math.nan), dict(reset_after=0.0)])
 def test_bad_params(kw):
     with pytest.raises(ValueError):
         OneEuroParams(**kw)

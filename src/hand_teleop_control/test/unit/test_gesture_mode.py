@@ -1,13 +1,13 @@
 """Unit tests of gesture_mode: the selector maps one hand of each Human_Orion frame, classifies it,
 and keeps why a frame gave no gesture."""
-import math
 
-from hand_teleop_msgs.msg import Human_Orion
+import math
 
 from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_control.gesture_mode import GestureModeSelector
 from hand_teleop_control.gestures import THUMBS_UP, GestureConfig
 from hand_teleop_control.hand_mapping import HandMapping
+from hand_teleop_msgs.msg import Human_Orion
 
 CFG = GestureConfig()
 
@@ -44,5 +44,5 @@ def test_absent_or_degenerate_hand_is_no_gesture_with_the_reason():
     bad = frame(0.95)
     bad.right_hand.palm_direction.z = 0.0
     assert sel.update(bad, 1.01) is None and sel.last_reject
-    assert sel.update(None, 1.02) is None and sel.last_reject      # a malformed message
+    assert sel.update(None, 1.02) is None and sel.last_reject  # a malformed message
     assert sel.mode is None

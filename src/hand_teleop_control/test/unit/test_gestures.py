@@ -1,5 +1,6 @@
 """Gesture mode classifier: thumbs-up -> reaching, open hand -> manipulating/grasping, with
 hysteresis and hold time; never on a fist or a half-open hand."""
+
 import math
 
 import numpy as np
@@ -61,16 +62,19 @@ def test_short_gesture_does_not_fire():
     assert modes == [] and modes2 == []
 
 
-@pytest.mark.parametrize('grab,pinch,roll', [
-    (1.0, 0.0, 0.0),      # fist, palm down
-    (1.0, 0.0, 180.0),    # fist, palm up
-    (1.0, 0.9, 90.0),     # fist turned thumb-side up, thumb on the index (pinching)
-    (0.5, 0.0, 90.0),     # half-open hand, thumb side up
-    (0.5, 0.0, 0.0),      # half-open hand, palm down
-    (0.3, 0.0, 0.0),      # slightly curled
-    (0.05, 0.8, 0.0),     # open but pinching
-    (0.95, 0.1, 50.0),    # thumbs-up pose tilted 40 deg away from up
-])
+@pytest.mark.parametrize(
+    'grab,pinch,roll',
+    [
+        (1.0, 0.0, 0.0),  # fist, palm down
+        (1.0, 0.0, 180.0),  # fist, palm up
+        (1.0, 0.9, 90.0),  # fist turned thumb-side up, thumb on the index (pinching)
+        (0.5, 0.0, 90.0),  # half-open hand, thumb side up
+        (0.5, 0.0, 0.0),  # half-open hand, palm down
+        (0.3, 0.0, 0.0),  # slightly curled
+        (0.05, 0.8, 0.0),  # open but pinching
+        (0.95, 0.1, 50.0),  # thumbs-up pose tilted 40 deg away from up
+    ],
+)
 def test_no_mode_from_fist_or_half_open(grab, pinch, roll):
     clf = GestureClassifier(CFG)
     modes, _ = feed(clf, lambda t: right_hand(grab, pinch, roll), 0.0, 2.0)
@@ -81,11 +85,11 @@ def test_angle_hysteresis():
     clf = GestureClassifier(CFG)
     feed(clf, lambda t: right_hand(0.95, 0.1, 90.0), 0.0, 0.1)
     assert clf.gesture == THUMBS_UP
-    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 30.0), 0.1, 0.1)     # 30 deg: between 25 and 35
+    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 30.0), 0.1, 0.1)  # 30 deg: between 25 and 35
     assert clf.gesture == THUMBS_UP
-    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 40.0), 0.2, 0.1)     # 40 deg: off
+    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 40.0), 0.2, 0.1)  # 40 deg: off
     assert clf.gesture is None
-    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 30.0), 0.3, 0.1)     # 30 deg again: stays off
+    feed(clf, lambda t: right_hand(0.95, 0.1, 90.0 - 30.0), 0.3, 0.1)  # 30 deg again: stays off
     assert clf.gesture is None
 
 
@@ -93,7 +97,7 @@ def test_grab_hysteresis_open_hand():
     clf = GestureClassifier(CFG)
     feed(clf, lambda t: right_hand(0.05, 0.0, 0.0), 0.0, 0.05)
     assert clf.gesture == OPEN_HAND
-    feed(clf, lambda t: right_hand(0.2, 0.0, 0.0), 0.05, 0.05)            # <= open_grab_off: still open
+    feed(clf, lambda t: right_hand(0.2, 0.0, 0.0), 0.05, 0.05)  # <= open_grab_off: still open
     assert clf.gesture == OPEN_HAND
     feed(clf, lambda t: right_hand(0.3, 0.0, 0.0), 0.1, 0.05)
     assert clf.gesture is None
@@ -124,9 +128,16 @@ def test_nan_time_and_degenerate_hand():
     assert clf.update(None, 0.0) is None and clf.mode is None
 
 
-@pytest.mark.parametrize('kw', [dict(thumbs_grab_on=0.5, thumbs_grab_off=0.6), dict(open_grab_on=0.3, open_grab_off=0.2),
-                                dict(thumb_up_on_angle=40.0, thumb_up_off_angle=30.0), dict(hold_time=-1.0),
-                                dict(open_grab_off=0.7)])
+@pytest.mark.parametrize(
+    'kw',
+    [
+        dict(thumbs_grab_on=0.5, thumbs_grab_off=0.6),
+        dict(open_grab_on=0.3, open_grab_off=0.2),
+        dict(thumb_up_on_angle=40.0, thumb_up_off_angle=30.0),
+        dict(hold_time=-1.0),
+        dict(open_grab_off=0.7),
+    ],
+)
 def test_config_validation(kw):
     with pytest.raises(ValueError):
         GestureConfig(**kw)

@@ -1,5 +1,6 @@
 """Unit tests of grasp_policy: which hand frames and console commands reach the gripper (the hand
 driving rule, the open/close/activate/reset registers, the events)."""
+
 import pytest
 
 from hand_teleop_control.control_laws import GraspConfig, GraspController
@@ -42,16 +43,20 @@ def test_console_commands_when_the_hand_does_not_drive(policy):
     assert (regs['rPRA'], regs['rPRB'], regs['rPRC']) == (CFG.position_max,) * 3
     assert (regs['rSPA'], regs['rSPB'], regs['rSPC']) == (COMMAND_SPEED,) * 3
     assert (regs['rFRA'], regs['rFRB'], regs['rFRC']) == (CFG.force,) * 3
-    regs = policy.on_command('activate', 'idle', False, 0.2)       # keeps the position request
+    regs = policy.on_command('activate', 'idle', False, 0.2)  # keeps the position request
     assert (regs['rACT'], regs['rGTO'], regs['rPRA']) == (1, 1, CFG.position_max)
     assert policy.on_command('open', 'idle', False, 0.3)['rPRA'] == 0
     assert policy.on_command('reset', 'idle', False, 0.4) == {k: 0 for k in COMMAND_FIELDS}
     assert policy.last_gripper_command == CommandOutcome('reset', True)
     assert policy.on_command('explode', 'idle', False, 0.5) is None
     assert policy.last_gripper_command == CommandOutcome('explode', False, 'unknown')
-    assert policy.take_events() == {'gripper_command_activate': 2, 'gripper_command_close': 1,
-                                    'gripper_command_open': 1, 'gripper_command_reset': 1,
-                                    'gripper_command_unknown': 1}
+    assert policy.take_events() == {
+        'gripper_command_activate': 2,
+        'gripper_command_close': 1,
+        'gripper_command_open': 1,
+        'gripper_command_reset': 1,
+        'gripper_command_unknown': 1,
+    }
 
 
 def test_open_close_refused_while_the_hand_drives(policy):

@@ -1,21 +1,38 @@
 """Hand mapping: Unity world frame -> base_link, the paper's H, and rejection of degenerate input."""
+
 import math
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from hand_teleop_control.hand_mapping import (UNITY2ROS, UNITY_SWAP_YZ, HandMapping, HandSample, InvalidHand,
-                                              check_unity_to_base, from_msg, hand_of, map_hand)
+from hand_teleop_control.hand_mapping import (
+    UNITY2ROS,
+    UNITY_SWAP_YZ,
+    HandMapping,
+    HandSample,
+    InvalidHand,
+    check_unity_to_base,
+    from_msg,
+    hand_of,
+    map_hand,
+)
 
 M_DEFAULT = HandMapping()
 
 
 def sample(side='left', pos=(0.0, 0.2, 0.1), normal=(0.0, -1.0, 0.0), direction=(0.0, 0.0, 1.0), **kw):
     """Unity frame: palm down (normal -y), fingers forward (+z)."""
-    return HandSample(side=side, is_present=kw.pop('present', True), grab_strength=kw.pop('grab', 0.5),
-                      pinch_strength=kw.pop('pinch', 0.0), palm_position=np.array(pos, float),
-                      palm_normal=np.array(normal, float), palm_direction=np.array(direction, float), **kw)
+    return HandSample(
+        side=side,
+        is_present=kw.pop('present', True),
+        grab_strength=kw.pop('grab', 0.5),
+        pinch_strength=kw.pop('pinch', 0.0),
+        palm_position=np.array(pos, float),
+        palm_normal=np.array(normal, float),
+        palm_direction=np.array(direction, float),
+        **kw,
+    )
 
 
 def test_default_mapping_axes():
@@ -31,12 +48,15 @@ def test_scale_and_custom_matrix():
     np.testing.assert_allclose(h.position, [0.2, 0.6, 0.4], atol=1e-12)
 
 
-@pytest.mark.parametrize('bad,why', [
-    ([1, 0, 0, 0, 1, 0, 0, 0, 1], 'det'),
-    ([1, 0, 0, 0, 1, 0, 0, 0, 2], 'orthonormal'),
-    ([float('nan')] * 9, 'finite'),
-    ([1, 0, 0], '9 numbers'),
-])
+@pytest.mark.parametrize(
+    'bad,why',
+    [
+        ([1, 0, 0, 0, 1, 0, 0, 0, 1], 'det'),
+        ([1, 0, 0, 0, 1, 0, 0, 0, 2], 'orthonormal'),
+        ([float('nan')] * 9, 'finite'),
+        ([1, 0, 0], '9 numbers'),
+    ],
+)
 def test_matrix_validation(bad, why):
     err = check_unity_to_base(bad)
     assert err is not None and why in err
@@ -54,8 +74,8 @@ def test_matrix_validation_accepts_conventions():
 def test_left_hand_H_thumb_points_to_the_thumb():
     # Left hand, palm down, fingers forward: the thumb is on the operator's right = base_link -y.
     h = map_hand(sample('left'), M_DEFAULT)
-    np.testing.assert_allclose(h.H[:, 0], [0, 0, -1], atol=1e-12)    # normal down
-    np.testing.assert_allclose(h.H[:, 1], [1, 0, 0], atol=1e-12)     # direction forward
+    np.testing.assert_allclose(h.H[:, 0], [0, 0, -1], atol=1e-12)  # normal down
+    np.testing.assert_allclose(h.H[:, 1], [1, 0, 0], atol=1e-12)  # direction forward
     np.testing.assert_allclose(h.thumb_direction, [0, -1, 0], atol=1e-12)
     np.testing.assert_allclose(h.H[:, 2], np.cross(h.H[:, 0], h.H[:, 1]), atol=1e-12)
     assert np.linalg.det(h.H) == pytest.approx(1.0)
@@ -63,7 +83,7 @@ def test_left_hand_H_thumb_points_to_the_thumb():
 
 def test_right_hand_is_the_mirror():
     h = map_hand(sample('right'), M_DEFAULT)
-    np.testing.assert_allclose(h.thumb_direction, [0, 1, 0], atol=1e-12)   # operator's left
+    np.testing.assert_allclose(h.thumb_direction, [0, 1, 0], atol=1e-12)  # operator's left
     assert np.linalg.det(h.H) == pytest.approx(-1.0)
     assert np.linalg.det(h.rotation) == pytest.approx(1.0)
 
@@ -80,26 +100,29 @@ def test_T_same_for_H_and_proper_rotation():
 
 def test_reorthonormalised_keeps_direction():
     n = np.array([0.0, -1.0, 0.1])
-    n = n / np.linalg.norm(n)      # ~5.7 deg off perpendicular
+    n = n / np.linalg.norm(n)  # ~5.7 deg off perpendicular
     h = map_hand(sample(normal=n), M_DEFAULT)
     np.testing.assert_allclose(h.H.T @ h.H, np.eye(3), atol=1e-12)
     np.testing.assert_allclose(h.H[:, 1], [1, 0, 0], atol=1e-12)
 
 
-@pytest.mark.parametrize('kw,reason', [
-    (dict(normal=(float('nan'), -1, 0)), 'not finite'),
-    (dict(direction=(0, 0, float('inf'))), 'not finite'),
-    (dict(pos=(0, float('nan'), 0)), 'palm position'),
-    (dict(pos=(0, float('inf'), 0)), 'palm position'),
-    (dict(normal=(0, 0, 0)), 'zero'),
-    (dict(direction=(0, 0, 1.2)), 'not a unit'),
-    (dict(normal=(0, -0.5, 0)), 'not a unit'),
-    (dict(normal=(0, -0.6, 0.8)), 'perpendicular'),
-    (dict(grab=float('nan')), 'grab_strength'),
-    (dict(pinch=2.0), 'pinch_strength'),
-    (dict(present=False), 'not present'),
-    (dict(side='middle'), 'side'),
-])
+@pytest.mark.parametrize(
+    'kw,reason',
+    [
+        (dict(normal=(float('nan'), -1, 0)), 'not finite'),
+        (dict(direction=(0, 0, float('inf'))), 'not finite'),
+        (dict(pos=(0, float('nan'), 0)), 'palm position'),
+        (dict(pos=(0, float('inf'), 0)), 'palm position'),
+        (dict(normal=(0, 0, 0)), 'zero'),
+        (dict(direction=(0, 0, 1.2)), 'not a unit'),
+        (dict(normal=(0, -0.5, 0)), 'not a unit'),
+        (dict(normal=(0, -0.6, 0.8)), 'perpendicular'),
+        (dict(grab=float('nan')), 'grab_strength'),
+        (dict(pinch=2.0), 'pinch_strength'),
+        (dict(present=False), 'not present'),
+        (dict(side='middle'), 'side'),
+    ],
+)
 def test_degenerate_input_rejected_with_reason(kw, reason):
     with pytest.raises(InvalidHand) as e:
         map_hand(sample(**kw), M_DEFAULT)
@@ -112,11 +135,24 @@ def test_strengths_clipped():
 
 
 def _fake_hand(**kw):
-    v = lambda x, y, z: SimpleNamespace(x=x, y=y, z=z)
-    d = dict(header=SimpleNamespace(stamp=SimpleNamespace(secs=3, nsecs=500000000)), lmc_hand_id=7,
-             is_present=True, grab_strength=0.9, pinch_strength=0.1, palm_velocity=[0.1, 0.0, 0.0],
-             palm_center=v(0.1, 0.2, 0.3), palm_width=0.08, sphere_radius=0.05, confidence=1.0,
-             time_visible=2.0, palm_normal=v(0, -1, 0), palm_direction=v(0, 0, 1))
+    def v(x, y, z):
+        return SimpleNamespace(x=x, y=y, z=z)
+
+    d = dict(
+        header=SimpleNamespace(stamp=SimpleNamespace(secs=3, nsecs=500000000)),
+        lmc_hand_id=7,
+        is_present=True,
+        grab_strength=0.9,
+        pinch_strength=0.1,
+        palm_velocity=[0.1, 0.0, 0.0],
+        palm_center=v(0.1, 0.2, 0.3),
+        palm_width=0.08,
+        sphere_radius=0.05,
+        confidence=1.0,
+        time_visible=2.0,
+        palm_normal=v(0, -1, 0),
+        palm_direction=v(0, 0, 1),
+    )
     d.update(kw)
     return SimpleNamespace(**d)
 
@@ -132,6 +168,7 @@ def test_from_msg_duck_typed():
 
 def test_from_real_message_and_hand_of():
     from hand_teleop_msgs.msg import Human_Orion
+
     m = Human_Orion()
     m.left_hand.is_present = True
     m.left_hand.palm_center.z = 0.25

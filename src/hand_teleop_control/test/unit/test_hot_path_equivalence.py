@@ -2,13 +2,14 @@
 with the versions they replaced (session 1's code, kept below; the Jacobian's generic DH chain
 stays in the module) over randomized input: so3 exactly, the filter and Jacobian to round-off
 (numpy's 3x3 products sum in another order)."""
+
 import math
 
 import numpy as np
 
+from hand_teleop_control.filters import OneEuroParams, OneEuroRotation, smoothing_factor
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as K
-from hand_teleop_control.filters import OneEuroParams, OneEuroRotation, smoothing_factor
 
 
 # ---- the numpy versions as they were (session 1) ------------------------------------------------
@@ -20,9 +21,13 @@ def ref_exp(rv):
     else:
         th = math.sqrt(th2)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    return np.array([[1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y],
-                     [b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x],
-                     [b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)]])
+    return np.array(
+        [
+            [1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y],
+            [b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x],
+            [b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)],
+        ]
+    )
 
 
 def ref_log(R):
@@ -92,7 +97,7 @@ def test_exp_log_renormalize_match_numpy():
         np.testing.assert_array_equal(so3.log(R), ref_log(R))
         Rd = R + rng.normal(scale=1e-9, size=(3, 3))
         np.testing.assert_array_equal(so3.renormalize(Rd), ref_renormalize(Rd))
-    for th in (math.pi, math.pi - 5e-5, 1e-7, 0.0):      # near-pi and near-zero branches
+    for th in (math.pi, math.pi - 5e-5, 1e-7, 0.0):  # near-pi and near-zero branches
         R = so3.exp([0.0, th, 0.0])
         np.testing.assert_array_equal(so3.log(R), ref_log(R))
         np.testing.assert_array_equal(so3.log(R.tolist()), ref_log(R))
@@ -102,13 +107,17 @@ def test_exp_log_renormalize_match_numpy():
 def test_rotation_filter_matches_numpy_version():
     rng = np.random.default_rng(12)
     for case in range(40):
-        p = OneEuroParams(min_cutoff=rng.uniform(0.5, 5.0), beta=rng.uniform(0.0, 10.0),
-                          d_cutoff=rng.uniform(0.5, 3.0), reset_after=0.5)
+        p = OneEuroParams(
+            min_cutoff=rng.uniform(0.5, 5.0),
+            beta=rng.uniform(0.0, 10.0),
+            d_cutoff=rng.uniform(0.5, 3.0),
+            reset_after=0.5,
+        )
         new, ref = OneEuroRotation(p), RefOneEuroRotation(p)
         R, t = random_rotation(rng), 0.0
         for k in range(300):
             R = R @ so3.exp(rng.normal(scale=rng.choice([0.001, 0.05, 0.5]), size=3))
-            t += float(rng.choice([0.009, 0.0, -0.002, 0.02, 0.7]))   # repeats, reorders, gaps
+            t += float(rng.choice([0.009, 0.0, -0.002, 0.02, 0.7]))  # repeats, reorders, gaps
             a, b = new(R, t), ref(R, t)
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
 
@@ -171,28 +180,36 @@ def ref_inverse_nearest(T, q_ref, joint_limits=None):
 
 
 def _same_ik(a, b):
-    return a.status == b.status and a.branch == b.branch and \
-        ((a.q is None and b.q is None) or (a.q is not None and b.q is not None and np.array_equal(a.q, b.q)))
+    return (
+        a.status == b.status
+        and a.branch == b.branch
+        and ((a.q is None and b.q is None) or (a.q is not None and b.q is not None and np.array_equal(a.q, b.q)))
+    )
 
 
 def test_pruned_inverse_nearest_equals_selecting_from_all_branches():
     rng = np.random.default_rng(15)
-    limits = [None, ((-math.pi,) * 6, (math.pi,) * 6),
-              ((-2 * math.pi, -2 * math.pi, -math.pi, -2 * math.pi, -2 * math.pi, -2 * math.pi),
-               (2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)),
-              ((-1.0, -3.0, -2.5, -4.0, -1.0, -6.0), (1.0, 0.0, 2.5, 4.0, 3.0, 6.0))]
+    limits = [
+        None,
+        ((-math.pi,) * 6, (math.pi,) * 6),
+        (
+            (-2 * math.pi, -2 * math.pi, -math.pi, -2 * math.pi, -2 * math.pi, -2 * math.pi),
+            (2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi),
+        ),
+        ((-1.0, -3.0, -2.5, -4.0, -1.0, -6.0), (1.0, 0.0, 2.5, 4.0, 3.0, 6.0)),
+    ]
     for k in range(6000):
         q = rng.uniform(-2 * math.pi, 2 * math.pi, 6)
         kind = k % 5
         if kind == 1:
-            q[4] = rng.choice([0.0, math.pi]) + rng.normal(scale=1e-4)     # wrist near singular
+            q[4] = rng.choice([0.0, math.pi]) + rng.normal(scale=1e-4)  # wrist near singular
         elif kind == 2:
-            q[2] = rng.choice([0.0, math.pi]) + rng.normal(scale=1e-4)     # elbow near singular
-        elif kind == 3:                                                    # exactly singular: tied branches
+            q[2] = rng.choice([0.0, math.pi]) + rng.normal(scale=1e-4)  # elbow near singular
+        elif kind == 3:  # exactly singular: tied branches
             q[4 if k % 2 else 2] = 0.0
         T = K.forward(q)
         if k % 7 == 0:
-            T[:3, 3] *= rng.uniform(0.9, 1.6)                              # some out of reach
+            T[:3, 3] *= rng.uniform(0.9, 1.6)  # some out of reach
         near = q + rng.normal(scale=rng.choice([1e-3, 0.1, 1.0]), size=6)
         far = rng.uniform(-2 * math.pi, 2 * math.pi, 6)
         for q_ref in (near, far, q):

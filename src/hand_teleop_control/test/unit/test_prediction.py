@@ -3,24 +3,25 @@ steady speed is tracked without the lag of the filters and the frame spreading; 
 leaves the arm at its final pose; noise is not amplified; limits that drop motion do not make
 the lead's retraction shorten the stroke. Hands go through the nodes' One-Euro filters (the
 shipped defaults) unless said otherwise."""
+
 import dataclasses
 import math
 
 import numpy as np
 import pytest
+from arm_sim import ArmSim, left_hand
 
 from hand_teleop_control import control_params as cp
 from hand_teleop_control import safety
-from hand_teleop_kinematics import so3
-from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_control.control_laws import MANIPULATING, REACHING
 from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import MappedHand
-from arm_sim import ArmSim, left_hand
+from hand_teleop_kinematics import so3
+from hand_teleop_kinematics import ur5_kinematics as kin
 
 R_CFG = cp.shipped_arm_config(REACHING)
 OFF = dataclasses.replace(R_CFG, prediction_time=0.0)
-FRAME = 1.0 / 110.0        # s, Leap-like frame interval
+FRAME = 1.0 / 110.0  # s, Leap-like frame interval
 
 
 def defaults(name):
@@ -35,6 +36,7 @@ def filtered(sim):
     def post(mh, t):
         R = rot(mh.rotation, t)
         return MappedHand(mh.side, pos(mh.position, t), R, R, mh.grab_strength, mh.pinch_strength, mh.stamp)
+
     sim.post = post
     return sim
 
@@ -46,6 +48,7 @@ def forward_hand(s_of_t, noise=0.0, seed=3):
     def fn(t):
         n = rng.normal(0.0, noise, 3) if noise > 0.0 else 0.0
         return left_hand(np.array([0.0, 0.2, 0.0]) + np.array([0.0, 0.0, s_of_t(t)]) + n, stamp=100.0 + t)
+
     return fn
 
 
@@ -81,7 +84,7 @@ def test_steady_hand_is_tracked_without_lag():
     # (1.6 mm): what the acceleration limiter held back is within the braking share, not made up.
     lag_on, rms_on = lag_of(R_CFG)
     lag_off, rms_off = lag_of(OFF)
-    assert lag_off > 0.015                        # One-Euro + frame interval + limiter
+    assert lag_off > 0.015  # One-Euro + frame interval + limiter
     assert abs(lag_on) <= 0.004 and rms_on < 0.001
     assert rms_off > 4 * rms_on
 
@@ -89,7 +92,8 @@ def test_steady_hand_is_tracked_without_lag():
 def min_jerk(D, T, t0=0.2):
     def s(t):
         u = min(1.0, max(0.0, (t - t0) / T))
-        return D * (10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5)
+        return D * (10 * u**3 - 15 * u**4 + 6 * u**5)
+
     return s
 
 
@@ -97,12 +101,14 @@ def min_jerk(D, T, t0=0.2):
 def test_hand_that_stops_leaves_the_arm_at_its_final_pose(D, T):
     sim = filtered(ArmSim(R_CFG))
     tx = record(sim, T + 1.5, forward_hand(min_jerk(D, T)))
-    final = D - min_jerk(D, T)(FRAME)             # the first frame only anchors
-    assert tx[:, 1].max() - final < 0.001         # no overshoot beyond ~1 mm
-    assert abs(tx[-1, 1] - final) < 0.001         # rests at the hand's final pose
+    final = D - min_jerk(D, T)(FRAME)  # the first frame only anchors
+    assert tx[:, 1].max() - final < 0.001  # no overshoot beyond ~1 mm
+    assert abs(tx[-1, 1] - final) < 0.001  # rests at the hand's final pose
     assert np.all(np.abs(sim.commands[-1][1].velocities) < 1e-9)
-    acc = [np.max(np.abs(c1.velocities - c0.velocities)) / min(max(t1 - t0, 1e-4), R_CFG.dt)
-           for (t0, c0), (t1, c1) in zip(sim.commands, sim.commands[1:])]
+    acc = [
+        np.max(np.abs(c1.velocities - c0.velocities)) / min(max(t1 - t0, 1e-4), R_CFG.dt)
+        for (t0, c0), (t1, c1) in zip(sim.commands, sim.commands[1:])
+    ]
     assert max(acc) <= max(R_CFG.limits.a_max) + 1e-6
 
 
@@ -122,8 +128,10 @@ def test_stop_dead_keeps_the_hand_motion():
 def clipped(sim):
     """Cycles whose joint speed change reached the acceleration limit."""
     a = max(R_CFG.limits.a_max)
-    return sum(np.max(np.abs(c1.velocities - c0.velocities)) >= 0.999 * a * min(max(t1 - t0, 1e-4), R_CFG.dt)
-               for (t0, c0), (t1, c1) in zip(sim.commands, sim.commands[1:]))
+    return sum(
+        np.max(np.abs(c1.velocities - c0.velocities)) >= 0.999 * a * min(max(t1 - t0, 1e-4), R_CFG.dt)
+        for (t0, c0), (t1, c1) in zip(sim.commands, sim.commands[1:])
+    )
 
 
 @pytest.mark.parametrize('v', [0.0, 0.1])
@@ -158,9 +166,10 @@ def test_limit_dropped_lead_is_not_taken_back():
 
 def test_rotation_is_predicted_too():
     # Manipulating: the hand yaws at a steady rate; with prediction the tool follows with little lag.
-    W = 0.5                                     # rad/s (a faster ramp is acceleration-limited)
+    W = 0.5  # rad/s (a faster ramp is acceleration-limited)
+
     def fn(t):
-        a = steady(t, W, ramp=0.5)              # rad
+        a = steady(t, W, ramp=0.5)  # rad
         return left_hand([0.0, 0.2, 0.0], grab=0.0, direction=(math.sin(a), 0.0, math.cos(a)), stamp=1.0 + t)
 
     def lag(cfg):
@@ -174,6 +183,7 @@ def test_rotation_is_predicted_too():
         lags = np.arange(-0.02, 0.06, 0.001)
         err = [np.mean((a[sel] - np.array([steady(u - L, W, ramp=0.5) for u in t[sel]])) ** 2) for L in lags]
         return float(lags[int(np.argmin(err))])
+
     # at 0.5 rad/s the rotation filter alone lags ~40 ms (cutoff 2 + 4 * 0.5 Hz); the lead takes
     # prediction_time off the lag and never runs ahead
     cfg = cp.shipped_arm_config(MANIPULATING)

@@ -1,9 +1,11 @@
 """Tests of the control-path safety limits (hand_teleop_control.safety), including NaN/Inf input."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hand_teleop_control import safety as S
 
@@ -11,7 +13,6 @@ NAN, INF = float('nan'), float('inf')
 finite = st.floats(min_value=-50.0, max_value=50.0, allow_nan=False, allow_infinity=False)
 vec6 = st.lists(finite, min_size=6, max_size=6)
 BAD_VECTORS = [[NAN, 0, 0, 0, 0, 0], [0, 0, INF, 0, 0, 0], [0, 0, 0, 0, 0, -INF], None, 'abc', [], [[1, 2], [3]]]
-
 
 
 # ---- is_finite_vector ---------------------------------------------------------------------------
@@ -31,7 +32,7 @@ def test_scale_keeps_direction_and_limits_each_joint():
     np.testing.assert_allclose(out, qd * 0.5)
     lim = np.array([0.5, 10, 10, 10, 10, 10])
     out, scale = S.scale_joint_velocity(qd, lim)
-    assert scale == pytest.approx(0.5)           # joint 0 (1.0 > 0.5) is the tightest
+    assert scale == pytest.approx(0.5)  # joint 0 (1.0 > 0.5) is the tightest
     np.testing.assert_array_less(np.abs(out), lim + 1e-12)
 
 
@@ -83,13 +84,21 @@ def test_acceleration_limit_reaches_target_in_the_expected_number_of_steps():
     while not np.allclose(qd, target) and steps < 1000:
         qd = S.limit_acceleration(target, qd, 2.0, 0.01)
         steps += 1
-    assert steps == 50            # 1 rad/s at 2 rad/s^2 takes 0.5 s
+    assert steps == 50  # 1 rad/s at 2 rad/s^2 takes 0.5 s
 
 
-@pytest.mark.parametrize('args', [([NAN] * 6, [0] * 6, 1.0, 0.008), ([0] * 6, [INF] * 6, 1.0, 0.008),
-                                  ([1] * 6, [0] * 6, NAN, 0.008), ([1] * 6, [0] * 6, 1.0, 0.0),
-                                  ([1] * 6, [0] * 6, 1.0, NAN), ([1] * 6, [0] * 5, 1.0, 0.008),
-                                  ([1] * 6, [0] * 6, -1.0, 0.008)])
+@pytest.mark.parametrize(
+    'args',
+    [
+        ([NAN] * 6, [0] * 6, 1.0, 0.008),
+        ([0] * 6, [INF] * 6, 1.0, 0.008),
+        ([1] * 6, [0] * 6, NAN, 0.008),
+        ([1] * 6, [0] * 6, 1.0, 0.0),
+        ([1] * 6, [0] * 6, 1.0, NAN),
+        ([1] * 6, [0] * 5, 1.0, 0.008),
+        ([1] * 6, [0] * 6, -1.0, 0.008),
+    ],
+)
 def test_acceleration_limit_rejects_bad_input(args):
     out = S.limit_acceleration(*args)
     assert out.shape == (6,) and np.all(out == 0)
@@ -109,7 +118,7 @@ def test_margin_never_enters_the_band_and_allows_moving_away():
     qd = np.array([10.0, 1.0, 0, 0, 0, 0.0])
     out = S.joint_position_margin(q, qd, q_min, q_max, margin, dt)
     assert q[0] + out[0] * dt <= 0.9 + 1e-12
-    np.testing.assert_allclose(out, qd * 0.5)                # whole vector scaled, direction kept
+    np.testing.assert_allclose(out, qd * 0.5)  # whole vector scaled, direction kept
     # inside the band: moving towards the limit stops, moving away is untouched
     q_in = np.array([0.95, 0, 0, 0, 0, 0])
     assert np.all(S.joint_position_margin(q_in, [1.0, 0.5, 0, 0, 0, 0], q_min, q_max, margin, dt) == 0)
@@ -125,7 +134,7 @@ def test_margin_braking_distance_with_acceleration_limit():
     q = np.array([0.0] * 6)
     out = S.joint_position_margin(q, [3.0, 0, 0, 0, 0, 0], -1.0, 1.0, 0.1, 0.008, a_max=2.0)
     v = out[0]
-    assert (v + 2.0 * 0.008 / 2) ** 2 / (2 * 2.0) == pytest.approx(0.9)   # discrete braking distance
+    assert (v + 2.0 * 0.008 / 2) ** 2 / (2 * 2.0) == pytest.approx(0.9)  # discrete braking distance
     assert math.sqrt(2 * 2.0 * 0.9) - 0.01 < v < math.sqrt(2 * 2.0 * 0.9)
     # simulate: approach under the margin + acceleration limits never crosses the band
     qv, qd = 0.0, 0.0
@@ -134,7 +143,7 @@ def test_margin_braking_distance_with_acceleration_limit():
         qd = S.limit_acceleration(cmd, [qd] + [0] * 5, 2.0, 0.008)[0]
         qv += qd * 0.008
         assert qv <= 0.9 + 1e-9
-    assert qv > 0.85         # it does get close
+    assert qv > 0.85  # it does get close
 
 
 def test_margin_per_joint_limits_and_stationary():
@@ -145,13 +154,18 @@ def test_margin_per_joint_limits_and_stationary():
     np.testing.assert_array_equal(S.joint_position_margin([0] * 6, [0] * 6, lo, hi, 0.1, 0.008), np.zeros(6))
 
 
-@pytest.mark.parametrize('args', [([NAN] + [0] * 5, [1] * 6, -1, 1, 0.1, 0.01),
-                                  ([0] * 6, [INF] + [0] * 5, -1, 1, 0.1, 0.01),
-                                  ([0] * 6, [1] * 6, NAN, 1, 0.1, 0.01),
-                                  ([0] * 6, [1] * 6, -1, 1, NAN, 0.01),
-                                  ([0] * 6, [1] * 6, -1, 1, 0.1, 0.0),
-                                  ([0] * 6, [1] * 6, -1, 1, 1.5, 0.01),     # band covers the range
-                                  ([0] * 6, [1] * 6, -1, 1, -0.1, 0.01)])
+@pytest.mark.parametrize(
+    'args',
+    [
+        ([NAN] + [0] * 5, [1] * 6, -1, 1, 0.1, 0.01),
+        ([0] * 6, [INF] + [0] * 5, -1, 1, 0.1, 0.01),
+        ([0] * 6, [1] * 6, NAN, 1, 0.1, 0.01),
+        ([0] * 6, [1] * 6, -1, 1, NAN, 0.01),
+        ([0] * 6, [1] * 6, -1, 1, 0.1, 0.0),
+        ([0] * 6, [1] * 6, -1, 1, 1.5, 0.01),  # band covers the range
+        ([0] * 6, [1] * 6, -1, 1, -0.1, 0.01),
+    ],
+)
 def test_margin_rejects_bad_input(args):
     out = S.joint_position_margin(*args)
     assert out.shape == (6,) and np.all(out == 0)
@@ -164,7 +178,7 @@ def test_workspace_box_clamps_and_reports():
     p, hit = box.clamp([0.3, 0.1, 0.5])
     np.testing.assert_array_equal(p, [0.3, 0.1, 0.5])
     assert not hit and box.contains([0.3, 0.1, 0.5])
-    p, hit = box.clamp([0.3, 0.1, -0.2])           # below the table top
+    p, hit = box.clamp([0.3, 0.1, -0.2])  # below the table top
     np.testing.assert_array_equal(p, [0.3, 0.1, 0.02])
     assert hit and not box.contains([0.3, 0.1, -0.2])
     p, hit = box.clamp([2.0, -2.0, 3.0])
@@ -204,14 +218,24 @@ def test_singularity_scale_ramp():
     assert S.singularity_scale(1e-3, 1e-4, 1e-3) == 1.0
     assert S.singularity_scale(0.5, 1e-4, 1e-3) == 1.0
     assert S.singularity_scale(0.55e-3, 1e-4, 1e-3) == pytest.approx(0.5)
-    assert S.singularity_scale(0.325e-3, 1e-4, 1e-3) == pytest.approx(0.15625)   # smoothstep, C1 at the ends
+    assert S.singularity_scale(0.325e-3, 1e-4, 1e-3) == pytest.approx(0.15625)  # smoothstep, C1 at the ends
     ws = np.linspace(0, 2e-3, 201)
     f = [S.singularity_scale(w, 1e-4, 1e-3) for w in ws]
     assert all(b >= a for a, b in zip(f, f[1:])) and all(0 <= x <= 1 for x in f)
 
 
-@pytest.mark.parametrize('args', [(NAN, 1e-4, 1e-3), (INF, 1e-4, 1e-3), (0.5, NAN, 1e-3),
-                                  (0.5, 1e-3, 1e-4), (0.5, 1e-3, 1e-3), (None, 1e-4, 1e-3), (0.5, -1, 1)])
+@pytest.mark.parametrize(
+    'args',
+    [
+        (NAN, 1e-4, 1e-3),
+        (INF, 1e-4, 1e-3),
+        (0.5, NAN, 1e-3),
+        (0.5, 1e-3, 1e-4),
+        (0.5, 1e-3, 1e-3),
+        (None, 1e-4, 1e-3),
+        (0.5, -1, 1),
+    ],
+)
 def test_singularity_scale_rejects_bad_input(args):
     assert S.singularity_scale(*args) == 0.0
 
@@ -229,12 +253,20 @@ def test_decelerate_to_rest_within_acceleration_and_direction_kept():
             np.testing.assert_allclose(nxt / np.linalg.norm(nxt), qd / np.linalg.norm(qd))
         qd = nxt
         steps += 1
-    assert steps == math.ceil(1.0 / 2.0 / dt)     # joint 0 is the slowest to stop: 0.5 s
+    assert steps == math.ceil(1.0 / 2.0 / dt)  # joint 0 is the slowest to stop: 0.5 s
     np.testing.assert_array_equal(S.decelerate_to_rest(np.zeros(6), 2.0, dt), np.zeros(6))
 
 
-@pytest.mark.parametrize('args', [([NAN] * 6, 2.0, 0.008), ([1] * 6, NAN, 0.008), ([1] * 6, 0.0, 0.008),
-                                  ([1] * 6, 2.0, -0.008), ([1] * 6, [2.0] * 5, 0.008)])
+@pytest.mark.parametrize(
+    'args',
+    [
+        ([NAN] * 6, 2.0, 0.008),
+        ([1] * 6, NAN, 0.008),
+        ([1] * 6, 0.0, 0.008),
+        ([1] * 6, 2.0, -0.008),
+        ([1] * 6, [2.0] * 5, 0.008),
+    ],
+)
 def test_decelerate_rejects_bad_input(args):
     out = S.decelerate_to_rest(*args)
     assert out.shape == (6,) and np.all(out == 0)
@@ -243,16 +275,23 @@ def test_decelerate_rejects_bad_input(args):
 # ---- Limits and the combined pipeline ------------------------------------------------------------
 def test_limits_defaults_from_reference():
     lim = S.Limits()
-    assert lim.qd_max == (math.pi,) * 6                      # 180 deg/s, UR5 manual (URD-n yaml)
-    assert lim.a_max == (3.15, 3.15, 3.15, 3.2, 3.2, 3.2)    # kinetic MoveIt joint_limits.yaml
+    assert lim.qd_max == (math.pi,) * 6  # 180 deg/s, UR5 manual (URD-n yaml)
+    assert lim.a_max == (3.15, 3.15, 3.15, 3.2, 3.2, 3.2)  # kinetic MoveIt joint_limits.yaml
     assert lim.q_min[2] == -math.pi and lim.q_max[2] == math.pi
     assert lim.q_min[0] == -2 * math.pi and lim.q_max[5] == 2 * math.pi
 
 
-@pytest.mark.parametrize('kw, name', [(dict(qd_max=(1.0,) * 5), 'qd_max'), (dict(a_max=(0.0,) * 6), 'a_max'),
-                                      (dict(q_margin=-0.1), 'q_margin'), (dict(q_margin=4.0), 'q_min'),
-                                      (dict(w_stop=1e-3, w_slow=1e-4), 'w_stop'),
-                                      (dict(qd_max=(NAN,) * 6), 'qd_max')])
+@pytest.mark.parametrize(
+    'kw, name',
+    [
+        (dict(qd_max=(1.0,) * 5), 'qd_max'),
+        (dict(a_max=(0.0,) * 6), 'a_max'),
+        (dict(q_margin=-0.1), 'q_margin'),
+        (dict(q_margin=4.0), 'q_min'),
+        (dict(w_stop=1e-3, w_slow=1e-4), 'w_stop'),
+        (dict(qd_max=(NAN,) * 6), 'qd_max'),
+    ],
+)
 def test_limits_validation_names_the_field(kw, name):
     with pytest.raises(ValueError, match=name):
         S.Limits(**kw)

@@ -14,6 +14,7 @@ ur_description kinetic (see reference ur_controller.md §4). Gripper kinematics:
 s-model articulated macro (leap_and_robotiq.md §4.5). Frames: base_link is REP-103 aligned;
 `base` = base_link rotated pi about z (controller Base); `tool0` = all-zero TCP.
 """
+
 import math
 import os
 import sys
@@ -34,9 +35,17 @@ _UR5_LINKS = (
     ('wrist_2_link', 'wrist_3_link', (0, 0, _D5), (0, 0, 0), (0, 1, 0)),
 )
 # (joint, parent, child, xyz, rpy, axis, lower, upper, velocity, effort), limits from ur5_model
-UR5_JOINTS = tuple((name,) + link + tuple(limits) for name, link, *limits in zip(
-    ur5_model.JOINT_NAMES, _UR5_LINKS, ur5_model.POSITION_LOWER, ur5_model.POSITION_UPPER,
-    ur5_model.SPEED_LIMIT, ur5_model.EFFORT_LIMIT))
+UR5_JOINTS = tuple(
+    (name,) + link + tuple(limits)
+    for name, link, *limits in zip(
+        ur5_model.JOINT_NAMES,
+        _UR5_LINKS,
+        ur5_model.POSITION_LOWER,
+        ur5_model.POSITION_UPPER,
+        ur5_model.SPEED_LIMIT,
+        ur5_model.EFFORT_LIMIT,
+    )
+)
 
 # Inertial (URD-k cylinder_inertial): link -> (radius m, length m, origin xyz, origin rpy); masses from ur5_model
 _UR5_CYLINDERS = {
@@ -64,9 +73,9 @@ UR5_SHAPES = {
 
 # Robotiq 3F (articulated macro): palm -> finger link_0 mounts and the finger chain.
 PALM_MASS = 1.3
-PALM_BOX = (0.12, 0.09, 0.11)           # x, y, z size [m]
-PALM_BOX_ORIGIN = (0.0, -0.02, 0.0)     # palm spans y in [-0.065, 0.025]; finger bases at y = 0.0214
-TOOL0_TO_PALM = ((0, 0, 0.065), (PI / 2, 0, 0))   # palm +y along tool0 +z, palm x = tool0 x
+PALM_BOX = (0.12, 0.09, 0.11)  # x, y, z size [m]
+PALM_BOX_ORIGIN = (0.0, -0.02, 0.0)  # palm spans y in [-0.065, 0.025]; finger bases at y = 0.0214
+TOOL0_TO_PALM = ((0, 0, 0.065), (PI / 2, 0, 0))  # palm +y along tool0 +z, palm x = tool0 x
 FINGER_MOUNTS = (
     # (prefix, joint, type, xyz, rpy, lower, upper)
     ('finger_1_', 'palm_finger_1_joint', 'revolute', (-0.0455, 0.0214, 0.036), (0, 3.1416, -1.57), -0.1784, 0.192),
@@ -80,9 +89,9 @@ FINGER_JOINTS = (
     ('joint_3', 'link_2', 'link_3', (0.039, 0, 0), (0, 0, 0), -1.2217, -0.0523),
 )
 FINGER_LINK_MASS = {'link_0': 0.05, 'link_1': 0.15, 'link_2': 0.15, 'link_3': 0.05}
-FINGER_WIDTH = 0.022      # along the joint axis (link z) [m]
+FINGER_WIDTH = 0.022  # along the joint axis (link z) [m]
 FINGER_THICKNESS = 0.018  # across the phalanx (link y) [m]
-FINGER_FRICTION = 1.0     # rubber-like pads
+FINGER_FRICTION = 1.0  # rubber-like pads
 
 
 def _phalanx_box(link):
@@ -117,8 +126,10 @@ def _box_inertia(m, size):
 
 def _inertial(m, diag, xyz=(0, 0, 0), rpy=(0, 0, 0)):
     ixx, iyy, izz = diag
-    return (f'<inertial>{_origin(xyz, rpy)}<mass value="{m:.6g}"/>'
-            f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/></inertial>')
+    return (
+        f'<inertial>{_origin(xyz, rpy)}<mass value="{m:.6g}"/>'
+        f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/></inertial>'
+    )
 
 
 def _material(name, rgba):
@@ -131,8 +142,10 @@ def _vis_col(geom, xyz, rpy, material, collide=True, friction=None):
     if collide:
         out += f'<collision>{_origin(xyz, rpy)}<geometry>{geom}</geometry></collision>'
     if friction is not None:
-        out += (f'<contact><lateral_friction value="{friction}"/><rolling_friction value="0.0001"/>'
-                f'<spinning_friction value="0.001"/></contact>')
+        out += (
+            f'<contact><lateral_friction value="{friction}"/><rolling_friction value="0.0001"/>'
+            f'<spinning_friction value="0.001"/></contact>'
+        )
     return out
 
 
@@ -144,19 +157,28 @@ def _link(name, body=None, simulator_parts=True):
 
 
 def _fixed(name, parent, child, xyz, rpy):
-    return (f'  <joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{child}"/>'
-            f'{_origin(xyz, rpy)}</joint>\n')
+    return (
+        f'  <joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{child}"/>'
+        f'{_origin(xyz, rpy)}</joint>\n'
+    )
 
 
 def _revolute(name, parent, child, xyz, rpy, axis, lower, upper, velocity, effort):
-    return (f'  <joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
-            f'{_origin(xyz, rpy)}<axis xyz="{_f(axis)}"/>'
-            f'<limit lower="{lower:.6g}" upper="{upper:.6g}" velocity="{velocity:.6g}" effort="{effort:.6g}"/>'
-            f'<dynamics damping="0.0" friction="0.0"/></joint>\n')
+    return (
+        f'  <joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'{_origin(xyz, rpy)}<axis xyz="{_f(axis)}"/>'
+        f'<limit lower="{lower:.6g}" upper="{upper:.6g}" velocity="{velocity:.6g}" effort="{effort:.6g}"/>'
+        f'<dynamics damping="0.0" friction="0.0"/></joint>\n'
+    )
 
 
-def cell_urdf(table_height=0.75, table_size=(1.2, 1.0, 0.04), table_center_xy=(0.35, 0.0),
-              robot_xy=(0.0, 0.0), simulator_parts=True):
+def cell_urdf(
+    table_height=0.75,
+    table_size=(1.2, 1.0, 0.04),
+    table_center_xy=(0.35, 0.0),
+    robot_xy=(0.0, 0.0),
+    simulator_parts=True,
+):
     """Combined cell URDF string: world -> table, world -> base_link (on the table top) -> arm ->
     tool0 -> gripper. `table_height` [m] is the top surface height above the floor; the robot is
     bolted to the table top at `robot_xy` [m] (world frame). `simulator_parts=False` leaves out
@@ -164,29 +186,41 @@ def cell_urdf(table_height=0.75, table_size=(1.2, 1.0, 0.04), table_center_xy=(0
     joints, visuals, collisions and real inertials are identical, so TF is the same either way."""
     tx, ty, tz = table_size
     sp = simulator_parts
-    parts = ['<?xml version="1.0"?>\n<!-- generated by hand_teleop_description.urdf_gen; do not edit -->\n'
-             '<robot name="ur5_robotiq_cell">\n',
-             '  ' + _material('ur_blue', (0.35, 0.55, 0.8, 1)) + '\n',
-             '  ' + _material('ur_grey', (0.75, 0.75, 0.78, 1)) + '\n',
-             '  ' + _material('dark', (0.15, 0.15, 0.17, 1)) + '\n',
-             '  ' + _material('wood', (0.72, 0.58, 0.4, 1)) + '\n',
-             '  <link name="world"/>\n']
+    parts = [
+        '<?xml version="1.0"?>\n<!-- generated by hand_teleop_description.urdf_gen; do not edit -->\n'
+        '<robot name="ur5_robotiq_cell">\n',
+        '  ' + _material('ur_blue', (0.35, 0.55, 0.8, 1)) + '\n',
+        '  ' + _material('ur_grey', (0.75, 0.75, 0.78, 1)) + '\n',
+        '  ' + _material('dark', (0.15, 0.15, 0.17, 1)) + '\n',
+        '  ' + _material('wood', (0.72, 0.58, 0.4, 1)) + '\n',
+        '  <link name="world"/>\n',
+    ]
     # Table: top slab + four slim legs (visual only; slim so the software renderer, whose cost
     # grows with covered pixels, stays cheap).
-    table = _vis_col(f'<box size="{_f(table_size)}"/>', (0, 0, -tz / 2), (0, 0, 0), 'wood', friction=0.8 if sp else None)
+    table = _vis_col(
+        f'<box size="{_f(table_size)}"/>', (0, 0, -tz / 2), (0, 0, 0), 'wood', friction=0.8 if sp else None
+    )
     leg_h = table_height - tz
     for sx in (-1, 1):
         for sy in (-1, 1):
-            table += _vis_col(f'<box size="{_f((0.05, 0.05, leg_h))}"/>',
-                              (sx * (tx / 2 - 0.05), sy * (ty / 2 - 0.05), -tz - leg_h / 2), (0, 0, 0),
-                              'dark', collide=False)
+            table += _vis_col(
+                f'<box size="{_f((0.05, 0.05, leg_h))}"/>',
+                (sx * (tx / 2 - 0.05), sy * (ty / 2 - 0.05), -tz - leg_h / 2),
+                (0, 0, 0),
+                'dark',
+                collide=False,
+            )
     parts.append(_link('table', _inertial(50.0, (1, 1, 1)) + table))
-    parts.append(_fixed('world_table_joint', 'world', 'table', (table_center_xy[0], table_center_xy[1], table_height), (0, 0, 0)))
+    parts.append(
+        _fixed('world_table_joint', 'world', 'table', (table_center_xy[0], table_center_xy[1], table_height), (0, 0, 0))
+    )
     # UR5 arm.
-    parts.append(_fixed('world_base_link_joint', 'world', 'base_link', (robot_xy[0], robot_xy[1], table_height), (0, 0, 0)))
+    parts.append(
+        _fixed('world_base_link_joint', 'world', 'base_link', (robot_xy[0], robot_xy[1], table_height), (0, 0, 0))
+    )
     for link, (m, r, L, xyz, rpy) in UR5_INERTIA.items():
         body = _inertial(m, _cyl_inertia(m, r, L), xyz, rpy)
-        for (sr, sl, sxyz, srpy) in UR5_SHAPES[link]:
+        for sr, sl, sxyz, srpy in UR5_SHAPES[link]:
             mat = 'ur_grey' if link in ('base_link', 'wrist_3_link') else 'ur_blue'
             body += _vis_col(f'<cylinder radius="{sr}" length="{sl}"/>', sxyz, srpy, mat)
         parts.append(_link(link, body))
@@ -211,16 +245,18 @@ def cell_urdf(table_height=0.75, table_size=(1.2, 1.0, 0.04), table_center_xy=(0
             m = FINGER_LINK_MASS[link]
             size, bxyz, brpy = _phalanx_box(link)
             body = _inertial(m, _box_inertia(m, size), bxyz, brpy)
-            body += _vis_col(f'<box size="{_f(size)}"/>', bxyz, brpy, 'ur_grey',
-                            friction=FINGER_FRICTION if sp else None)
+            body += _vis_col(
+                f'<box size="{_f(size)}"/>', bxyz, brpy, 'ur_grey', friction=FINGER_FRICTION if sp else None
+            )
             parts.append(_link(prefix + link, body))
         if jtype == 'fixed':
             parts.append(_fixed(jname, 'palm', prefix + 'link_0', xyz, rpy))
         else:
             parts.append(_revolute(jname, 'palm', prefix + 'link_0', xyz, rpy, (0, 1, 0), lo, hi, 2.0, 10.0))
         for suffix, parent, child, jxyz, jrpy, jlo, jhi in FINGER_JOINTS:
-            parts.append(_revolute(prefix + suffix, prefix + parent, prefix + child, jxyz, jrpy, (0, 0, 1),
-                                   jlo, jhi, 2.0, 10.0))
+            parts.append(
+                _revolute(prefix + suffix, prefix + parent, prefix + child, jxyz, jrpy, (0, 0, 1), jlo, jhi, 2.0, 10.0)
+            )
     parts.append('</robot>\n')
     return ''.join(parts)
 
@@ -231,12 +267,14 @@ def canister_urdf(radius=0.033, height=0.115, mass=0.02, friction=0.8):
     ixx = mass * (radius * radius / 2.0 + height * height / 12.0)
     izz = mass * radius * radius
     geom = f'<cylinder radius="{radius:.6g}" length="{height:.6g}"/>'
-    return ('<?xml version="1.0"?>\n<!-- generated by hand_teleop_description.urdf_gen; do not edit -->\n'
-            '<robot name="canister">\n'
-            f'  {_material("aluminium", (0.82, 0.84, 0.86, 1))}\n'
-            f'  <link name="canister">{_inertial(mass, (ixx, ixx, izz))}'
-            f'{_vis_col(geom, (0, 0, 0), (0, 0, 0), "aluminium", friction=friction)}</link>\n'
-            '</robot>\n')
+    return (
+        '<?xml version="1.0"?>\n<!-- generated by hand_teleop_description.urdf_gen; do not edit -->\n'
+        '<robot name="canister">\n'
+        f'  {_material("aluminium", (0.82, 0.84, 0.86, 1))}\n'
+        f'  <link name="canister">{_inertial(mass, (ixx, ixx, izz))}'
+        f'{_vis_col(geom, (0, 0, 0), (0, 0, 0), "aluminium", friction=friction)}</link>\n'
+        '</robot>\n'
+    )
 
 
 def write_default_files(directory):

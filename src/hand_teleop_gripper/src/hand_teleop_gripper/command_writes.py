@@ -1,6 +1,7 @@
 """When gripper_driver_node writes which command (no ROS): a new command as soon as it arrives but
 never sooner than min_command_interval after the previous write; after a connection error, not
 before the next status tick; after a reconnect, the last written command again."""
+
 from hand_teleop_gripper import robotiq_registers as rq
 
 
@@ -11,12 +12,12 @@ def command_from_msg(msg):
 
 class CommandWrites:
     def __init__(self, min_interval, retry_delay):
-        self.min_interval = min_interval    # s between two writes
-        self.retry_delay = retry_delay      # s after a failed write (one status period)
-        self.last_written = None            # command dict last written successfully
+        self.min_interval = min_interval  # s between two writes
+        self.retry_delay = retry_delay  # s after a failed write (one status period)
+        self.last_written = None  # command dict last written successfully
         self.last_write_time = -1e9
         self.blocked_until = 0.0
-        self.resend = False                 # the last written command must be written again
+        self.resend = False  # the last written command must be written again
         self.connects_seen = 0
 
     def write_at(self):

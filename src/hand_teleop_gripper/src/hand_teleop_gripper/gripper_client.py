@@ -6,12 +6,13 @@ earlier, timed-out request is discarded). Connection errors close the socket; th
 reconnects, but not before the back-off delay has passed (calls in between fail fast with
 GripperConnectionError). Byte packing lives in modbus_tcp / robotiq_registers.
 """
+
 import socket
 import time
 
+from hand_teleop_common.backoff import Backoff
 from hand_teleop_gripper import modbus_tcp as mb
 from hand_teleop_gripper import robotiq_registers as rq
-from hand_teleop_common.backoff import Backoff
 
 
 class GripperConnectionError(ConnectionError):
@@ -24,8 +25,17 @@ class GripperTimeout(GripperConnectionError):
 
 
 class ModbusTcpClient:
-    def __init__(self, host, port=502, unit_id=rq.DEFAULT_UNIT_ID, timeout=0.2, connect_timeout=1.0,
-                 reconnect_min=0.1, reconnect_max=2.0, max_timeouts=3):
+    def __init__(
+        self,
+        host,
+        port=502,
+        unit_id=rq.DEFAULT_UNIT_ID,
+        timeout=0.2,
+        connect_timeout=1.0,
+        reconnect_min=0.1,
+        reconnect_max=2.0,
+        max_timeouts=3,
+    ):
         if timeout <= 0 or connect_timeout <= 0:
             raise ValueError('timeout and connect_timeout must be > 0')
         if not 0 <= unit_id <= 255:
@@ -38,7 +48,7 @@ class ModbusTcpClient:
         self._buf = b''
         self._tid = 0
         self.connects = 0
-        self.stale_replies = 0        # replies with an old transaction id that were skipped
+        self.stale_replies = 0  # replies with an old transaction id that were skipped
         self.max_timeouts = max(1, int(max_timeouts))
         self._timeouts_in_row = 0
         self.last_error = ''
@@ -75,8 +85,10 @@ class ModbusTcpClient:
             return
         wait = self._next_attempt - time.monotonic()
         if wait > 0:
-            raise GripperConnectionError('gripper %s:%d not connected (%s); next attempt in %.2f s'
-                                         % (self.host, self.port, self.last_error, wait))
+            raise GripperConnectionError(
+                'gripper %s:%d not connected (%s); next attempt in %.2f s'
+                % (self.host, self.port, self.last_error, wait)
+            )
         try:
             sock = socket.create_connection((self.host, self.port), timeout=self.connect_timeout)
         except OSError as e:
@@ -130,18 +142,24 @@ class ModbusTcpClient:
             self._buf += data
 
     def read_input_registers(self, address, count):
-        pdu = self.request(lambda tid, unit: mb.build_read_input_registers_request(tid, unit, address, count),
-                           mb.FC_READ_INPUT_REGISTERS)
+        pdu = self.request(
+            lambda tid, unit: mb.build_read_input_registers_request(tid, unit, address, count),
+            mb.FC_READ_INPUT_REGISTERS,
+        )
         return mb.parse_read_input_registers_response(pdu, expected_count=count)
 
     def write_multiple_registers(self, address, values):
         values = list(values)
-        pdu = self.request(lambda tid, unit: mb.build_write_multiple_registers_request(tid, unit, address, values),
-                           mb.FC_WRITE_MULTIPLE_REGISTERS)
+        pdu = self.request(
+            lambda tid, unit: mb.build_write_multiple_registers_request(tid, unit, address, values),
+            mb.FC_WRITE_MULTIPLE_REGISTERS,
+        )
         got_address, got_count = mb.parse_write_multiple_registers_response(pdu)
         if (got_address, got_count) != (address, len(values)):
-            raise mb.ModbusError('FC16 reply confirms %d registers at %d, wrote %d at %d'
-                                 % (got_count, got_address, len(values), address))
+            raise mb.ModbusError(
+                'FC16 reply confirms %d registers at %d, wrote %d at %d'
+                % (got_count, got_address, len(values), address)
+            )
 
 
 class RobotiqGripperClient(ModbusTcpClient):

@@ -12,6 +12,7 @@ Nothing is written before the first /SModelRobotOutput message arrives, so start
 does not reset an already-activated gripper (ros-industrial-attic/robotiq#7). After a reconnect
 the last command is written again.
 """
+
 import threading
 import time
 
@@ -41,15 +42,22 @@ class GripperDriverNode:
             rospy.logfatal('%s: refusing to start: %s', rospy.get_name(), text)
         if fatal:
             raise SystemExit(1)
-        self.client = RobotiqGripperClient(p.gripper_ip, p.gripper_port, unit_id=p.unit_id, timeout=p.timeout,
-                                           connect_timeout=p.connect_timeout, reconnect_min=p.reconnect_min,
-                                           reconnect_max=p.reconnect_max)
+        self.client = RobotiqGripperClient(
+            p.gripper_ip,
+            p.gripper_port,
+            unit_id=p.unit_id,
+            timeout=p.timeout,
+            connect_timeout=p.connect_timeout,
+            reconnect_min=p.reconnect_min,
+            reconnect_max=p.reconnect_max,
+        )
         self.pub = rospy.Publisher('SModelRobotInput', SModel_robot_input, queue_size=1)
         self._cond = threading.Condition()
-        self._latest = None          # newest message not yet written
+        self._latest = None  # newest message not yet written
         self.writes = CommandWrites(p.min_command_interval, 1.0 / p.status_rate)
-        self.sub = rospy.Subscriber('SModelRobotOutput', SModel_robot_output, self._on_command, queue_size=1,
-                                    tcp_nodelay=True)
+        self.sub = rospy.Subscriber(
+            'SModelRobotOutput', SModel_robot_output, self._on_command, queue_size=1, tcp_nodelay=True
+        )
 
     def _on_command(self, msg):
         with self._cond:
@@ -69,7 +77,7 @@ class GripperDriverNode:
         except GripperConnectionError as e:
             rospy.logerr_throttle(2.0, 'gripper command not written: %s', e)
             self.writes.write_failed(now)
-            with self._cond:               # keep it: written after the reconnect
+            with self._cond:  # keep it: written after the reconnect
                 if self._latest is None and msg is not None:
                     self._latest = msg
             return
@@ -95,8 +103,13 @@ class GripperDriverNode:
     def spin(self):
         period = 1.0 / self.p.status_rate
         next_read = time.monotonic()
-        rospy.loginfo('gripper driver: %s:%d unit %d, status at %.0f Hz', self.p.gripper_ip, self.p.gripper_port,
-                      self.p.unit_id, self.p.status_rate)
+        rospy.loginfo(
+            'gripper driver: %s:%d unit %d, status at %.0f Hz',
+            self.p.gripper_ip,
+            self.p.gripper_port,
+            self.p.unit_id,
+            self.p.status_rate,
+        )
         while not rospy.is_shutdown():
             now = time.monotonic()
             with self._cond:
@@ -109,7 +122,7 @@ class GripperDriverNode:
             if now >= next_read:
                 self._read_status()
                 next_read += period
-                if next_read < time.monotonic():        # fell behind (timeouts): don't burst
+                if next_read < time.monotonic():  # fell behind (timeouts): don't burst
                     next_read = time.monotonic() + period
         self.client.close()
 

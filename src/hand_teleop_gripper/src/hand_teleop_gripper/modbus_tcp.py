@@ -7,6 +7,7 @@ PDU), unit id u8, PDU (function code u8 + data). All big-endian. Limits from the
 Application Protocol spec v1.1b3: FC04 reads 1..125 registers, FC16 writes 1..123 registers, a
 PDU is at most 253 bytes (so the MBAP length field is 2..254).
 """
+
 import struct
 from dataclasses import dataclass
 
@@ -19,13 +20,17 @@ ILLEGAL_FUNCTION = 0x01
 ILLEGAL_DATA_ADDRESS = 0x02
 ILLEGAL_DATA_VALUE = 0x03
 SERVER_DEVICE_FAILURE = 0x04
-EXCEPTION_NAMES = {ILLEGAL_FUNCTION: 'illegal function', ILLEGAL_DATA_ADDRESS: 'illegal data address',
-                   ILLEGAL_DATA_VALUE: 'illegal data value', SERVER_DEVICE_FAILURE: 'server device failure'}
+EXCEPTION_NAMES = {
+    ILLEGAL_FUNCTION: 'illegal function',
+    ILLEGAL_DATA_ADDRESS: 'illegal data address',
+    ILLEGAL_DATA_VALUE: 'illegal data value',
+    SERVER_DEVICE_FAILURE: 'server device failure',
+}
 
 MAX_READ_REGISTERS = 125
 MAX_WRITE_REGISTERS = 123
 MAX_PDU_SIZE = 253
-MBAP_SIZE = 7          # transaction, protocol, length, unit id
+MBAP_SIZE = 7  # transaction, protocol, length, unit id
 
 _MBAP = struct.Struct('>HHHB')
 
@@ -43,8 +48,11 @@ class ModbusExceptionResponse(ModbusError):
     """The server answered with an exception PDU (function | 0x80, exception code)."""
 
     def __init__(self, function, code):
-        super().__init__('Modbus exception for function 0x%02X: code 0x%02X (%s)'
-                         % (function, code, EXCEPTION_NAMES.get(code, 'unknown')), code)
+        super().__init__(
+            'Modbus exception for function 0x%02X: code 0x%02X (%s)'
+            % (function, code, EXCEPTION_NAMES.get(code, 'unknown')),
+            code,
+        )
         self.function = function
 
 
@@ -108,6 +116,7 @@ def _registers(values):
 
 # --- FC04 Read Input Registers --------------------------------------------------------------
 
+
 def build_read_input_registers_request(transaction_id, unit_id, address, count):
     _u16(address, 'address')
     _check_count(count, MAX_READ_REGISTERS, 'FC04')
@@ -148,12 +157,12 @@ def parse_read_input_registers_response(pdu, expected_count=None):
 
 # --- FC16 Write Multiple Registers ----------------------------------------------------------
 
+
 def build_write_multiple_registers_request(transaction_id, unit_id, address, registers):
     _u16(address, 'address')
     regs = _registers(registers)
     _check_count(len(regs), MAX_WRITE_REGISTERS, 'FC16')
-    pdu = struct.pack('>BHHB%dH' % len(regs), FC_WRITE_MULTIPLE_REGISTERS, address, len(regs),
-                      2 * len(regs), *regs)
+    pdu = struct.pack('>BHHB%dH' % len(regs), FC_WRITE_MULTIPLE_REGISTERS, address, len(regs), 2 * len(regs), *regs)
     return build_frame(transaction_id, unit_id, pdu)
 
 
@@ -163,8 +172,10 @@ def parse_write_multiple_registers_request(pdu):
         raise _request_error(ILLEGAL_DATA_VALUE, 'FC16 request PDU too short: %d bytes' % len(pdu))
     _, address, count, nbytes = struct.unpack_from('>BHHB', pdu)
     if not 1 <= count <= MAX_WRITE_REGISTERS or nbytes != 2 * count or len(pdu) != 6 + nbytes:
-        raise _request_error(ILLEGAL_DATA_VALUE, 'FC16 request inconsistent: count %d, byte count %d, '
-                             'PDU %d bytes' % (count, nbytes, len(pdu)))
+        raise _request_error(
+            ILLEGAL_DATA_VALUE,
+            'FC16 request inconsistent: count %d, byte count %d, PDU %d bytes' % (count, nbytes, len(pdu)),
+        )
     return address, list(struct.unpack_from('>%dH' % count, pdu, 6))
 
 
@@ -185,6 +196,7 @@ def parse_write_multiple_registers_response(pdu):
 
 # --- exceptions -------------------------------------------------------------------------------
 
+
 def build_exception_response(transaction_id, unit_id, function, code):
     """Exception reply: function | 0x80, exception code."""
     return build_frame(transaction_id, unit_id, bytes([(function & 0x7F) | EXCEPTION_FLAG, code & 0xFF]))
@@ -202,13 +214,29 @@ def _request_error(code, text):
 
 
 __all__ = [
-    'FC_READ_INPUT_REGISTERS', 'FC_WRITE_MULTIPLE_REGISTERS', 'EXCEPTION_FLAG',
-    'ILLEGAL_FUNCTION', 'ILLEGAL_DATA_ADDRESS', 'ILLEGAL_DATA_VALUE', 'SERVER_DEVICE_FAILURE',
-    'MAX_READ_REGISTERS', 'MAX_WRITE_REGISTERS', 'MAX_PDU_SIZE', 'MBAP_SIZE',
-    'ModbusError', 'ModbusExceptionResponse', 'Frame', 'build_frame', 'parse_frame',
-    'build_read_input_registers_request', 'parse_read_input_registers_request',
-    'build_read_input_registers_response', 'parse_read_input_registers_response',
-    'build_write_multiple_registers_request', 'parse_write_multiple_registers_request',
-    'build_write_multiple_registers_response', 'parse_write_multiple_registers_response',
+    'FC_READ_INPUT_REGISTERS',
+    'FC_WRITE_MULTIPLE_REGISTERS',
+    'EXCEPTION_FLAG',
+    'ILLEGAL_FUNCTION',
+    'ILLEGAL_DATA_ADDRESS',
+    'ILLEGAL_DATA_VALUE',
+    'SERVER_DEVICE_FAILURE',
+    'MAX_READ_REGISTERS',
+    'MAX_WRITE_REGISTERS',
+    'MAX_PDU_SIZE',
+    'MBAP_SIZE',
+    'ModbusError',
+    'ModbusExceptionResponse',
+    'Frame',
+    'build_frame',
+    'parse_frame',
+    'build_read_input_registers_request',
+    'parse_read_input_registers_request',
+    'build_read_input_registers_response',
+    'parse_read_input_registers_response',
+    'build_write_multiple_registers_request',
+    'parse_write_multiple_registers_request',
+    'build_write_multiple_registers_response',
+    'parse_write_multiple_registers_response',
     'build_exception_response',
 ]

@@ -11,35 +11,114 @@ Dict keys are the field names of hand_teleop_msgs/SModel_robot_output and SModel
 """
 
 DEFAULT_PORT = 502
-DEFAULT_UNIT_ID = 2            # RQman14 §4.8.1; the gripper does not filter on it
+DEFAULT_UNIT_ID = 2  # RQman14 §4.8.1; the gripper does not filter on it
 COMMAND_REGISTER_ADDRESS = 0x0000
 STATUS_REGISTER_ADDRESS = 0x0000
 REGISTER_COUNT = 8
 BYTE_COUNT = 16
 
-COMMAND_FIELDS = ('rACT', 'rMOD', 'rGTO', 'rATR', 'rGLV', 'rICF', 'rICS',
-                  'rPRA', 'rSPA', 'rFRA', 'rPRB', 'rSPB', 'rFRB',
-                  'rPRC', 'rSPC', 'rFRC', 'rPRS', 'rSPS', 'rFRS')
-STATUS_FIELDS = ('gACT', 'gMOD', 'gGTO', 'gIMC', 'gSTA', 'gDTA', 'gDTB', 'gDTC', 'gDTS', 'gFLT',
-                 'gPRA', 'gPOA', 'gCUA', 'gPRB', 'gPOB', 'gCUB',
-                 'gPRC', 'gPOC', 'gCUC', 'gPRS', 'gPOS', 'gCUS')
+COMMAND_FIELDS = (
+    'rACT',
+    'rMOD',
+    'rGTO',
+    'rATR',
+    'rGLV',
+    'rICF',
+    'rICS',
+    'rPRA',
+    'rSPA',
+    'rFRA',
+    'rPRB',
+    'rSPB',
+    'rFRB',
+    'rPRC',
+    'rSPC',
+    'rFRC',
+    'rPRS',
+    'rSPS',
+    'rFRS',
+)
+STATUS_FIELDS = (
+    'gACT',
+    'gMOD',
+    'gGTO',
+    'gIMC',
+    'gSTA',
+    'gDTA',
+    'gDTB',
+    'gDTC',
+    'gDTS',
+    'gFLT',
+    'gPRA',
+    'gPOA',
+    'gCUA',
+    'gPRB',
+    'gPOB',
+    'gCUB',
+    'gPRC',
+    'gPOC',
+    'gCUC',
+    'gPRS',
+    'gPOS',
+    'gCUS',
+)
 
 # (byte index, bit shift, bit width) of the bit fields; the rest are whole bytes.
-_COMMAND_BITS = {'rACT': (0, 0, 1), 'rMOD': (0, 1, 2), 'rGTO': (0, 3, 1), 'rATR': (0, 4, 1),
-                 'rGLV': (1, 0, 1), 'rICF': (1, 2, 1), 'rICS': (1, 3, 1)}
-_COMMAND_BYTES = ('rPRA', 'rSPA', 'rFRA', 'rPRB', 'rSPB', 'rFRB',
-                  'rPRC', 'rSPC', 'rFRC', 'rPRS', 'rSPS', 'rFRS')      # b3..b14
-_STATUS_BITS = {'gACT': (0, 0, 1), 'gMOD': (0, 1, 2), 'gGTO': (0, 3, 1), 'gIMC': (0, 4, 2),
-                'gSTA': (0, 6, 2), 'gDTA': (1, 0, 2), 'gDTB': (1, 2, 2), 'gDTC': (1, 4, 2),
-                'gDTS': (1, 6, 2), 'gFLT': (2, 0, 8)}
-_STATUS_BYTES = ('gPRA', 'gPOA', 'gCUA', 'gPRB', 'gPOB', 'gCUB',
-                 'gPRC', 'gPOC', 'gCUC', 'gPRS', 'gPOS', 'gCUS')      # b3..b14
+_COMMAND_BITS = {
+    'rACT': (0, 0, 1),
+    'rMOD': (0, 1, 2),
+    'rGTO': (0, 3, 1),
+    'rATR': (0, 4, 1),
+    'rGLV': (1, 0, 1),
+    'rICF': (1, 2, 1),
+    'rICS': (1, 3, 1),
+}
+_COMMAND_BYTES = (
+    'rPRA',
+    'rSPA',
+    'rFRA',
+    'rPRB',
+    'rSPB',
+    'rFRB',
+    'rPRC',
+    'rSPC',
+    'rFRC',
+    'rPRS',
+    'rSPS',
+    'rFRS',
+)  # b3..b14
+_STATUS_BITS = {
+    'gACT': (0, 0, 1),
+    'gMOD': (0, 1, 2),
+    'gGTO': (0, 3, 1),
+    'gIMC': (0, 4, 2),
+    'gSTA': (0, 6, 2),
+    'gDTA': (1, 0, 2),
+    'gDTB': (1, 2, 2),
+    'gDTC': (1, 4, 2),
+    'gDTS': (1, 6, 2),
+    'gFLT': (2, 0, 8),
+}
+_STATUS_BYTES = (
+    'gPRA',
+    'gPOA',
+    'gCUA',
+    'gPRB',
+    'gPOB',
+    'gCUB',
+    'gPRC',
+    'gPOC',
+    'gCUC',
+    'gPRS',
+    'gPOS',
+    'gCUS',
+)  # b3..b14
 
 # Fault codes (gFLT).
 FAULT_NONE = 0x00
-FAULT_ACTIVATION_PENDING = 0x05      # action delayed, (re)activation must finish first
-FAULT_MODE_CHANGE_PENDING = 0x06     # action delayed, mode change must finish first
-FAULT_NOT_ACTIVATED = 0x07           # activation bit must be set first
+FAULT_ACTIVATION_PENDING = 0x05  # action delayed, (re)activation must finish first
+FAULT_MODE_CHANGE_PENDING = 0x06  # action delayed, mode change must finish first
+FAULT_NOT_ACTIVATED = 0x07  # activation bit must be set first
 FAULT_AUTOMATIC_RELEASE_DONE = 0x0F
 
 # gIMC values.
@@ -151,11 +230,32 @@ def registers_to_status(registers):
 
 
 __all__ = [
-    'DEFAULT_PORT', 'DEFAULT_UNIT_ID', 'COMMAND_REGISTER_ADDRESS', 'STATUS_REGISTER_ADDRESS',
-    'REGISTER_COUNT', 'BYTE_COUNT', 'COMMAND_FIELDS', 'STATUS_FIELDS',
-    'FAULT_NONE', 'FAULT_ACTIVATION_PENDING', 'FAULT_MODE_CHANGE_PENDING', 'FAULT_NOT_ACTIVATED',
-    'FAULT_AUTOMATIC_RELEASE_DONE', 'IMC_RESET', 'IMC_ACTIVATING', 'IMC_MODE_CHANGE', 'IMC_READY',
-    'pack_command', 'unpack_command', 'pack_status', 'unpack_status', 'clamp_command',
-    'bytes_to_registers', 'registers_to_bytes', 'command_to_registers', 'registers_to_command',
-    'status_to_registers', 'registers_to_status',
+    'DEFAULT_PORT',
+    'DEFAULT_UNIT_ID',
+    'COMMAND_REGISTER_ADDRESS',
+    'STATUS_REGISTER_ADDRESS',
+    'REGISTER_COUNT',
+    'BYTE_COUNT',
+    'COMMAND_FIELDS',
+    'STATUS_FIELDS',
+    'FAULT_NONE',
+    'FAULT_ACTIVATION_PENDING',
+    'FAULT_MODE_CHANGE_PENDING',
+    'FAULT_NOT_ACTIVATED',
+    'FAULT_AUTOMATIC_RELEASE_DONE',
+    'IMC_RESET',
+    'IMC_ACTIVATING',
+    'IMC_MODE_CHANGE',
+    'IMC_READY',
+    'pack_command',
+    'unpack_command',
+    'pack_status',
+    'unpack_status',
+    'clamp_command',
+    'bytes_to_registers',
+    'registers_to_bytes',
+    'command_to_registers',
+    'registers_to_command',
+    'status_to_registers',
+    'registers_to_status',
 ]

@@ -1,4 +1,5 @@
 """gripper_driver_node's write decisions and parameter checks, without ROS."""
+
 import subprocess
 import sys
 from types import SimpleNamespace
@@ -38,11 +39,11 @@ def test_out_of_range_fields_are_clamped_and_reported():
 
 def test_writes_are_spaced_by_the_minimum_interval():
     w = CommandWrites(0.01, 0.02)
-    assert w.wait_time(5.0, next_read=5.02, pending=True) == 0.0        # first command: at once
+    assert w.wait_time(5.0, next_read=5.02, pending=True) == 0.0  # first command: at once
     w.written(CMD, 5.0)
     assert w.write_at() == 5.01
     assert abs(w.wait_time(5.002, next_read=5.02, pending=True) - 0.008) < 1e-9
-    assert abs(w.wait_time(5.002, next_read=5.02, pending=False) - 0.018) < 1e-9   # only the status read
+    assert abs(w.wait_time(5.002, next_read=5.02, pending=False) - 0.018) < 1e-9  # only the status read
 
 
 def test_a_failed_write_waits_for_the_next_status_tick():
@@ -54,7 +55,7 @@ def test_a_failed_write_waits_for_the_next_status_tick():
 def test_after_a_reconnect_the_last_command_is_written_again():
     w = CommandWrites(0.01, 0.02)
     assert w.connection_seen(1) == 'connected'
-    assert not w.resend                          # nothing written yet: nothing to repeat
+    assert not w.resend  # nothing written yet: nothing to repeat
     w.written(CMD, 1.0)
     assert w.connection_seen(1) is None
     assert w.connection_seen(2) == 'reconnected'

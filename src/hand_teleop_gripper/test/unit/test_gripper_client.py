@@ -1,5 +1,6 @@
 """Modbus TCP / Robotiq client against loopback servers written here: normal FC04/FC16 exchange,
 stale transaction ids, wrong unit id, exception replies, garbage, silence, reconnect back-off."""
+
 import socket
 import time
 
@@ -14,6 +15,7 @@ from hand_teleop_testing.tcp_loopback import LoopbackServer
 def modbus_handler(behaviour):
     """Server answering requests; behaviour(frame, idx) may return bytes to send instead, or
     None to answer normally (FC04 -> status registers, FC16 -> store and confirm)."""
+
     def handler(srv, conn, idx):
         buf = b''
         conn.settimeout(2.0)
@@ -37,21 +39,27 @@ def modbus_handler(behaviour):
                     continue
                 if frame.function == mb.FC_READ_INPUT_REGISTERS:
                     addr, count = mb.parse_read_input_registers_request(frame.pdu)
-                    conn.sendall(mb.build_read_input_registers_response(
-                        frame.transaction_id, frame.unit_id, srv.status[addr:addr + count]))
+                    conn.sendall(
+                        mb.build_read_input_registers_response(
+                            frame.transaction_id, frame.unit_id, srv.status[addr : addr + count]
+                        )
+                    )
                 else:
                     addr, regs = mb.parse_write_multiple_registers_request(frame.pdu)
                     srv.written.append(regs)
-                    conn.sendall(mb.build_write_multiple_registers_response(
-                        frame.transaction_id, frame.unit_id, addr, len(regs)))
+                    conn.sendall(
+                        mb.build_write_multiple_registers_response(frame.transaction_id, frame.unit_id, addr, len(regs))
+                    )
+
     return handler
 
 
 def make_server(behaviour=lambda f, i: None):
     srv = LoopbackServer(modbus_handler(behaviour))
     srv.requests, srv.written = [], []
-    srv.status = rq.status_to_registers({'gACT': 1, 'gIMC': 3, 'gGTO': 1, 'gSTA': 2, 'gDTA': 2,
-                                         'gPRA': 255, 'gPOA': 188})
+    srv.status = rq.status_to_registers(
+        {'gACT': 1, 'gIMC': 3, 'gGTO': 1, 'gSTA': 2, 'gDTA': 2, 'gPRA': 255, 'gPOA': 188}
+    )
     return srv
 
 
@@ -77,18 +85,19 @@ def test_read_status_and_write_command(servers):
     c.write_command({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255, 'rFRA': 255})
     assert srv.written == [[0x0900, 0x00FF, 0xFFFF, 0, 0, 0, 0, 0]]
     f1, f2 = srv.requests
-    assert f1.pdu == bytes.fromhex('04' '0000' '0008') and f1.unit_id == 2
+    assert f1.pdu == bytes.fromhex('0400000008') and f1.unit_id == 2
     assert f2.transaction_id == (f1.transaction_id + 1) & 0xFFFF
     c.close()
 
 
 def test_stale_reply_is_skipped(servers):
     def behaviour(frame, idx):
-        if frame.function == mb.FC_READ_INPUT_REGISTERS:   # an old reply first, then the right one
+        if frame.function == mb.FC_READ_INPUT_REGISTERS:  # an old reply first, then the right one
             old = mb.build_read_input_registers_response((frame.transaction_id - 1) & 0xFFFF, 2, [0] * 8)
             good = mb.build_read_input_registers_response(frame.transaction_id, 2, [0x3100] + [0] * 7)
             return old + good
         return None
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port)
@@ -102,6 +111,7 @@ def test_exception_reply_raises_but_keeps_connection(servers):
         if frame.function == mb.FC_WRITE_MULTIPLE_REGISTERS:
             return mb.build_exception_response(frame.transaction_id, 2, frame.function, mb.ILLEGAL_DATA_ADDRESS)
         return None
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port)
@@ -112,15 +122,19 @@ def test_exception_reply_raises_but_keeps_connection(servers):
     c.close()
 
 
-@pytest.mark.parametrize('reply,match', [
-    (b'\x00\x01\x00\x07\x00\x06\x02\x04\x00\x00\x00\x08', 'garbage'),   # protocol id 7
-    (None, 'unit id 9'),
-])
+@pytest.mark.parametrize(
+    'reply,match',
+    [
+        (b'\x00\x01\x00\x07\x00\x06\x02\x04\x00\x00\x00\x08', 'garbage'),  # protocol id 7
+        (None, 'unit id 9'),
+    ],
+)
 def test_bad_replies_close_connection(servers, reply, match):
     def behaviour(frame, idx):
         if reply is None:
             return mb.build_read_input_registers_response(frame.transaction_id, 9, [0] * 8)
         return reply
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port)
@@ -132,6 +146,7 @@ def test_bad_replies_close_connection(servers, reply, match):
 def test_wrong_register_count_rejected(servers):
     def behaviour(frame, idx):
         return mb.build_read_input_registers_response(frame.transaction_id, 2, [0] * 4)
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port)
@@ -142,20 +157,21 @@ def test_wrong_register_count_rejected(servers):
 
 def test_no_reply_times_out_then_reconnects_after_backoff(servers):
     def behaviour(frame, idx):
-        return b'' if idx == 0 else None        # first connection never answers
+        return b'' if idx == 0 else None  # first connection never answers
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port, timeout=0.1, max_timeouts=2)
     t0 = time.monotonic()
     with pytest.raises(GripperTimeout, match='no reply within'):
         c.read_status()
-    assert 0.09 <= time.monotonic() - t0 < 1.0 and c.connected      # first timeout keeps the socket
+    assert 0.09 <= time.monotonic() - t0 < 1.0 and c.connected  # first timeout keeps the socket
     t0 = time.monotonic()
     with pytest.raises(GripperConnectionError, match='2 requests in a row'):
         c.read_status()
     assert not c.connected
     assert 0.09 <= time.monotonic() - t0 < 1.0
-    with pytest.raises(GripperConnectionError, match='next attempt in'):   # fail fast during back-off
+    with pytest.raises(GripperConnectionError, match='next attempt in'):  # fail fast during back-off
         c.read_status()
     time.sleep(0.06)
     assert c.read_status()['gACT'] == 1
@@ -199,14 +215,15 @@ def test_out_of_range_command_is_not_sent(servers):
 def test_late_reply_after_timeout_is_skipped(servers):
     def behaviour(frame, idx):
         if frame.transaction_id == 1:
-            time.sleep(0.15)            # answer the first request too late
+            time.sleep(0.15)  # answer the first request too late
         return None
+
     srv = make_server(behaviour)
     servers.append(srv)
     c = client(srv.port, timeout=0.1)
     with pytest.raises(GripperTimeout):
         c.read_status()
-    time.sleep(0.1)                     # the late reply to request 1 is now in the socket
+    time.sleep(0.1)  # the late reply to request 1 is now in the socket
     assert c.read_status()['gIMC'] == 3
     assert c.stale_replies == 1 and c.connects == 1
     c.close()

@@ -1,5 +1,6 @@
 """Robotiq 3F register packing against reference/leap_and_robotiq.md §4.3, including the manual's
 worked examples (activation, close on an object, open) as byte vectors."""
+
 import pytest
 
 from hand_teleop_gripper import robotiq_registers as rq
@@ -14,14 +15,32 @@ def test_activation_command_bytes():
 def test_close_full_speed_force_command_bytes():
     cmd = {'rACT': 1, 'rMOD': 0, 'rGTO': 1, 'rPRA': 0xFF, 'rSPA': 0xFF, 'rFRA': 0xFF}
     data = rq.pack_command(cmd)
-    assert data == bytes.fromhex('09' '00' '00' 'ff' 'ff' 'ff' + '00' * 10)
+    assert data == bytes.fromhex('090000ffffff' + '00' * 10)
     assert rq.bytes_to_registers(data) == [0x0900, 0x00FF, 0xFFFF, 0, 0, 0, 0, 0]
 
 
 def test_every_command_bit_and_byte_position():
-    cmd = {'rACT': 1, 'rMOD': 3, 'rGTO': 1, 'rATR': 1, 'rGLV': 1, 'rICF': 1, 'rICS': 1,
-           'rPRA': 3, 'rSPA': 4, 'rFRA': 5, 'rPRB': 6, 'rSPB': 7, 'rFRB': 8, 'rPRC': 9,
-           'rSPC': 10, 'rFRC': 11, 'rPRS': 12, 'rSPS': 13, 'rFRS': 14}
+    cmd = {
+        'rACT': 1,
+        'rMOD': 3,
+        'rGTO': 1,
+        'rATR': 1,
+        'rGLV': 1,
+        'rICF': 1,
+        'rICS': 1,
+        'rPRA': 3,
+        'rSPA': 4,
+        'rFRA': 5,
+        'rPRB': 6,
+        'rSPB': 7,
+        'rFRB': 8,
+        'rPRC': 9,
+        'rSPC': 10,
+        'rFRC': 11,
+        'rPRS': 12,
+        'rSPS': 13,
+        'rFRS': 14,
+    }
     # b0 = 1 | 3<<1 | 1<<3 | 1<<4 = 0x1F; b1 = 1 | 1<<2 | 1<<3 = 0x0D; b2 reserved; b15 pad.
     assert rq.pack_command(cmd) == bytes([0x1F, 0x0D, 0x00] + list(range(3, 15)) + [0x00])
     assert rq.unpack_command(rq.pack_command(cmd)) == cmd
@@ -59,8 +78,9 @@ def test_status_fault_and_currents():
     data = bytes([0x00, 0x00, 0x07] + list(range(100, 112)) + [0])
     s = rq.unpack_status(data)
     assert s['gFLT'] == rq.FAULT_NOT_ACTIVATED
-    assert [s[k] for k in ('gPRA', 'gPOA', 'gCUA', 'gPRB', 'gPOB', 'gCUB', 'gPRC', 'gPOC',
-                           'gCUC', 'gPRS', 'gPOS', 'gCUS')] == list(range(100, 112))
+    assert [
+        s[k] for k in ('gPRA', 'gPOA', 'gCUA', 'gPRB', 'gPOB', 'gCUB', 'gPRC', 'gPOC', 'gCUC', 'gPRS', 'gPOS', 'gCUS')
+    ] == list(range(100, 112))
     assert rq.registers_to_status(rq.bytes_to_registers(data)) == s
 
 

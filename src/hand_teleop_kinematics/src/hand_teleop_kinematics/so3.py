@@ -5,6 +5,7 @@ rotations. Frames are the caller's.
 exp/log/renormalize run several times per control cycle: they work on Python floats (one
 tolist() in, one array out), which is several times faster than numpy on 3x3 matrices. The
 ``*_rows`` variants take and return row tuples for callers that chain them without arrays."""
+
 import math
 
 import numpy as np
@@ -25,9 +26,11 @@ def exp_rows(rv):
         th = math.sqrt(th2)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
     # R = I + a K + b K^2 with K the cross-product matrix of rv; K^2 = rv rv^T - th2 I.
-    return ((1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y),
-            (b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x),
-            (b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)))
+    return (
+        (1.0 + b * (x * x - th2), b * x * y - a * z, b * x * z + a * y),
+        (b * x * y + a * z, 1.0 + b * (y * y - th2), b * y * z - a * x),
+        (b * x * z - a * y, b * y * z + a * x, 1.0 + b * (z * z - th2)),
+    )
 
 
 def log(R):
@@ -89,9 +92,7 @@ def renormalize_rows(R):
     b0, b1, b2 = b0 - d * a0, b1 - d * a1, b2 - d * a2
     k = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
     b0, b1, b2 = b0 * k, b1 * k, b2 * k
-    return ((a0, b0, a1 * b2 - a2 * b1),
-            (a1, b1, a2 * b0 - a0 * b2),
-            (a2, b2, a0 * b1 - a1 * b0))
+    return ((a0, b0, a1 * b2 - a2 * b1), (a1, b1, a2 * b0 - a0 * b2), (a2, b2, a0 * b1 - a1 * b0))
 
 
 def matrix_from_quaternion(xyzw):
@@ -99,9 +100,13 @@ def matrix_from_quaternion(xyzw):
     x, y, z, w = xyzw
     n = math.sqrt(x * x + y * y + z * z + w * w)
     x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def quaternion_from_matrix(R):

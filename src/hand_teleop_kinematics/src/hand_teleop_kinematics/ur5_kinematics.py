@@ -18,6 +18,7 @@ Branch index = 4*i_shoulder + 2*i_wrist + i_elbow, each i in {0, 1}:
   i_elbow    0: q3 = +acos(.);          1: q3 = -acos(.)
 Hot paths use scalar ``math`` on Python floats: for 6 dof it is several times faster than numpy.
 """
+
 import math
 from typing import NamedTuple, Optional, Sequence
 
@@ -32,10 +33,7 @@ TWO_PI = 2.0 * math.pi
 PI = math.pi
 
 # base_link -> base (and base -> base_link): rotation pi about z.
-T_BASE_LINK_BASE = np.array([[-1.0, 0.0, 0.0, 0.0],
-                             [0.0, -1.0, 0.0, 0.0],
-                             [0.0, 0.0, 1.0, 0.0],
-                             [0.0, 0.0, 0.0, 1.0]])
+T_BASE_LINK_BASE = np.array([[-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 # Status strings of IKResult.
 OK = 'ok'
@@ -46,13 +44,13 @@ SINGULAR_ELBOW = 'singular_elbow'
 STATUSES = (OK, UNREACHABLE, SINGULAR_SHOULDER, SINGULAR_WRIST, SINGULAR_ELBOW)
 
 # Default singularity bands used by inverse_nearest (see singularity_measures for the quantities).
-SHOULDER_TOL = 1e-3   # [m] horizontal distance of the wrist point from the shoulder singular plane
-WRIST_TOL = 1e-3      # [-] |sin q5|
-ELBOW_TOL = 1e-3      # [-] |sin q3|
+SHOULDER_TOL = 1e-3  # [m] horizontal distance of the wrist point from the shoulder singular plane
+WRIST_TOL = 1e-3  # [-] |sin q5|
+ELBOW_TOL = 1e-3  # [-] |sin q3|
 # Rounding slack: arguments of acos/asin this far beyond +-1 are snapped (targets exactly at a
 # boundary stay solvable); further out the branch does not exist.
 _SNAP = 1e-10
-_ORTHO_TOL = 1e-6     # rotation part of a target must be orthonormal to this (else 'unreachable')
+_ORTHO_TOL = 1e-6  # rotation part of a target must be orthonormal to this (else 'unreachable')
 
 
 class IKResult(NamedTuple):
@@ -64,6 +62,7 @@ class IKResult(NamedTuple):
     branch: branch index 0..7 of the chosen solution (also reported for the singular statuses),
         -1 when there is no solution.
     """
+
     q: Optional[np.ndarray]
     status: str
     branch: int
@@ -80,7 +79,7 @@ def _wrap(a: float) -> float:
 def _q6(q):
     """Validate and convert a joint vector to a sequence of 6 floats; raises ValueError."""
     if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (6,):
-        q = q.tolist()                      # already Python floats (the control loop's case)
+        q = q.tolist()  # already Python floats (the control loop's case)
     else:
         if isinstance(q, np.ndarray):
             q = q.tolist()
@@ -112,9 +111,20 @@ def _fk_rows(q):
     ty = -s234 * s5 * D6 - c234 * D5 + y
     tz = c5 * D6 + D4
     # Apply joint 1 (rotation [[c1,0,s1],[s1,0,-c1],[0,1,0]], offset d1 along z).
-    return (c1 * r1[0] + s1 * r3[0], c1 * r1[1] + s1 * r3[1], c1 * r1[2] + s1 * r3[2], c1 * tx + s1 * tz,
-            s1 * r1[0] - c1 * r3[0], s1 * r1[1] - c1 * r3[1], s1 * r1[2] - c1 * r3[2], s1 * tx - c1 * tz,
-            r2[0], r2[1], r2[2], ty + D1)
+    return (
+        c1 * r1[0] + s1 * r3[0],
+        c1 * r1[1] + s1 * r3[1],
+        c1 * r1[2] + s1 * r3[2],
+        c1 * tx + s1 * tz,
+        s1 * r1[0] - c1 * r3[0],
+        s1 * r1[1] - c1 * r3[1],
+        s1 * r1[2] - c1 * r3[2],
+        s1 * tx - c1 * tz,
+        r2[0],
+        r2[1],
+        r2[2],
+        ty + D1,
+    )
 
 
 def forward_base(q: Sequence[float]) -> np.ndarray:
@@ -128,8 +138,9 @@ def forward(q: Sequence[float]) -> np.ndarray:
     on a wrong length or non-finite values)."""
     r = _fk_rows(_q6(q))
     # base_link = Rz(pi) * base: negate the x and y rows.
-    return np.array((-r[0], -r[1], -r[2], -r[3], -r[4], -r[5], -r[6], -r[7],
-                     r[8], r[9], r[10], r[11], 0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+    return np.array(
+        (-r[0], -r[1], -r[2], -r[3], -r[4], -r[5], -r[6], -r[7], r[8], r[9], r[10], r[11], 0.0, 0.0, 0.0, 1.0)
+    ).reshape(4, 4)
 
 
 def base_to_base_link(T) -> np.ndarray:
@@ -143,7 +154,7 @@ def base_to_base_link(T) -> np.ndarray:
 
 def base_link_to_base(T) -> np.ndarray:
     """A 4x4 pose expressed in ROS ``base_link`` -> the same pose in the UR ``base`` frame."""
-    return base_to_base_link(T)   # Rz(pi) is its own inverse
+    return base_to_base_link(T)  # Rz(pi) is its own inverse
 
 
 def _target_base_rows(T):
@@ -157,12 +168,14 @@ def _target_base_rows(T):
     if not math.isfinite(nx + ox + ax + px + ny + oy + ay + py + nz + oz + az + pz):
         return None
     # Orthonormal, right-handed rotation (o = a x n checks handedness and orthogonality together).
-    if (abs(nx * nx + ny * ny + nz * nz - 1.0) > _ORTHO_TOL
-            or abs(ax * ax + ay * ay + az * az - 1.0) > _ORTHO_TOL
-            or abs(nx * ax + ny * ay + nz * az) > _ORTHO_TOL
-            or abs(ay * nz - az * ny - ox) > _ORTHO_TOL
-            or abs(az * nx - ax * nz - oy) > _ORTHO_TOL
-            or abs(ax * ny - ay * nx - oz) > _ORTHO_TOL):
+    if (
+        abs(nx * nx + ny * ny + nz * nz - 1.0) > _ORTHO_TOL
+        or abs(ax * ax + ay * ay + az * az - 1.0) > _ORTHO_TOL
+        or abs(nx * ax + ny * ay + nz * az) > _ORTHO_TOL
+        or abs(ay * nz - az * ny - ox) > _ORTHO_TOL
+        or abs(az * nx - ax * nz - oy) > _ORTHO_TOL
+        or abs(ax * ny - ay * nx - oz) > _ORTHO_TOL
+    ):
         return None
     # base_link -> base: negate x and y rows.
     return (-nx, -ox, -ax, -px, -ny, -oy, -ay, -py, nz, oz, az, pz)
@@ -195,9 +208,9 @@ def _solve(r, q6_hint, select=None):
         if h2 < -_SNAP:
             return -1.0, []
         h2 = 0.0
-    h = math.sqrt(h2)                     # distance from the shoulder singular plane
+    h = math.sqrt(h2)  # distance from the shoulder singular plane
     phi = math.atan2(wy, wx)
-    dphi = math.atan2(D4, h)              # = asin(d4 / r)
+    dphi = math.atan2(D4, h)  # = asin(d4 / r)
     sols = []
     shoulders = ((0, phi + dphi), (1, phi + PI - dphi))
     if select is not None:
@@ -225,10 +238,10 @@ def _solve(r, q6_hint, select=None):
         u = c1 * wx + s1 * wy
         v = wz - D1
         # Target rotation in DH frame 1 (T26): rows 1 and 3 of columns n and o (row 2 = nz, oz).
-        nrow1 = c1 * nx + s1 * ny        # = c234 c5 c6 - s234 s6
-        orow1 = c1 * ox + s1 * oy        # = -c234 c5 s6 - s234 c6
-        nrow3 = s1 * nx - c1 * ny        # = s5 c6
-        orow3 = s1 * ox - c1 * oy        # = -s5 s6
+        nrow1 = c1 * nx + s1 * ny  # = c234 c5 c6 - s234 s6
+        orow1 = c1 * ox + s1 * oy  # = -c234 c5 s6 - s234 c6
+        nrow3 = s1 * nx - c1 * ny  # = s5 c6
+        orow3 = s1 * ox - c1 * oy  # = -s5 s6
         wrists = ((0, q5p), (1, -q5p))
         if select is not None:
             e0, e1 = remainder(q5p - ref[4], TWO_PI), remainder(-q5p - ref[4], TWO_PI)
@@ -245,14 +258,13 @@ def _solve(r, q6_hint, select=None):
             if as5 > 1e-12:
                 q6 = math.atan2(-orow3 / s5, nrow3 / s5)
             else:
-                q6 = q6_hint    # axes 4 and 6 parallel: q6 is free, take it from the hint
+                q6 = q6_hint  # axes 4 and 6 parallel: q6 is free, take it from the hint
             # (nrow1, nz) = Rz(q234) (c5 c6, s6) and (orow1, oz) = Rz(q234) (-c5 s6, c6): fit q234
             # to both columns. Unlike the third column (scaled by s5) this stays well conditioned
             # near the wrist singularity and keeps q234 consistent with the chosen q6.
             s6, c6 = math.sin(q6), math.cos(q6)
             ea, eb, fa, fb = c5 * c6, s6, -c5 * s6, c6
-            q234 = math.atan2(ea * nz - eb * nrow1 + fa * oz - fb * orow1,
-                              ea * nrow1 + eb * nz + fa * orow1 + fb * oz)
+            q234 = math.atan2(ea * nz - eb * nrow1 + fa * oz - fb * orow1, ea * nrow1 + eb * nz + fa * orow1 + fb * oz)
             s234, c234 = math.sin(q234), math.cos(q234)
             x = u - s234 * D5
             y = v + c234 * D5
@@ -288,7 +300,7 @@ def _nearest_cost(s, ref, lo, hi, best_cost, tie_loses):
     qs = [0.0] * 6
     for j in range(6):
         rj = ref[j]
-        d = remainder(s[j + 1] - rj, TWO_PI)     # in [-pi, pi]
+        d = remainder(s[j + 1] - rj, TWO_PI)  # in [-pi, pi]
         w = rj + d
         if w > hi[j]:
             w -= TWO_PI
@@ -331,7 +343,7 @@ def inverse_all(T, q6_des: float = 0.0) -> np.ndarray:
 
 
 _NOTHING = object()
-_limits_cache = (_NOTHING, _NOTHING, None)     # (lo, hi, converted) of the last tuple limits
+_limits_cache = (_NOTHING, _NOTHING, None)  # (lo, hi, converted) of the last tuple limits
 
 
 def _limits6(joint_limits):
@@ -339,7 +351,7 @@ def _limits6(joint_limits):
     lo, hi = joint_limits
     c_lo, c_hi, conv = _limits_cache
     if lo is c_lo and hi is c_hi:
-        return conv                        # the same (immutable) tuples as last call
+        return conv  # the same (immutable) tuples as last call
     if type(lo) is tuple and type(hi) is tuple:
         conv = _limits6_convert(lo, hi)
         _limits_cache = (lo, hi, conv)
@@ -359,9 +371,15 @@ _DEFAULT_ARG = (-TWO_PI, TWO_PI)
 _DEFAULT_LIMITS = ((-TWO_PI,) * 6, (TWO_PI,) * 6)
 
 
-def inverse_nearest(T, q_ref, joint_limits=_DEFAULT_ARG, *,
-                    shoulder_tol: float = SHOULDER_TOL, wrist_tol: float = WRIST_TOL,
-                    elbow_tol: float = ELBOW_TOL) -> IKResult:
+def inverse_nearest(
+    T,
+    q_ref,
+    joint_limits=_DEFAULT_ARG,
+    *,
+    shoulder_tol: float = SHOULDER_TOL,
+    wrist_tol: float = WRIST_TOL,
+    elbow_tol: float = ELBOW_TOL,
+) -> IKResult:
     """The solution of target T (4x4 ``base_link`` -> ``tool0``) nearest q_ref [rad].
 
     Every joint of every branch is shifted by a multiple of 2 pi to the value nearest q_ref that
@@ -428,14 +446,14 @@ def _jacobian_columns(q):
     q23 = q2 + q3
     q234 = q23 + q4
     s234, c234 = math.sin(q234), math.cos(q234)
-    r2 = A2 * math.cos(q2)                     # horizontal reach of o2 (in the arm plane)
-    r3 = r2 + A3 * math.cos(q23)               # ... of o3
-    z2_ = D1 + A2 * math.sin(q2)               # heights of o2, o3
+    r2 = A2 * math.cos(q2)  # horizontal reach of o2 (in the arm plane)
+    r3 = r2 + A3 * math.cos(q23)  # ... of o3
+    z2_ = D1 + A2 * math.sin(q2)  # heights of o2, o3
     z3_ = z2_ + A3 * math.sin(q23)
     # joint axes z_i and origins o_i (frame before joint i+1), DH base frame
     z1x, z1y = s1, -c1
     z4x, z4y, z4z = c1 * s234, s1 * s234, -c234
-    u5, w5 = -s5 * c234, c5                    # z5 in frame 1 (x1, z1 parts); its base z = -s5 s234
+    u5, w5 = -s5 * c234, c5  # z5 in frame 1 (x1, z1 parts); its base z = -s5 s234
     z5x, z5y, z5z = c1 * u5 + s1 * w5, s1 * u5 - c1 * w5, -s5 * s234
     o3x, o3y, o3z = c1 * r3, s1 * r3, z3_
     o4x, o4y, o4z = o3x + D4 * z1x, o3y + D4 * z1y, o3z
@@ -448,12 +466,14 @@ def _jacobian_columns(q):
     d4x, d4y, d4z = px - o4x, py - o4y, pz - o4z
     d5x, d5y, d5z = px - o5x, py - o5y, pz - o5z
     # base -> base_link: negate x and y of both the linear and the angular parts.
-    return ((py, -px, 0.0, 0.0, 0.0, 1.0),
-            (-(z1y * d1z), z1x * d1z, z1x * py - z1y * px, -z1x, -z1y, 0.0),
-            (-(z1y * d2z), z1x * d2z, z1x * d2y - z1y * d2x, -z1x, -z1y, 0.0),
-            (-(z1y * d3z), z1x * d3z, z1x * d3y - z1y * d3x, -z1x, -z1y, 0.0),
-            (-(z4y * d4z - z4z * d4y), -(z4z * d4x - z4x * d4z), z4x * d4y - z4y * d4x, -z4x, -z4y, z4z),
-            (-(z5y * d5z - z5z * d5y), -(z5z * d5x - z5x * d5z), z5x * d5y - z5y * d5x, -z5x, -z5y, z5z))
+    return (
+        (py, -px, 0.0, 0.0, 0.0, 1.0),
+        (-(z1y * d1z), z1x * d1z, z1x * py - z1y * px, -z1x, -z1y, 0.0),
+        (-(z1y * d2z), z1x * d2z, z1x * d2y - z1y * d2x, -z1x, -z1y, 0.0),
+        (-(z1y * d3z), z1x * d3z, z1x * d3y - z1y * d3x, -z1x, -z1y, 0.0),
+        (-(z4y * d4z - z4z * d4y), -(z4z * d4x - z4x * d4z), z4x * d4y - z4y * d4x, -z4x, -z4y, z4z),
+        (-(z5y * d5z - z5z * d5y), -(z5z * d5x - z5x * d5z), z5x * d5y - z5y * d5x, -z5x, -z5y, z5z),
+    )
 
 
 def jacobian(q: Sequence[float]) -> np.ndarray:
@@ -467,8 +487,17 @@ def twist(q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
     linear [m/s] then angular [rad/s] velocity, for joints q [rad] and joint speeds qd [rad/s]."""
     cols = _jacobian_columns(_q6(q))
     w = _q6(qd)
-    return np.array([cols[0][i] * w[0] + cols[1][i] * w[1] + cols[2][i] * w[2] + cols[3][i] * w[3]
-                     + cols[4][i] * w[4] + cols[5][i] * w[5] for i in range(6)])
+    return np.array(
+        [
+            cols[0][i] * w[0]
+            + cols[1][i] * w[1]
+            + cols[2][i] * w[2]
+            + cols[3][i] * w[3]
+            + cols[4][i] * w[4]
+            + cols[5][i] * w[5]
+            for i in range(6)
+        ]
+    )
 
 
 def _jacobian_chain(q: Sequence[float]) -> np.ndarray:
@@ -489,6 +518,20 @@ def manipulability(q: Sequence[float]) -> float:
     return abs(A2 * A3) * sh * wr * el
 
 
-__all__ = ['JOINT_NAMES', 'IKResult', 'STATUSES', 'forward', 'forward_base', 'inverse_all',
-           'inverse_branches', 'inverse_nearest', 'base_to_base_link', 'base_link_to_base',
-           'jacobian', 'twist', 'manipulability', 'singularity_measures', 'T_BASE_LINK_BASE']
+__all__ = [
+    'JOINT_NAMES',
+    'IKResult',
+    'STATUSES',
+    'forward',
+    'forward_base',
+    'inverse_all',
+    'inverse_branches',
+    'inverse_nearest',
+    'base_to_base_link',
+    'base_link_to_base',
+    'jacobian',
+    'twist',
+    'manipulability',
+    'singularity_measures',
+    'T_BASE_LINK_BASE',
+]

@@ -6,6 +6,7 @@ Frames: `base_link` is REP-103 aligned (X forward, Z up); the controller's `base
 tool_vector_actual / CartesianInfo are expressed) is base_link rotated pi about Z. With an
 all-zero TCP offset the TCP is the flange (`tool0`).
 """
+
 import math
 
 import numpy as np
@@ -13,8 +14,14 @@ import numpy as np
 from hand_teleop_kinematics import so3
 
 # The UR5 joints in the controller's order, which is the order of every joint vector.
-JOINT_NAMES = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+JOINT_NAMES = (
+    'shoulder_pan_joint',
+    'shoulder_lift_joint',
+    'elbow_joint',
+    'wrist_1_joint',
+    'wrist_2_joint',
+    'wrist_3_joint',
+)
 
 # Standard DH (urcontrol.conf via ur_description): a [m], d [m], alpha [rad].
 DH_A = (0.0, -0.425, -0.39225, 0.0, 0.0, 0.0)
@@ -29,9 +36,15 @@ SPEED_LIMIT = (math.pi,) * 6
 EFFORT_LIMIT = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
 
 # Link masses [kg] (ur_description, both branches).
-LINK_MASSES = {'base_link': 4.0, 'shoulder_link': 3.7, 'upper_arm_link': 8.393,
-               'forearm_link': 2.275, 'wrist_1_link': 1.219, 'wrist_2_link': 1.219,
-               'wrist_3_link': 0.1879}
+LINK_MASSES = {
+    'base_link': 4.0,
+    'shoulder_link': 3.7,
+    'upper_arm_link': 8.393,
+    'forearm_link': 2.275,
+    'wrist_1_link': 1.219,
+    'wrist_2_link': 1.219,
+    'wrist_3_link': 0.1879,
+}
 
 # The authors' initial joint configuration (rad).
 Q0 = (-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324)
@@ -44,10 +57,14 @@ def dh_link(i, qi):
     """4x4 standard-DH transform of link i (0..5) at joint angle qi (rad): frame i -> frame i+1."""
     ct, st = math.cos(qi), math.sin(qi)
     ca, sa = math.cos(DH_ALPHA[i]), math.sin(DH_ALPHA[i])
-    return np.array([[ct, -st * ca, st * sa, DH_A[i] * ct],
-                     [st, ct * ca, -ct * sa, DH_A[i] * st],
-                     [0.0, sa, ca, DH_D[i]],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, DH_A[i] * ct],
+            [st, ct * ca, -ct * sa, DH_A[i] * st],
+            [0.0, sa, ca, DH_D[i]],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def dh_forward(q):
@@ -63,6 +80,19 @@ def tool_vector(T_base_tool):
     return np.concatenate([T_base_tool[:3, 3], so3.log(T_base_tool[:3, :3])])
 
 
-__all__ = ['JOINT_NAMES', 'DH_A', 'DH_D', 'DH_ALPHA', 'POSITION_LOWER', 'POSITION_UPPER',
-           'SPEED_LIMIT', 'EFFORT_LIMIT', 'LINK_MASSES', 'Q0', 'R_BASELINK_BASE', 'dh_link',
-           'dh_forward', 'tool_vector']
+__all__ = [
+    'JOINT_NAMES',
+    'DH_A',
+    'DH_D',
+    'DH_ALPHA',
+    'POSITION_LOWER',
+    'POSITION_UPPER',
+    'SPEED_LIMIT',
+    'EFFORT_LIMIT',
+    'LINK_MASSES',
+    'Q0',
+    'R_BASELINK_BASE',
+    'dh_link',
+    'dh_forward',
+    'tool_vector',
+]

@@ -1,5 +1,6 @@
 """so3, the one rotation helper: quaternions <-> matrices, rotation vectors near pi, quaternion angles
 (the scalar hot paths are checked against numpy in hand_teleop_control's test_hot_path_equivalence)."""
+
 import math
 
 import numpy as np
@@ -15,8 +16,18 @@ def test_matrix_from_quaternion_is_a_rotation():
     assert np.allclose(R @ [0, 1, 0], [0, math.cos(0.6), math.sin(0.6)])
 
 
-@pytest.mark.parametrize('rv', [(0.0, 0.0, 0.0), (0.3, -0.2, 0.1), (math.pi - 1e-9, 0, 0), (0, 0, math.pi),
-                                (-2.0, 1.0, 0.5), (0.0, -math.pi * 0.999, 0.0), (1.0, 1.0, 1.0)])
+@pytest.mark.parametrize(
+    'rv',
+    [
+        (0.0, 0.0, 0.0),
+        (0.3, -0.2, 0.1),
+        (math.pi - 1e-9, 0, 0),
+        (0, 0, math.pi),
+        (-2.0, 1.0, 0.5),
+        (0.0, -math.pi * 0.999, 0.0),
+        (1.0, 1.0, 1.0),
+    ],
+)
 def test_quaternion_round_trip(rv):
     R = so3.exp(np.array(rv, dtype=float))
     q = so3.quaternion_from_matrix(R)
@@ -36,5 +47,5 @@ def test_quaternion_angle():
     a = (0.0, 0.0, 0.0, 1.0)
     b = (0.0, 0.0, math.sin(0.25), math.cos(0.25))
     assert so3.quaternion_angle(a, b) == pytest.approx(0.5)
-    assert so3.quaternion_angle(a, tuple(-x for x in b)) == pytest.approx(0.5)     # q and -q: same rotation
-    assert so3.quaternion_angle((0, 0, 0, 2.0), (0, 0, 0, 1.0)) == 0.0                # any norm
+    assert so3.quaternion_angle(a, tuple(-x for x in b)) == pytest.approx(0.5)  # q and -q: same rotation
+    assert so3.quaternion_angle((0, 0, 0, 2.0), (0, 0, 0, 1.0)) == 0.0  # any norm

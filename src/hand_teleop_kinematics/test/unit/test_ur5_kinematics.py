@@ -5,6 +5,7 @@ independent models written here: the generic standard-DH product and the kinetic
 (§4.2, base_link -> tool0 with origin xyz/rpy). IK is checked by FK round trips, by brute force
 over every branch and every +-2 pi shift for the nearest solution, and at each singularity.
 """
+
 import itertools
 import math
 
@@ -14,13 +15,19 @@ import pytest
 from hand_teleop_kinematics import ur5_kinematics as K
 
 PI = math.pi
-Q0 = [-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324]   # paper's start configuration
+Q0 = [-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324]  # paper's start configuration
 RNG_SEED = 20190703
 
 # ---- independent models -----------------------------------------------------------------------
 # §4.1 table, typed in.
-DH = [(0.0, 0.089159, PI / 2), (-0.42500, 0.0, 0.0), (-0.39225, 0.0, 0.0),
-      (0.0, 0.10915, PI / 2), (0.0, 0.09465, -PI / 2), (0.0, 0.0823, 0.0)]
+DH = [
+    (0.0, 0.089159, PI / 2),
+    (-0.42500, 0.0, 0.0),
+    (-0.39225, 0.0, 0.0),
+    (0.0, 0.10915, PI / 2),
+    (0.0, 0.09465, -PI / 2),
+    (0.0, 0.0823, 0.0),
+]
 
 
 def dh_base_tool0(q):
@@ -28,10 +35,9 @@ def dh_base_tool0(q):
     T = np.eye(4)
     for (a, d, alpha), th in zip(DH, q):
         ct, st, ca, sa = math.cos(th), math.sin(th), math.cos(alpha), math.sin(alpha)
-        T = T @ np.array([[ct, -st * ca, st * sa, a * ct],
-                          [st, ct * ca, -ct * sa, a * st],
-                          [0, sa, ca, d],
-                          [0, 0, 0, 1]])
+        T = T @ np.array(
+            [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+        )
     return T
 
 
@@ -61,14 +67,16 @@ def _axis_rot(axis, th):
 
 
 # §4.2 URD-k chain, typed in: (origin xyz, origin rpy, axis).
-URDF_CHAIN = [((0, 0, 0.089159), (0, 0, 0), 'z'),
-              ((0, 0.13585, 0), (0, PI / 2, 0), 'y'),
-              ((0, -0.1197, 0.425), (0, 0, 0), 'y'),
-              ((0, 0, 0.39225), (0, PI / 2, 0), 'y'),
-              ((0, 0.093, 0), (0, 0, 0), 'z'),
-              ((0, 0, 0.09465), (0, 0, 0), 'y')]
+URDF_CHAIN = [
+    ((0, 0, 0.089159), (0, 0, 0), 'z'),
+    ((0, 0.13585, 0), (0, PI / 2, 0), 'y'),
+    ((0, -0.1197, 0.425), (0, 0, 0), 'y'),
+    ((0, 0, 0.39225), (0, PI / 2, 0), 'y'),
+    ((0, 0.093, 0), (0, 0, 0), 'z'),
+    ((0, 0, 0.09465), (0, 0, 0), 'y'),
+]
 URDF_TOOL0 = ((0, 0.0823, 0), (-PI / 2, 0, 0))
-URDF_BASE = ((0, 0, 0), (0, 0, -PI))    # base_link -> base
+URDF_BASE = ((0, 0, 0), (0, 0, -PI))  # base_link -> base
 
 
 def urdf_base_link_tool0(q):
@@ -102,8 +110,14 @@ def q4_for_shoulder_singularity(q2, q3):
 
 # ---- forward kinematics ------------------------------------------------------------------------
 def test_joint_names():
-    assert K.JOINT_NAMES == ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-                             'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+    assert K.JOINT_NAMES == (
+        'shoulder_pan_joint',
+        'shoulder_lift_joint',
+        'elbow_joint',
+        'wrist_1_joint',
+        'wrist_2_joint',
+        'wrist_3_joint',
+    )
 
 
 def test_zero_pose_matches_reference_numbers():
@@ -197,7 +211,7 @@ def test_round_trip_thousands_of_random_poses():
     assert worst_pose <= 1e-9, worst_pose
     assert worst_q <= 1e-9, worst_q
     assert seen_branches == set(range(8))
-    assert counts[8] > 0.4 * len(qs)          # a generic pose has all 8 branches
+    assert counts[8] > 0.4 * len(qs)  # a generic pose has all 8 branches
 
 
 def test_every_branch_round_trips_and_is_selectable():
@@ -244,9 +258,14 @@ def _brute_nearest(sols, q_ref, lo, hi):
     return best, best_cost
 
 
-@pytest.mark.parametrize('limits', [(-2 * PI, 2 * PI), (-PI, PI),
-                                    ((-2 * PI, -2 * PI, -PI, -2 * PI, -2 * PI, -2 * PI),
-                                     (2 * PI, 2 * PI, PI, 2 * PI, 2 * PI, 2 * PI))])
+@pytest.mark.parametrize(
+    'limits',
+    [
+        (-2 * PI, 2 * PI),
+        (-PI, PI),
+        ((-2 * PI, -2 * PI, -PI, -2 * PI, -2 * PI, -2 * PI), (2 * PI, 2 * PI, PI, 2 * PI, 2 * PI, 2 * PI)),
+    ],
+)
 def test_nearest_matches_brute_force_with_wrapping(limits):
     rng = np.random.default_rng(11)
     lo = np.broadcast_to(np.asarray(limits[0], float), (6,))
@@ -255,7 +274,7 @@ def test_nearest_matches_brute_force_with_wrapping(limits):
     for _ in range(150):
         q = rng.uniform(-PI, PI, 6)
         T = K.forward(q)
-        q_ref = rng.uniform(lo, hi)      # anywhere in the limits, often several turns away
+        q_ref = rng.uniform(lo, hi)  # anywhere in the limits, often several turns away
         res = K.inverse_nearest(T, q_ref, joint_limits=limits, shoulder_tol=0, wrist_tol=0, elbow_tol=0)
         sols = K.inverse_all(T, q6_des=q_ref[5])
         best, cost = _brute_nearest(sols, q_ref, lo, hi)
@@ -274,7 +293,7 @@ def test_wrapping_follows_the_reference_across_turns():
     # q_ref a full turn away on some joints: the answer stays next to q_ref, not in (-pi, pi].
     q = np.array([0.3, -1.2, 1.4, -0.7, 1.1, 2.9])
     T = K.forward(q)
-    shift = np.array([-2 * PI, 0, 0, 2 * PI, 0, -2 * PI])      # all still inside +-2 pi
+    shift = np.array([-2 * PI, 0, 0, 2 * PI, 0, -2 * PI])  # all still inside +-2 pi
     res = K.inverse_nearest(T, q + shift + 0.01)
     assert res.status == 'ok'
     np.testing.assert_allclose(res.q, q + shift, atol=1e-9)
@@ -297,7 +316,7 @@ def test_wrapping_follows_the_reference_across_turns():
 def test_joint_limits_that_exclude_every_branch_are_unreachable():
     q = np.array([0.3, -1.2, 1.4, -0.7, 1.1, 2.9])
     T = K.forward(q)
-    lo = [-0.1, -PI, -PI, -PI, -PI, -PI]          # no branch has q1 near 0.3 +- 2 pi in [-0.1, 0.1]
+    lo = [-0.1, -PI, -PI, -PI, -PI, -PI]  # no branch has q1 near 0.3 +- 2 pi in [-0.1, 0.1]
     hi = [0.1, PI, PI, PI, PI, PI]
     sols = K.inverse_all(T)
     assert not np.any(np.abs(sols[:, 0]) <= 0.1)
@@ -414,10 +433,10 @@ def test_far_and_malformed_targets_are_unreachable():
         q_bad[2] = bad
         assert K.inverse_nearest(T, q_bad).status == 'unreachable'
     skew = T.copy()
-    skew[:3, :3] *= 1.01                 # not a rotation
+    skew[:3, :3] *= 1.01  # not a rotation
     assert K.inverse_nearest(skew, Q0).status == 'unreachable'
     mirrored = T.copy()
-    mirrored[:3, 1] *= -1                # left-handed
+    mirrored[:3, 1] *= -1  # left-handed
     assert K.inverse_nearest(mirrored, Q0).status == 'unreachable'
     with pytest.raises(ValueError):
         K.inverse_nearest(np.eye(3), Q0)
@@ -462,10 +481,10 @@ def test_manipulability_is_abs_det_and_zero_at_singularities():
         J = K.jacobian(q)
         assert K.manipulability(q) == pytest.approx(math.sqrt(abs(np.linalg.det(J @ J.T))), rel=1e-7, abs=1e-14)
     assert K.manipulability(Q0) > 0.01
-    assert K.manipulability([0.3, -1.0, 1.2, -0.5, 0.0, 0.7]) < 1e-15          # wrist
-    assert K.manipulability([0.2, -0.9, 0.0, -1.0, 1.3, 0.4]) < 1e-15          # elbow
+    assert K.manipulability([0.3, -1.0, 1.2, -0.5, 0.0, 0.7]) < 1e-15  # wrist
+    assert K.manipulability([0.2, -0.9, 0.0, -1.0, 1.3, 0.4]) < 1e-15  # elbow
     q4 = q4_for_shoulder_singularity(-1.2, -0.77)
-    assert K.manipulability([0.4, -1.2, -0.77, q4, 1.0, 0.2]) < 1e-12             # shoulder
+    assert K.manipulability([0.4, -1.2, -0.77, q4, 1.0, 0.2]) < 1e-12  # shoulder
     with pytest.raises(ValueError):
         K.jacobian([0.0] * 5)
 
@@ -504,5 +523,5 @@ def test_round_trip_near_the_elbow_singularity(q3):
         T = K.forward(q)
         sols = K.inverse_all(T, q6_des=q[5])
         if len(sols) == 0:
-            continue            # folded poses can put the wrist inside the shoulder cylinder
+            continue  # folded poses can put the wrist inside the shoulder cylinder
         assert max(pose_err(K.forward(s), T) for s in sols) <= 1e-9

@@ -1,4 +1,5 @@
 """tool0 poses of the pick-and-place and the open 3F gripper's clearance to the canister (base_link, m)."""
+
 import math
 
 import numpy as np
@@ -31,8 +32,14 @@ def grasp_rotation(yaw: float) -> np.ndarray:
 # Envelope of the open 3F in tool0 [m], from the finger links in the ur5_sim world (their
 # world-aligned boxes reach 0.235 m along z and +-0.12 m along x; the links themselves ~0.22 and
 # +-0.10): fingertips up to 0.22 m out along z, +-0.10 m along x, +-0.08 m along y
-GRIPPER_ENVELOPE = np.array([[x, y, z] for x in (-0.10, -0.05, 0.0, 0.05, 0.10) for y in (-0.08, 0.0, 0.08)
-                             for z in (0.0, 0.055, 0.11, 0.165, 0.22)])
+GRIPPER_ENVELOPE = np.array(
+    [
+        [x, y, z]
+        for x in (-0.10, -0.05, 0.0, 0.05, 0.10)
+        for y in (-0.08, 0.0, 0.08)
+        for z in (0.0, 0.055, 0.11, 0.165, 0.22)
+    ]
+)
 
 
 def gripper_clearance(T, scene: Scene) -> float:

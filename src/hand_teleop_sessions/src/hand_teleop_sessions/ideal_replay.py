@@ -1,5 +1,6 @@
 """Ideal replay of a planned hand session through Algorithms 1-3 (no lag, no limits, no filters):
 the tool0 pose the plan asks for after each frame (pure, no ROS)."""
+
 from dataclasses import dataclass
 from typing import List, Optional
 
@@ -12,15 +13,16 @@ from hand_teleop_sessions.session import Session, map_sample
 
 @dataclass
 class ReplayResult:
-    poses: np.ndarray              # (N, 4, 4) tool0 in base_link after each frame
-    times: np.ndarray              # (N,) s
+    poses: np.ndarray  # (N, 4, 4) tool0 in base_link after each frame
+    times: np.ndarray  # (N,) s
     modes: List[str]
-    gripper_cmd: np.ndarray        # (N,) rPRA 0..255 commanded by Algorithm 3
-    clutched: np.ndarray           # (N,) bool, the reaching clutch engaged
+    gripper_cmd: np.ndarray  # (N,) rPRA 0..255 commanded by Algorithm 3
+    clutched: np.ndarray  # (N,) bool, the reaching clutch engaged
 
 
-def replay_ideal(session: Session, T0: Optional[np.ndarray] = None, c1: float = CLUTCH_GRAB,
-                 c1_release: float = 0.85) -> ReplayResult:
+def replay_ideal(
+    session: Session, T0: Optional[np.ndarray] = None, c1: float = CLUTCH_GRAB, c1_release: float = 0.85
+) -> ReplayResult:
     """Integrate the arm hand through ideal Algorithms 1-3 (no lag, no limits).
 
     Reaching: p += scale M dp while the clutch is engaged (grab >= c1, released below c1_release;

@@ -1,5 +1,6 @@
 """The inverse of the control nodes' hand mapping (hand_mapping.HandMapping: v_base = M v_unity,
 positions times `scale`): the palm motion in Unity that the nodes turn into a given base_link motion."""
+
 import numpy as np
 
 from hand_teleop_control.hand_mapping import HandMapping

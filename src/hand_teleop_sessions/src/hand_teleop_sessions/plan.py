@@ -38,6 +38,7 @@ tool0 x, here horizontal), the canister axis `grasp_offset` (0.115 m) along tool
 
 Same seed + scene + params -> the same session, bit for bit (signals: synthesis.py).
 """
+
 import math
 from typing import Callable, List, Optional, Tuple
 
@@ -68,7 +69,7 @@ def joint_limited_duration(Ta, Tb, q_ref, qd_budget, samples: int = 12) -> Tuple
         T = pose(Ta[:3, :3] @ so3.exp(s * rl), Ta[:3, 3] + s * (Tb[:3, 3] - Ta[:3, 3]))
         r = kin.inverse_nearest(T, q)
         if r.q is None:
-            return 0.0, q          # unreachable: verify() reports it
+            return 0.0, q  # unreachable: verify() reports it
         worst = max(worst, float(np.max(np.abs(r.q - q) * samples / np.asarray(qd_budget))))
         q = r.q
     return 1.875 * worst, q
@@ -82,10 +83,12 @@ class _Builder:
 
     def add(self, dur, phase, palm=None, rot=None, grab=None, shape=None, driving=False):
         a = self.state
-        b = HandState(a.palm.copy() if palm is None else np.asarray(palm, dtype=float),
-                      a.rot.copy() if rot is None else np.asarray(rot, dtype=float),
-                      a.grab if grab is None else float(grab),
-                      a.shape if shape is None else shape)
+        b = HandState(
+            a.palm.copy() if palm is None else np.asarray(palm, dtype=float),
+            a.rot.copy() if rot is None else np.asarray(rot, dtype=float),
+            a.grab if grab is None else float(grab),
+            a.shape if shape is None else shape,
+        )
         rl = so3.log(a.rot.T @ b.rot)
         self.segments.append(Segment(self.t, float(dur), phase, a, b, rl, driving))
         self.t += float(dur)
@@ -110,9 +113,13 @@ def _stroke_split(total: np.ndarray, n: int, rng) -> List[np.ndarray]:
     return strokes
 
 
-def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
-                 params: Optional[PlanParams] = None,
-                 forward: Optional[Callable] = None) -> Session:
+def plan_session(
+    scene: Scene,
+    seed: int,
+    mapping: Optional[HandMapping] = None,
+    params: Optional[PlanParams] = None,
+    forward: Optional[Callable] = None,
+) -> Session:
     """Plan the whole pick-and-place hand session (deterministic for seed, scene, params)."""
     forward = forward or kin.forward
     mapping = mapping or HandMapping()
@@ -138,8 +145,9 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
     standoff = P.standoff
     for cand in np.arange(P.min_standoff, P.standoff + 1e-9, 0.01):
         p_c = p_grasp - cand * zg
-        if all(gripper_clearance(pose(R0 @ so3.exp(f * rot_log), p_c), scene) >= 0.02
-               for f in np.linspace(0.0, 1.0, 15)):
+        if all(
+            gripper_clearance(pose(R0 @ so3.exp(f * rot_log), p_c), scene) >= 0.02 for f in np.linspace(0.0, 1.0, 15)
+        ):
             standoff = float(cand)
             break
     p_pre = p_grasp - standoff * zg
@@ -152,15 +160,22 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
     zp = Rp[:, 2]
     lift = np.array([0.0, 0.0, P.lift_height])
     p_lift = p_grasp + lift
-    held = P.held_offset * zp + P.held_lateral * Rp[:, 0]     # tool0 -> held canister axis
+    held = P.held_offset * zp + P.held_lateral * Rp[:, 0]  # tool0 -> held canister axis
     p_carry = place - held + lift
     p_place = place - held
     p_back = p_place - P.retreat * zp
     p_retreat = p_back + np.array([0.0, 0.0, P.retreat_up])
-    targets = {'start': T0, 'pre_grasp': pose(R0, p_pre), 'pre_grasp_rotated': pose(Rg, p_pre),
-               'grasp': pose(Rg, p_grasp), 'lifted': pose(Rg, p_lift),
-               'carried': pose(Rp, p_carry), 'placed': pose(Rp, p_place),
-               'backed_off': pose(Rp, p_back), 'retreated': pose(Rp, p_retreat)}
+    targets = {
+        'start': T0,
+        'pre_grasp': pose(R0, p_pre),
+        'pre_grasp_rotated': pose(Rg, p_pre),
+        'grasp': pose(Rg, p_grasp),
+        'lifted': pose(Rg, p_lift),
+        'carried': pose(Rp, p_carry),
+        'placed': pose(Rp, p_place),
+        'backed_off': pose(Rp, p_back),
+        'retreated': pose(Rp, p_retreat),
+    }
 
     # ---- arm-hand plan (Unity)
     side_sign = -1.0 if P.arm_hand == 'left' else 1.0
@@ -183,8 +198,8 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
             b.add(0.45, phase, rot=r_tu, grab=P.thumbs_grab, shape='thumbs_up')
             mode_events.append((b.t + P.mode_event_delay, mode))
             b.add(P.gesture_hold, phase)
-            b.add(0.25, phase, grab=P.relaxed_grab, shape='relaxed')   # open first ...
-            b.add(0.4, phase, rot=I)                                     # ... then turn
+            b.add(0.25, phase, grab=P.relaxed_grab, shape='relaxed')  # open first ...
+            b.add(0.4, phase, rot=I)  # ... then turn
         else:
             b.add(0.35, phase, grab=P.open_grab, shape='open')
             mode_events.append((b.t + P.mode_event_delay, mode))
@@ -226,24 +241,29 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
         ee = ee_next
         start = home - 0.5 * d + rng.normal(0.0, 0.01, 3)
         dist = np.linalg.norm(start - b.state.palm)
-        b.add(mj_duration(dist, P.return_peak_speed, 0.5), 'position_hand' if k == 0 else f'reanchor_{k}',
-              palm=start)
+        b.add(mj_duration(dist, P.return_peak_speed, 0.5), 'position_hand' if k == 0 else f'reanchor_{k}', palm=start)
         b.add(0.2 + 0.1 * rng.uniform(), f'reach_{k}')
         b.add(0.25, f'reach_{k}', grab=P.fist_grab, shape='fist')
         b.add(0.15, f'reach_{k}', driving=True)
-        b.add(max(t_joint, mj_duration(np.linalg.norm(d), palm_speed(P.reach_peak_speed))), f'reach_{k}',
-              palm=start + d, driving=True)
-        b.add(P.stroke_settle, f'reach_{k}', driving=True)   # filters settle before the clutch opens
+        b.add(
+            max(t_joint, mj_duration(np.linalg.norm(d), palm_speed(P.reach_peak_speed))),
+            f'reach_{k}',
+            palm=start + d,
+            driving=True,
+        )
+        b.add(P.stroke_settle, f'reach_{k}', driving=True)  # filters settle before the clutch opens
         b.add(0.25, f'reach_{k}', grab=P.relaxed_grab, shape='relaxed')
 
     # manipulating stretch (no clutch): centre its hand path on the home point
     R_rot_u = unity_rotation_from_base(mapping, Rg @ R0.T)
-    legs = [('approach', p_grasp - p_pre, palm_speed(P.fine_peak_speed)),
-            ('lift', lift, palm_speed(P.carry_peak_speed)),
-            ('carry', p_carry - p_lift, palm_speed(P.carry_peak_speed)),
-            ('lower', p_place - p_carry, palm_speed(P.fine_peak_speed)),
-            ('retreat', p_back - p_place, palm_speed(P.carry_peak_speed)),
-            ('retreat_up', p_retreat - p_back, palm_speed(P.carry_peak_speed))]
+    legs = [
+        ('approach', p_grasp - p_pre, palm_speed(P.fine_peak_speed)),
+        ('lift', lift, palm_speed(P.carry_peak_speed)),
+        ('carry', p_carry - p_lift, palm_speed(P.carry_peak_speed)),
+        ('lower', p_place - p_carry, palm_speed(P.fine_peak_speed)),
+        ('retreat', p_back - p_place, palm_speed(P.carry_peak_speed)),
+        ('retreat_up', p_retreat - p_back, palm_speed(P.carry_peak_speed)),
+    ]
     R_carry_u = unity_rotation_from_base(mapping, rot_z(d_yaw))
     rel = [np.zeros(3)]
     for _, d, _ in legs:
@@ -253,7 +273,7 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
     dist = np.linalg.norm(m_start - b.state.palm)
     b.add(mj_duration(dist, P.return_peak_speed, 0.6), 'position_hand', palm=m_start)
     b.add(0.3, 'position_hand')
-    if two_hands:   # flat arm hand before the mode switch: the gripper must stay open
+    if two_hands:  # flat arm hand before the mode switch: the gripper must stay open
         b.add(0.35, 'position_hand', grab=P.open_grab, shape='open')
         b.add(0.2, 'position_hand')
     # all fingers stretched -> manipulating/grasping
@@ -270,14 +290,14 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
         T_next = pose(rot_z(d_yaw) @ T_ee[:3, :3] if phase == 'carry' else T_ee[:3, :3], T_ee[:3, 3] + d)
         t_joint, q_now = joint_limited_duration(T_ee, T_next, q_now, qd_budget)
         T_ee = T_next
-        if phase == 'lift':     # close the hand first: grab ramp -> gripper closes
+        if phase == 'lift':  # close the hand first: grab ramp -> gripper closes
             b.add(0.4, 'grasp', driving=True)
             b.add(1.0, 'grasp', grab=P.fist_grab, shape='fist', driving=True)
             b.add(0.8, 'grasp', driving=True)
         if phase == 'retreat':
             b.add(0.4, 'release', driving=True)
             b.add(0.8, 'release', grab=P.open_grab, shape='open', driving=True)
-            b.add(P.release_wait, 'release', driving=True)   # fingers open before moving away
+            b.add(P.release_wait, 'release', driving=True)  # fingers open before moving away
         palm = palm + du
         dur = max(t_joint, mj_duration(np.linalg.norm(du), speed, 0.6))
         if phase == 'carry':
@@ -295,5 +315,4 @@ def plan_session(scene: Scene, seed: int, mapping: Optional[HandMapping] = None,
     duration = b.t
 
     frames = sample_frames(b.segments, windows, withdraw_t, duration, P, rng)
-    return Session(frames, mode_events, b.segments, windows, targets, mapping, scene, P, seed,
-                   duration)
+    return Session(frames, mode_events, b.segments, windows, targets, mapping, scene, P, seed, duration)

@@ -18,6 +18,7 @@ Pub: /leap_motion_input (hand_teleop_msgs/Human_Orion), /system_mode (std_msgs/S
      last_id is the id of the last command handled (refused ones too), so a client can tell
      which state answers its command.
 """
+
 import json
 import os
 import queue
@@ -25,14 +26,21 @@ import time
 
 import rospkg
 import rospy
-from hand_teleop_msgs.msg import Human_Orion
 from std_msgs.msg import String
 
 from hand_teleop_common import node_runner
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_msgs.msg import Human_Orion
 from hand_teleop_sessions import session_bag
-from hand_teleop_sessions.session_replay import (ReplayTimeline, apply_command, command_id, list_bags, param_specs,
-                                                 parse_command, replay_state)
+from hand_teleop_sessions.session_replay import (
+    ReplayTimeline,
+    apply_command,
+    command_id,
+    list_bags,
+    param_specs,
+    parse_command,
+    replay_state,
+)
 
 CLASSES = {session_bag.LEAP_TOPIC: Human_Orion, session_bag.MODE_TOPIC: String}
 
@@ -45,13 +53,16 @@ class SessionReplayNode:
         self.commands = queue.Queue(maxsize=100)
         self.timeline = None
         self.bag = None
-        self._last_pub = None        # monotonic s of the last message published (from any bag)
+        self._last_pub = None  # monotonic s of the last message published (from any bag)
         self.rate = self.ns.rate
         self.error = None
-        self.last_id = None          # "id" of the last command handled (echoed in the state)
-        self.pubs = {session_bag.LEAP_TOPIC: rospy.Publisher(session_bag.LEAP_TOPIC, Human_Orion, queue_size=100,
-                                                             tcp_nodelay=True),
-                     session_bag.MODE_TOPIC: rospy.Publisher(session_bag.MODE_TOPIC, String, queue_size=10)}
+        self.last_id = None  # "id" of the last command handled (echoed in the state)
+        self.pubs = {
+            session_bag.LEAP_TOPIC: rospy.Publisher(
+                session_bag.LEAP_TOPIC, Human_Orion, queue_size=100, tcp_nodelay=True
+            ),
+            session_bag.MODE_TOPIC: rospy.Publisher(session_bag.MODE_TOPIC, String, queue_size=10),
+        }
         self.state_pub = rospy.Publisher('/teleop/replay/state', String, queue_size=5)
         rospy.Subscriber('/teleop/replay/command', String, self._on_command, queue_size=20)
         rospy.loginfo('session_replay_node: bags from %s: %s', self.dirs, sorted(list_bags(self.dirs)))
@@ -76,15 +87,15 @@ class SessionReplayNode:
             raw = session_bag.read_raw(path, session_bag.playback_topics())
         except session_bag.SessionBagError as e:
             raise ValueError(f'refusing {name}: {e}') from None
-        except Exception as e:           # unreadable / not a bag
+        except Exception as e:  # unreadable / not a bag
             raise ValueError(f'cannot read {name}: {e}') from None
         t0 = raw[0][1] if raw else 0
         msgs = [((t - t0) * 1e-9, topic, CLASSES[topic]().deserialize(data)) for topic, t, _, data in raw]
-        self.timeline = ReplayTimeline(msgs, session_bag.MODE_TOPIC, self.ns.seek_gap, self.rate,
-                                       last_published=self._last_pub)
+        self.timeline = ReplayTimeline(
+            msgs, session_bag.MODE_TOPIC, self.ns.seek_gap, self.rate, last_published=self._last_pub
+        )
         self.bag = name
-        rospy.loginfo('session_replay_node: loaded %s (%d messages, %.1f s)', name, len(msgs),
-                      self.timeline.duration)
+        rospy.loginfo('session_replay_node: loaded %s (%d messages, %.1f s)', name, len(msgs), self.timeline.duration)
 
     def _handle(self, text, now):
         cmd = parse_command(text)
@@ -125,7 +136,7 @@ class SessionReplayNode:
                 try:
                     self._handle(text, now)
                     self.error = None
-                except ValueError as e:        # bad command: reported, nothing played
+                except ValueError as e:  # bad command: reported, nothing played
                     self.error = str(e)
                     rospy.logwarn('session_replay_node: %s', e)
                 except Exception as e:

@@ -34,6 +34,7 @@ recorded before those), then judges:
 
 Times are bag record times (s). All positions base_link [m] unless stated.
 """
+
 import json
 import math
 from dataclasses import dataclass, field
@@ -43,46 +44,50 @@ import numpy as np
 
 from hand_teleop_common.vocabulary import MANIPULATING, REACHING
 from hand_teleop_common.vocabulary import REPORT_LIMIT_EVENTS as LIMIT_EVENTS
+from hand_teleop_control.hand_mapping import HandMapping, InvalidHand, map_hand
+from hand_teleop_control.hand_mapping import HandSample as MapSample
 from hand_teleop_kinematics import so3
-from hand_teleop_sessions import session_bag
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
-from hand_teleop_control.hand_mapping import HandMapping, HandSample as MapSample, InvalidHand, map_hand
+from hand_teleop_sessions import session_bag
 
 CAMERA_TOPICS = ('/camera1/image/compressed', '/camera2/image/compressed', '/camera3/image/compressed')
 # 3F palm box corners and the gripper TCP in tool0 [m] (src/hand_teleop_description/urdf: palm 0.12 x 0.09 x 0.11
 # centred 0.045 m along tool0 z; gripper_tcp 0.1525 m along z)
-GRIPPER_POINTS = np.array([[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045]
-                           for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)] + [[0, 0, 0.1525]])
+GRIPPER_POINTS = np.array(
+    [[sx * 0.06, sy * 0.055, 0.045 + sz * 0.045] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    + [[0, 0, 0.1525]]
+)
 
 
 @dataclass
 class Criteria:
-    lift_height: float = 0.05       # m
-    lift_hold: float = 2.0          # s
-    place_tolerance: float = 0.03   # m
-    standing_tolerance: float = 0.015   # m, final height vs start
+    lift_height: float = 0.05  # m
+    lift_hold: float = 2.0  # s
+    place_tolerance: float = 0.03  # m
+    standing_tolerance: float = 0.015  # m, final height vs start
 
 
 @dataclass
 class RunConfig:
     """What the analysis needs to know about the system that made the run."""
+
     mapping: HandMapping = field(default_factory=HandMapping)
     arm_hand: str = 'left'
     c1: float = 0.9
     c1_release: float = 0.85
-    max_frame_interval: float = 0.1      # s
-    qd_max: Tuple[float, ...] = (1.0, 1.0, 1.5, 2.0, 2.0, 2.0)   # rad/s, control-node limits
-    a_max: Tuple[float, ...] = (3.0,) * 6                           # rad/s^2
-    ur_qd_max: float = math.pi           # rad/s, UR5 joint speed limit
-    place_xy: Optional[Tuple[float, float]] = None    # m, base_link
+    max_frame_interval: float = 0.1  # s
+    qd_max: Tuple[float, ...] = (1.0, 1.0, 1.5, 2.0, 2.0, 2.0)  # rad/s, control-node limits
+    a_max: Tuple[float, ...] = (3.0,) * 6  # rad/s^2
+    ur_qd_max: float = math.pi  # rad/s, UR5 joint speed limit
+    place_xy: Optional[Tuple[float, float]] = None  # m, base_link
     canister_xy: Optional[Tuple[float, float]] = None
-    table_top_z: float = 0.0             # m, base_link
+    table_top_z: float = 0.0  # m, base_link
 
 
 @dataclass
 class RunData:
-    hands: List[dict] = field(default_factory=list)          # t, stamp_ns, left, right
+    hands: List[dict] = field(default_factory=list)  # t, stamp_ns, left, right
     modes: List[Tuple[float, str]] = field(default_factory=list)
     js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     js_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
@@ -94,18 +99,18 @@ class RunData:
     # distinct points[0].time_from_start values seen on /joint_speed_temp (ns, a few): one constant
     # value = a bag from before the command-time convention (no command time base)
     temp_tfs: set = field(default_factory=set)
-    grip_out: List[Tuple[float, int, int]] = field(default_factory=list)   # t, rPRA, rSPA
-    grip_in: List[Tuple[float, int, int]] = field(default_factory=list)    # t, gPOA, gSTA
+    grip_out: List[Tuple[float, int, int]] = field(default_factory=list)  # t, rPRA, rSPA
+    grip_in: List[Tuple[float, int, int]] = field(default_factory=list)  # t, gPOA, gSTA
     canister: List[Tuple[float, np.ndarray, Optional[np.ndarray], str]] = field(default_factory=list)
     tcp: List[Tuple[float, np.ndarray]] = field(default_factory=list)
     status: Dict[str, List[Tuple[float, dict]]] = field(default_factory=dict)
     cameras: Dict[str, List[float]] = field(default_factory=dict)
     topics: Dict[str, Tuple[str, int]] = field(default_factory=dict)
-    place_xy: Optional[Tuple[float, float]] = None     # from /sim/place_target (latched), base_link
-    sim_js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))        # /sim/joint_states stamps
+    place_xy: Optional[Tuple[float, float]] = None  # from /sim/place_target (latched), base_link
+    sim_js_t: np.ndarray = field(default_factory=lambda: np.zeros(0))  # /sim/joint_states stamps
     sim_js_qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # rad/s, arm joints
-    sim_js_tsim: np.ndarray = field(default_factory=lambda: np.zeros(0))     # their simulated time (/sim/time)
-    controller_stops: List[float] = field(default_factory=list)   # /sim/controller_stop stamps [s]
+    sim_js_tsim: np.ndarray = field(default_factory=lambda: np.zeros(0))  # their simulated time (/sim/time)
+    controller_stops: List[float] = field(default_factory=list)  # /sim/controller_stop stamps [s]
 
 
 def _pos(msg):
@@ -142,9 +147,16 @@ def status_fields(msg) -> dict:
             return {'text': str(msg.data)}
     st = {'events': {str(e.name): int(e.count) for e in msg.events}}
     if hasattr(msg, 'latency_n'):
-        st['latency_ms'] = None if not msg.latency_n else {
-            'n': int(msg.latency_n), 'p50': float(msg.latency_p50_ms), 'p99': float(msg.latency_p99_ms),
-            'max': float(msg.latency_max_ms)}
+        st['latency_ms'] = (
+            None
+            if not msg.latency_n
+            else {
+                'n': int(msg.latency_n),
+                'p50': float(msg.latency_p50_ms),
+                'p99': float(msg.latency_p99_ms),
+                'max': float(msg.latency_max_ms),
+            }
+        )
     return st
 
 
@@ -154,14 +166,19 @@ def load_run(path, typestore=None) -> RunData:
     want = [t for t in d.topics if t not in CAMERA_TOPICS and not t.endswith('/image_raw')]
     js_t, js_q, js_qd = [], [], []
     sim_t, sim_qd = [], []
-    simtime = []          # /sim/time: (truth stamp, simulated time) [s]
+    simtime = []  # /sim/time: (truth stamp, simulated time) [s]
     for topic, t_ns, msg, src in session_bag.iter_bag(path, want, typestore, sources=True):
         t = t_ns * 1e-9
         try:
             if topic == session_bag.LEAP_TOPIC:
-                d.hands.append(dict(t=t, stamp_ns=session_bag.stamp_ns(msg.header),
-                                    left=session_bag.hand_dict(msg.left_hand),
-                                    right=session_bag.hand_dict(msg.right_hand)))
+                d.hands.append(
+                    dict(
+                        t=t,
+                        stamp_ns=session_bag.stamp_ns(msg.header),
+                        left=session_bag.hand_dict(msg.left_hand),
+                        right=session_bag.hand_dict(msg.right_hand),
+                    )
+                )
             elif topic == session_bag.MODE_TOPIC:
                 d.modes.append((t, str(msg.data)))
             elif topic == '/joint_states':
@@ -188,8 +205,9 @@ def load_run(path, typestore=None) -> RunData:
             elif topic == '/sim/controller_stop':
                 d.controller_stops.append(session_bag.stamp_ns(msg.header) * 1e-9)
             elif topic == '/sim/time':
-                simtime.append((session_bag.stamp_ns(msg.header) * 1e-9,
-                                msg.time_ref.sec + 1e-9 * msg.time_ref.nanosec))
+                simtime.append(
+                    (session_bag.stamp_ns(msg.header) * 1e-9, msg.time_ref.sec + 1e-9 * msg.time_ref.nanosec)
+                )
             elif topic in ('/joint_speed_temp', '/joint_speed'):
                 if not msg.points:
                     continue
@@ -225,7 +243,7 @@ def load_run(path, typestore=None) -> RunData:
                 if isinstance(st, dict):
                     d.status.setdefault(topic, []).append((t, st))
         except (AttributeError, TypeError, ValueError):
-            continue   # a malformed message is skipped, never aborts the analysis
+            continue  # a malformed message is skipped, never aborts the analysis
     d.js_t = np.array(js_t)
     d.js_q = np.array(js_q).reshape(-1, 6)
     d.js_qd = np.array(js_qd).reshape(-1, 6)
@@ -233,11 +251,12 @@ def load_run(path, typestore=None) -> RunData:
     d.sim_js_qd = np.array(sim_qd).reshape(-1, 6)
     if len(simtime) > 1 and len(sim_t):
         ss, st = np.array(simtime).T
-        try:   # the truth period is the step of /sim/time
+        try:  # the truth period is the step of /sim/time
             d.sim_js_tsim = simulated_times(d.sim_js_t, ss, st, float(np.median(np.diff(np.sort(st)))))
         except ValueError:
-            d.sim_js_tsim = np.zeros(0)   # pairs lost: judged on the stamps (labelled so)
+            d.sim_js_tsim = np.zeros(0)  # pairs lost: judged on the stamps (labelled so)
     from rosbags.rosbag1 import Reader
+
     with Reader(str(path)) as r:
         conns = [c for c in r.connections if c.topic in CAMERA_TOPICS]
         for c, t_ns, _ in r.messages(connections=conns):
@@ -282,7 +301,7 @@ def longest_run(t, mask) -> float:
     return best
 
 
-ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two control periods)
+ACCEL_SPAN = 0.016  # s, shortest time span speeds are differenced over (two control periods)
 # Measured acceleration tolerance: ur5_sim's joint controller ramps its speed target at exactly the
 # speedj `a` (joint_controller._sync_ramp); the pybullet joint motors (position gain 0.5, velocity
 # gain 1.0) tracking that target overshoot at the ramp corners. Offline, the measured speed peaks
@@ -290,10 +309,10 @@ ACCEL_SPAN = 0.016    # s, shortest time span speeds are differenced over (two c
 # replayed into the cell (target exactly 1.000 x a); live runs (grasp contact, 50 Hz truth) showed
 # up to 1.10 x. Above 1.15 x, the arm did something the commands did not ask for.
 MEASURED_ACCEL_TOL = 0.15
-STOP_BRAKE_WINDOW = 0.3   # s after a stop command in which the arm may brake at the stop's own `a`
-CONTROLLER_STOP_LEAD = 0.02   # s, a /sim/controller_stop is stamped <= one truth period (50 Hz) late
-CMD_SLACK = 1e-5          # rad/s, round-off of speeds and command times (ns stamps, float64)
-CONTROL_PERIOD = 0.008    # s, the arm nodes' control period (rate 125 Hz): their largest limiter step
+STOP_BRAKE_WINDOW = 0.3  # s after a stop command in which the arm may brake at the stop's own `a`
+CONTROLLER_STOP_LEAD = 0.02  # s, a /sim/controller_stop is stamped <= one truth period (50 Hz) late
+CMD_SLACK = 1e-5  # rad/s, round-off of speeds and command times (ns stamps, float64)
+CONTROL_PERIOD = 0.008  # s, the arm nodes' control period (rate 125 Hz): their largest limiter step
 
 
 def difference_over(t, v, min_dt):
@@ -345,10 +364,18 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
     qd_max = np.asarray(qd_max, dtype=float)
     a_max = np.asarray(a_max, dtype=float)
     order = sorted(range(len(cmds)), key=lambda i: cmds[i][0])
-    out = dict(n=0, stop_commands=0, speed_ratio_max=0.0, accel_ratio_max=0.0,
-               speed_over=0, accel_over=0, over_by_source={}, first_over=[])
-    hist = []             # recent non-stop commands (t, v, source), oldest first
-    stop = None           # (t first, t last, a, braked-from v) of the current stop
+    out = dict(
+        n=0,
+        stop_commands=0,
+        speed_ratio_max=0.0,
+        accel_ratio_max=0.0,
+        speed_over=0,
+        accel_over=0,
+        over_by_source={},
+        first_over=[],
+    )
+    hist = []  # recent non-stop commands (t, v, source), oldest first
+    stop = None  # (t first, t last, a, braked-from v) of the current stop
     for i in order:
         t, v, acc, src = cmds[i]
         v = np.asarray(v, dtype=float)
@@ -359,14 +386,14 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
             stop[1] = t
             continue
         if stop is None and hist and t == hist[-1][0] and np.array_equal(v, hist[-1][1]):
-            continue              # a repeat
-        bases = []                # (speed, time step): what the command may continue from
+            continue  # a repeat
+        bases = []  # (speed, time step): what the command may continue from
         if stop is not None:
             bases.append((_brake_profile(stop[3], stop[2], t - stop[0]), min(t - stop[0], period)))
         for t_h, v_h, src_h in reversed(hist):
             bases.append((v_h, t - t_h))
             if not (src_h != src and t - t_h < period):
-                break             # the newest command the publisher can have received
+                break  # the newest command the publisher can have received
         stop = None
         out['n'] += 1
         sr = float(np.max(np.abs(v) / qd_max))
@@ -378,8 +405,14 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
             ratios = []
             for b, step in bases:
                 allowed = a_max * max(step, 0.0)
-                ratios.append((float(np.max(np.abs(v - b) / (allowed + CMD_SLACK))),
-                               bool(np.any(np.abs(v - b) > allowed + CMD_SLACK)), b, step))
+                ratios.append(
+                    (
+                        float(np.max(np.abs(v - b) / (allowed + CMD_SLACK))),
+                        bool(np.any(np.abs(v - b) > allowed + CMD_SLACK)),
+                        b,
+                        step,
+                    )
+                )
             r, over, base, t_step = min(ratios, key=lambda x: x[0])
             out['accel_ratio_max'] = max(out['accel_ratio_max'], r)
             out['accel_over'] += int(over)
@@ -387,9 +420,15 @@ def judge_command_stream(cmds, qd_max, a_max, period=CONTROL_PERIOD) -> dict:
         if bad:
             out['over_by_source'][src] = out['over_by_source'].get(src, 0) + 1
             if len(out['first_over']) < 5:
-                out['first_over'].append(dict(t=float(t), source=src, v=np.round(v, 4).tolist(),
-                                              base=None if base is None else np.round(base, 4).tolist(),
-                                              dt=None if base is None else float(t_step)))
+                out['first_over'].append(
+                    dict(
+                        t=float(t),
+                        source=src,
+                        v=np.round(v, 4).tolist(),
+                        base=None if base is None else np.round(base, 4).tolist(),
+                        dt=None if base is None else float(t_step),
+                    )
+                )
         hist.append((t, v, src))
         if len(hist) > 16:
             del hist[0]
@@ -423,20 +462,21 @@ def simulated_times(t, sim_stamp, sim_time, period, tol=1e-6):
         out[hit] = st[k[hit]]
     paired = np.nonzero(np.isfinite(out))[0]
     if len(t) and not len(paired):
-        raise ValueError('no /sim/time for any of the %d truth samples (%d /sim/time received)'
-                         % (len(t), len(ss)))
+        raise ValueError('no /sim/time for any of the %d truth samples (%d /sim/time received)' % (len(t), len(ss)))
     for a, b in zip(paired[:-1], paired[1:]):
         if b - a == 1:
             continue
         if abs(out[b] - out[a] - (b - a) * period) > tol:
-            raise ValueError('/sim/time lost for the truth samples stamped %.6f..%.6f and truth samples lost '
-                             'too (%.1f ms simulated between %d samples): their simulated time is unknown'
-                             % (t[a + 1], t[b - 1], 1e3 * (out[b] - out[a]), b - a))
-        out[a + 1:b] = out[a] + np.arange(1, b - a) * period
+            raise ValueError(
+                '/sim/time lost for the truth samples stamped %.6f..%.6f and truth samples lost '
+                'too (%.1f ms simulated between %d samples): their simulated time is unknown'
+                % (t[a + 1], t[b - 1], 1e3 * (out[b] - out[a]), b - a)
+            )
+        out[a + 1 : b] = out[a] + np.arange(1, b - a) * period
     if len(paired):
         f, la = paired[0], paired[-1]
         out[:f] = out[f] - (t[f] - t[:f])
-        out[la + 1:] = out[la] + (t[la + 1:] - t[la])
+        out[la + 1 :] = out[la] + (t[la + 1 :] - t[la])
     return out
 
 
@@ -457,8 +497,13 @@ def measured_acceleration(t, qd, a_max, stop_times=(), tol=MEASURED_ACCEL_TOL, t
         keep &= ~((tm >= ts - ACCEL_SPAN) & (tm <= ts + STOP_BRAKE_WINDOW))
     r = np.max(np.abs(acc[keep]) / a_max, axis=1) if np.any(keep) else np.zeros(0)
     i = int(np.argmax(r)) if len(r) else None
-    return dict(n=int(len(r)), ratio_max=float(r[i]) if len(r) else 0.0, tolerance=tol,
-                over=int(np.sum(r > 1.0 + tol)), t_max=float(tm[keep][i]) if len(r) else None)
+    return dict(
+        n=int(len(r)),
+        ratio_max=float(r[i]) if len(r) else 0.0,
+        tolerance=tol,
+        over=int(np.sum(r > 1.0 + tol)),
+        t_max=float(tm[keep][i]) if len(r) else None,
+    )
 
 
 def percentile(x, p):
@@ -473,8 +518,7 @@ def commanded_targets(d: RunData, cfg: RunConfig, T_js: np.ndarray):
     palm_raw (M,3: mapped palm of every present arm-hand frame, base_link, unanchored), palm_t.
     """
     side = cfg.arm_hand
-    out = dict(t=[], target=[], target_R=[], ee=[], ee_R=[], mode=[], palm_raw=[], palm_t=[],
-               engaged_t=[], engaged=[])
+    out = dict(t=[], target=[], target_R=[], ee=[], ee_R=[], mode=[], palm_raw=[], palm_t=[], engaged_t=[], engaged=[])
     if len(d.js_t) == 0:
         return {k: np.array(v) for k, v in out.items()}
     modes = sorted(d.modes)
@@ -491,9 +535,18 @@ def commanded_targets(d: RunData, cfg: RunConfig, T_js: np.ndarray):
         mh = None
         if h['is_present']:
             try:
-                mh = map_hand(MapSample(side, True, h['grab_strength'], h['pinch_strength'],
-                                        h['palm_center'], h['palm_normal'], h['palm_direction']),
-                              cfg.mapping)
+                mh = map_hand(
+                    MapSample(
+                        side,
+                        True,
+                        h['grab_strength'],
+                        h['pinch_strength'],
+                        h['palm_center'],
+                        h['palm_normal'],
+                        h['palm_direction'],
+                    ),
+                    cfg.mapping,
+                )
             except InvalidHand:
                 mh = None
         if mh is not None:
@@ -508,7 +561,7 @@ def commanded_targets(d: RunData, cfg: RunConfig, T_js: np.ndarray):
                 now = True
             gap = prev_t is not None and t - prev_t > cfg.max_frame_interval
             if now and (not engaged or mode != mode_prev or gap or prev is None):
-                T = _interp_pose(d.js_t, T_js, t)            # (re-)anchor at the measured EE
+                T = _interp_pose(d.js_t, T_js, t)  # (re-)anchor at the measured EE
                 target, R_t = T[:3, 3].copy(), T[:3, :3].copy()
                 prev = mh
             elif now:
@@ -558,7 +611,7 @@ def latencies(d: RunData) -> Tuple[np.ndarray, str]:
             lat.append(t - st * 1e-9)
         last = st
     lat = np.array(lat)
-    lat = lat[(lat > -0.01) & (lat < 5.0)]       # stamps from another clock are no latency
+    lat = lat[(lat > -0.01) & (lat < 5.0)]  # stamps from another clock are no latency
     return lat, 'command stamp = hand arrival time at the node'
 
 
@@ -567,8 +620,12 @@ def in_node_latency(d: RunData) -> Optional[dict]:
     (one per ~status message, 0.1 s) of */status: the frame-weighted median of the window p50s and
     99th percentile of the window p99s, and the worst window max [ms]. Unlike the record-time
     latency this leaves out the recorder's own delay."""
-    w = [st['latency_ms'] for items in d.status.values() for _, st in items
-         if isinstance(st.get('latency_ms'), dict) and st['latency_ms'].get('n')]
+    w = [
+        st['latency_ms']
+        for items in d.status.values()
+        for _, st in items
+        if isinstance(st.get('latency_ms'), dict) and st['latency_ms'].get('n')
+    ]
     if not w:
         return None
     n = np.array([x['n'] for x in w], dtype=float)
@@ -578,8 +635,13 @@ def in_node_latency(d: RunData) -> Optional[dict]:
         order = np.argsort(v)
         c = np.cumsum(n[order])
         return float(v[order][np.searchsorted(c, q * c[-1])])
-    return dict(n=int(n.sum()), p50_ms=weighted('p50', 0.5), p99_ms=weighted('p99', 0.99),
-                max_ms=float(max(x['max'] for x in w)))
+
+    return dict(
+        n=int(n.sum()),
+        p50_ms=weighted('p50', 0.5),
+        p99_ms=weighted('p99', 0.99),
+        max_ms=float(max(x['max'] for x in w)),
+    )
 
 
 def judge_limits(d: RunData, qd_max, a_max) -> dict:
@@ -589,8 +651,10 @@ def judge_limits(d: RunData, qd_max, a_max) -> dict:
     out: dict = {}
     # the regulator forwards the nodes' commands unchanged: name each by the node that made it
     made_by = {(c[0], np.asarray(c[1], dtype=float).tobytes()): c[3] for c in d.streams.get('/joint_speed_temp', [])}
-    js = [(c[0], c[1], c[2], made_by.get((c[0], np.asarray(c[1], dtype=float).tobytes()), c[3]))
-          for c in d.streams.get('/joint_speed', [])]
+    js = [
+        (c[0], c[1], c[2], made_by.get((c[0], np.asarray(c[1], dtype=float).tobytes()), c[3]))
+        for c in d.streams.get('/joint_speed', [])
+    ]
     stops = [c for c in js if is_stop_command(c[1], c[2], a_max)]
     stop_times = []
     for c in sorted(stops, key=lambda c: c[0]):
@@ -620,11 +684,19 @@ def judge_limits(d: RunData, qd_max, a_max) -> dict:
         # braking the controller began by itself (stopj, a speedj program that ran out: the stream came
         # late) is a stop too; its event is stamped up to one truth period after braking began
         ctrl_stops = [t - CONTROLLER_STOP_LEAD for t in d.controller_stops]
-        m = measured_acceleration(d.sim_js_t, d.sim_js_qd, a_max, [a for a, _ in stop_times] + ctrl_stops,
-                                  t_sim=d.sim_js_tsim if exact else None)
+        m = measured_acceleration(
+            d.sim_js_t,
+            d.sim_js_qd,
+            a_max,
+            [a for a, _ in stop_times] + ctrl_stops,
+            t_sim=d.sim_js_tsim if exact else None,
+        )
         out['controller_stops'] = len(d.controller_stops)
-        out['measured_accel_source'] = ('/sim/joint_states on /sim/time (simulated time)' if exact else
-                                        '/sim/joint_states stamps (no /sim/time: a slow simulator reads low)')
+        out['measured_accel_source'] = (
+            '/sim/joint_states on /sim/time (simulated time)'
+            if exact
+            else '/sim/joint_states stamps (no /sim/time: a slow simulator reads low)'
+        )
         out['measured_accel_ratio_max'] = m['ratio_max']
         out['measured_accel_over'] = m['over']
         out['measured_accel_tolerance'] = m['tolerance']
@@ -685,8 +757,7 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
                     ev[k] = ev.get(k, 0) + int(v)
     qd_max = np.asarray(cfg.qd_max, dtype=float)
     a_max = np.asarray(cfg.a_max, dtype=float)
-    lim = dict(status_events=ev, limit_events=sum(v for k, v in ev.items()
-                                                  if k in LIMIT_EVENTS or k.startswith('ik_')))
+    lim = dict(status_events=ev, limit_events=sum(v for k, v in ev.items() if k in LIMIT_EVENTS or k.startswith('ik_')))
     lim.update(judge_limits(d, qd_max, a_max))
     if len(d.js_qd) and np.all(np.isfinite(d.js_qd)):
         lim['measured_speed_max'] = float(np.max(np.abs(d.js_qd)))
@@ -699,10 +770,13 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
 
     # ---- latency
     lat, method = latencies(d)
-    o['latency'] = dict(method=method, n=int(len(lat)),
-                        p50_ms=percentile(lat, 50) * 1e3 if len(lat) else None,
-                        p99_ms=percentile(lat, 99) * 1e3 if len(lat) else None,
-                        max_ms=float(lat.max() * 1e3) if len(lat) else None)
+    o['latency'] = dict(
+        method=method,
+        n=int(len(lat)),
+        p50_ms=percentile(lat, 50) * 1e3 if len(lat) else None,
+        p99_ms=percentile(lat, 99) * 1e3 if len(lat) else None,
+        max_ms=float(lat.max() * 1e3) if len(lat) else None,
+    )
     o['latency_samples'] = lat
     o['latency']['in_node'] = in_node_latency(d)
 
@@ -711,8 +785,9 @@ def analyze(d: RunData, cfg: RunConfig, crit: Criteria = Criteria()) -> dict:
     present = [f[cfg.arm_hand]['is_present'] for f in d.hands]
     drops = sum(1 for a, b in zip(present, present[1:]) if a and not b)
     dur = (d.hands[-1]['t'] - d.hands[0]['t']) if d.hands else 0.0
-    o['hand'] = dict(frames=len(d.hands), duration=dur, rate_hz=(len(d.hands) - 1) / dur if dur > 0 else None,
-                     dropouts=drops)
+    o['hand'] = dict(
+        frames=len(d.hands), duration=dur, rate_hz=(len(d.hands) - 1) / dur if dur > 0 else None, dropouts=drops
+    )
     o['success'] = bool(lift['ok'] and place['ok'])
     return o
 
@@ -734,9 +809,11 @@ def limits_line(M: dict) -> str:
     elif 'cmd_frames' not in M:
         cmd = 'commands: none recorded'
     else:
-        cmd = (f"cmd speed max {M['cmd_speed_ratio_max']:.2f} x limit, accel max {M['cmd_accel_ratio_max']:.2f} x limit "
-               f"(command to command, command clock), {M['cmd_frames_over']} of {M['cmd_frames']} frames over "
-               f"({M.get('stop_commands', 0)} stop commands apart)")
+        cmd = (
+            f"cmd speed max {M['cmd_speed_ratio_max']:.2f} x limit, accel max {M['cmd_accel_ratio_max']:.2f} x limit "
+            f"(command to command, command clock), {M['cmd_frames_over']} of {M['cmd_frames']} frames over "
+            f"({M.get('stop_commands', 0)} stop commands apart)"
+        )
         over = {}
         for k in ('cmd_temp', 'cmd_js'):
             for src, n in M.get(k, {}).get('over_by_source', {}).items():
@@ -745,8 +822,10 @@ def limits_line(M: dict) -> str:
             cmd += f' by {over}'
     meas = f"measured accel max {_fmt(M.get('measured_accel_ratio_max'), '', 2)} x limit"
     if 'measured_accel_over' in M:
-        meas += (f" (tolerance {M['measured_accel_tolerance'] * 100:.0f} %, {M['measured_accel_over']} samples over, "
-                 f"{M['measured_accel_source']}; {M.get('controller_stops', 0)} controller-side stops apart)")
+        meas += (
+            f" (tolerance {M['measured_accel_tolerance'] * 100:.0f} %, {M['measured_accel_over']} samples over, "
+            f"{M['measured_accel_source']}; {M.get('controller_stops', 0)} controller-side stops apart)"
+        )
     else:
         meas += f" ({M.get('measured_accel_source', 'n/a')})"
     return cmd + '; ' + meas
@@ -754,32 +833,61 @@ def limits_line(M: dict) -> str:
 
 def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
     L, P, T, M, Y = o['lift'], o['place'], o['tracking'], o['limits'], o['latency']
+    limit_counts = {k: v for k, v in M.get('status_events', {}).items() if k in LIMIT_EVENTS or k.startswith('ik_')}
+    gripper_min_cm = M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100
     rows = [
-        ('canister lifted', 'PASS' if L['ok'] else 'FAIL',
-         f"max height {_fmt(L['max_height'] and L['max_height'] * 100, ' cm')}, "
-         f"held >= {crit.lift_height * 100:.0f} cm for {_fmt(L['hold_time'], ' s')} (need {crit.lift_hold:.1f} s)"),
-        ('canister placed', 'PASS' if P['ok'] else 'FAIL',
-         f"distance to target {_fmt(P['distance'] and P['distance'] * 100, ' cm')} "
-         f"(need <= {crit.place_tolerance * 100:.0f} cm), standing {_fmt(P['standing'])}"),
-        ('tracking error', '', f"EE vs hand target RMS {_fmt(T['rms_mm'], ' mm')}, max {_fmt(T['max_mm'], ' mm')}; "
-         f"orientation RMS {_fmt(T['rot_rms_deg'], ' deg', 2)}, max {_fmt(T['rot_max_deg'], ' deg', 2)} "
-         f"({T['n']} frames)"),
-        ('limit events', '', f"{M.get('limit_events', 0)} controller limit events "
-         f"{ {k: v for k, v in M.get('status_events', {}).items() if k in LIMIT_EVENTS or k.startswith('ik_')} }; "
-         f"gripper min {_fmt(M.get('gripper_min_z_above_table') and M['gripper_min_z_above_table'] * 100, ' cm')} above table"),
+        (
+            'canister lifted',
+            'PASS' if L['ok'] else 'FAIL',
+            f"max height {_fmt(L['max_height'] and L['max_height'] * 100, ' cm')}, "
+            f"held >= {crit.lift_height * 100:.0f} cm for {_fmt(L['hold_time'], ' s')} (need {crit.lift_hold:.1f} s)",
+        ),
+        (
+            'canister placed',
+            'PASS' if P['ok'] else 'FAIL',
+            f"distance to target {_fmt(P['distance'] and P['distance'] * 100, ' cm')} "
+            f"(need <= {crit.place_tolerance * 100:.0f} cm), standing {_fmt(P['standing'])}",
+        ),
+        (
+            'tracking error',
+            '',
+            f"EE vs hand target RMS {_fmt(T['rms_mm'], ' mm')}, max {_fmt(T['max_mm'], ' mm')}; "
+            f"orientation RMS {_fmt(T['rot_rms_deg'], ' deg', 2)}, max {_fmt(T['rot_max_deg'], ' deg', 2)} "
+            f"({T['n']} frames)",
+        ),
+        (
+            'limit events',
+            '',
+            f"{M.get('limit_events', 0)} controller limit events {limit_counts}; "
+            f"gripper min {_fmt(gripper_min_cm, ' cm')} above table",
+        ),
         ('limits', 'PASS' if M.get('ok') else 'FAIL', limits_line(M)),
-        ('hand->command latency', '', f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
-         f"(n={Y['n']}; record times, {Y['method']})"),
+        (
+            'hand->command latency',
+            '',
+            f"p50 {_fmt(Y['p50_ms'], ' ms', 2)}, p99 {_fmt(Y['p99_ms'], ' ms', 2)} "
+            f"(n={Y['n']}; record times, {Y['method']})",
+        ),
     ]
     N = Y.get('in_node')
     if N:
-        rows.append(('  in the arm nodes', '', f"p50 {_fmt(N['p50_ms'], ' ms', 2)}, p99 {_fmt(N['p99_ms'], ' ms', 2)}, "
-                     f"max {_fmt(N['max_ms'], ' ms', 2)} (n={N['n']}; node clock, hand arrival -> command "
-                     f"published, from the ~status windows)"))
+        rows.append(
+            (
+                '  in the arm nodes',
+                '',
+                f"p50 {_fmt(N['p50_ms'], ' ms', 2)}, p99 {_fmt(N['p99_ms'], ' ms', 2)}, "
+                f"max {_fmt(N['max_ms'], ' ms', 2)} (n={N['n']}; node clock, hand arrival -> command "
+                f"published, from the ~status windows)",
+            )
+        )
     rows += [
-        ('session', '', f"{o['hand']['frames']} hand frames, {_fmt(o['hand']['duration'], ' s')}, "
-         f"{_fmt(o['hand']['rate_hz'], ' Hz')}, {o['hand']['dropouts']} drop-outs, modes "
-         f"{[m for _, m in o['modes']]}"),
+        (
+            'session',
+            '',
+            f"{o['hand']['frames']} hand frames, {_fmt(o['hand']['duration'], ' s')}, "
+            f"{_fmt(o['hand']['rate_hz'], ' Hz')}, {o['hand']['dropouts']} drop-outs, modes "
+            f"{[m for _, m in o['modes']]}",
+        ),
     ]
     w0 = max(len(r[0]) for r in rows)
     lines = ['=' * 100, f"{'outcome':<{w0}}  {'':4}  {'SUCCESS' if o['success'] else 'FAILURE'}", '-' * 100]
@@ -790,5 +898,6 @@ def outcome_table(o: dict, crit: Criteria = Criteria()) -> str:
 
 def summary_json(o: dict) -> dict:
     keys = ('success', 'lift', 'place', 'tracking', 'limits', 'latency', 'hand', 'modes', 'topics')
-    return json.loads(json.dumps({k: o[k] for k in keys if k in o}, default=lambda x: x.tolist()
-                                 if hasattr(x, 'tolist') else str(x)))
+    return json.loads(
+        json.dumps({k: o[k] for k in keys if k in o}, default=lambda x: x.tolist() if hasattr(x, 'tolist') else str(x))
+    )

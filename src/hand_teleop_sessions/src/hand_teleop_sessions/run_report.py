@@ -3,13 +3,14 @@
 Input is the dict of run_analysis.analyze() plus its RunData; every plot is skipped (with a
 note in the returned list) when the run lacks the topics it needs. Positions base_link [m].
 """
+
 import io
 import os
 from typing import List
 
+import matplotlib
 import numpy as np
 
-import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -94,8 +95,12 @@ def plot_joint_speeds(d: ra.RunData, cfg: ra.RunConfig, out_dir, written, notes)
 
 
 def _t0(d: ra.RunData):
-    cands = [x for x in ([d.hands[0]['t']] if d.hands else []) +
-             ([d.js_t[0]] if len(d.js_t) else []) + ([d.cmd[0][0]] if d.cmd else [])]
+    cands = [
+        x
+        for x in ([d.hands[0]['t']] if d.hands else [])
+        + ([d.js_t[0]] if len(d.js_t) else [])
+        + ([d.cmd[0][0]] if d.cmd else [])
+    ]
     return min(cands) if cands else 0.0
 
 
@@ -112,8 +117,7 @@ def plot_modes(d: ra.RunData, o, cfg: ra.RunConfig, out_dir, written, notes):
         ax.text((ta + tb) / 2 - t0, 2.5, m, ha='center', va='center', fontsize=8)
     ct = o['commanded']
     if len(ct.get('engaged_t', [])):
-        ax.fill_between(ct['engaged_t'] - t0, 1.1, 1.9, where=ct['engaged'], step='post',
-                        color='tab:green', alpha=0.7)
+        ax.fill_between(ct['engaged_t'] - t0, 1.1, 1.9, where=ct['engaged'], step='post', color='tab:green', alpha=0.7)
     ax.text(0, 1.5, ' hand drives arm', va='center', fontsize=8)
     if d.hands:
         th = np.array([f['t'] for f in d.hands]) - t0
@@ -136,15 +140,23 @@ def plot_grab_gripper(d: ra.RunData, cfg: ra.RunConfig, out_dir, written, notes)
     t0 = _t0(d)
     fig, ax = plt.subplots(figsize=(11, 3.5))
     th = np.array([f['t'] for f in d.hands]) - t0
-    g = np.array([f[cfg.arm_hand]['grab_strength'] if f[cfg.arm_hand]['is_present'] else np.nan
-                  for f in d.hands])
+    g = np.array([f[cfg.arm_hand]['grab_strength'] if f[cfg.arm_hand]['is_present'] else np.nan for f in d.hands])
     ax.plot(th, g, lw=0.8, label=f'{cfg.arm_hand} grab strength')
     if d.grip_out:
-        ax.step([x[0] - t0 for x in d.grip_out], [x[1] / 255 for x in d.grip_out], where='post',
-                lw=1, label='rPRA / 255 (command)')
+        ax.step(
+            [x[0] - t0 for x in d.grip_out],
+            [x[1] / 255 for x in d.grip_out],
+            where='post',
+            lw=1,
+            label='rPRA / 255 (command)',
+        )
     if d.grip_in:
-        ax.plot([x[0] - t0 for x in d.grip_in], [x[1] / 255 for x in d.grip_in], lw=1,
-                label='gPOA / 255 (finger A position)')
+        ax.plot(
+            [x[0] - t0 for x in d.grip_in],
+            [x[1] / 255 for x in d.grip_in],
+            lw=1,
+            label='gPOA / 255 (finger A position)',
+        )
     ax.axhline(0.9, color='0.5', ls=':', lw=0.8)
     ax.axhline(0.1, color='0.5', ls=':', lw=0.8)
     ax.set_ylim(-0.05, 1.05)
@@ -193,6 +205,7 @@ def camera_frames(path, d: ra.RunData, per_camera=6, gif_frames=40, typestore=No
     the first present), decoding only the chosen frames."""
     from PIL import Image
     from rosbags.rosbag1 import Reader
+
     ts = typestore or session_bag.make_typestore()
     picks = {}
     for topic, times in d.cameras.items():
@@ -235,6 +248,7 @@ def write_cameras(path, d, out_dir, written, notes):
         notes.append('cameras: no /cameraN/image/compressed in the bag')
         return
     from PIL import Image
+
     montage, gif = camera_frames(path, d)
     rows = [t for t in ra.CAMERA_TOPICS if montage.get(t)]
     if rows:

@@ -1,6 +1,7 @@
 """A planned hand session (pure, no ROS): the Leap frames of both hands in the Unity world frame
 (left-handed, x right, y up, z forward, m), the /system_mode events, the arm-hand plan behind them
 and the planned base_link tool0 poses."""
+
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
@@ -19,10 +20,10 @@ U_FORWARD = np.array([0.0, 0.0, 1.0])
 
 @dataclass
 class HandState:
-    palm: np.ndarray               # Unity m (smooth, before noise)
-    rot: np.ndarray                # 3x3 numeric rotation applied to the reference palm vectors
+    palm: np.ndarray  # Unity m (smooth, before noise)
+    rot: np.ndarray  # 3x3 numeric rotation applied to the reference palm vectors
     grab: float
-    shape: str                     # 'relaxed' | 'fist' | 'thumbs_up' | 'open'
+    shape: str  # 'relaxed' | 'fist' | 'thumbs_up' | 'open'
 
 
 @dataclass
@@ -32,13 +33,14 @@ class Segment:
     phase: str
     a: HandState
     b: HandState
-    rot_log: np.ndarray            # rotation vector (Unity numeric) from a.rot to b.rot
-    driving: bool                  # the arm hand drives the arm in this segment
+    rot_log: np.ndarray  # rotation vector (Unity numeric) from a.rot to b.rot
+    driving: bool  # the arm hand drives the arm in this segment
 
 
 @dataclass
 class HandSample:
     """One hand of one Leap frame (Unity world frame, m, m/s)."""
+
     is_present: bool
     palm_center: np.ndarray
     palm_velocity: np.ndarray
@@ -57,23 +59,31 @@ class HandSample:
         if not self.is_present:
             return {'is_present': False}
         return dict(
-            is_present=True, lmc_hand_id=self.hand_id, time_visible=self.time_visible,
-            confidence=1.0, grab_strength=self.grab_strength, pinch_strength=self.pinch_strength,
-            palm_velocity=self.palm_velocity.tolist(), palm_center=self.palm_center.tolist(),
-            palm_width=self.palm_width, sphere_radius=self.sphere_radius,
-            palm_normal=self.palm_normal.tolist(), palm_direction=self.palm_direction.tolist())
+            is_present=True,
+            lmc_hand_id=self.hand_id,
+            time_visible=self.time_visible,
+            confidence=1.0,
+            grab_strength=self.grab_strength,
+            pinch_strength=self.pinch_strength,
+            palm_velocity=self.palm_velocity.tolist(),
+            palm_center=self.palm_center.tolist(),
+            palm_width=self.palm_width,
+            sphere_radius=self.sphere_radius,
+            palm_normal=self.palm_normal.tolist(),
+            palm_direction=self.palm_direction.tolist(),
+        )
 
 
-ABSENT = HandSample(False, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, 0.0,
-                    0.0, 0, '')
+ABSENT = HandSample(False, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, 0.0, 0.0, 0, '')
 
 
 @dataclass
 class Frame:
     """One Leap frame as Unity publishes it (one Human_Orion)."""
-    t: float                       # s since the session start
-    frame_id: int                  # Leap frame id
-    fps: float                     # Hz, current_frames_per_second
+
+    t: float  # s since the session start
+    frame_id: int  # Leap frame id
+    fps: float  # Hz, current_frames_per_second
     left: HandSample
     right: HandSample
 
@@ -84,10 +94,10 @@ class Frame:
 @dataclass
 class Session:
     frames: List[Frame]
-    mode_events: List[Tuple[float, str]]          # (t s, /system_mode string)
-    segments: List[Segment]                       # arm-hand plan
-    gesture_windows: List[Tuple[float, float, str]]   # gesture hand (t_in, t_out, shape)
-    targets: Dict[str, np.ndarray]                # planned base_link tool0 poses (4x4) by name
+    mode_events: List[Tuple[float, str]]  # (t s, /system_mode string)
+    segments: List[Segment]  # arm-hand plan
+    gesture_windows: List[Tuple[float, float, str]]  # gesture hand (t_in, t_out, shape)
+    targets: Dict[str, np.ndarray]  # planned base_link tool0 poses (4x4) by name
     mapping: HandMapping
     scene: Scene
     params: PlanParams
@@ -110,6 +120,15 @@ def first_index(session: Session, phase: str) -> Optional[int]:
 def map_sample(sample: HandSample, side: str, mapping: HandMapping) -> MappedHand:
     """A present hand of the session in base_link through the control nodes' mapping (hand_mapping,
     unfiltered); raises hand_mapping.InvalidHand like the nodes' validation."""
-    return map_hand(MappingSample(side, True, sample.grab_strength, sample.pinch_strength,
-                                  sample.palm_center, sample.palm_normal, sample.palm_direction),
-                    mapping)
+    return map_hand(
+        MappingSample(
+            side,
+            True,
+            sample.grab_strength,
+            sample.pinch_strength,
+            sample.palm_center,
+            sample.palm_normal,
+            sample.palm_direction,
+        ),
+        mapping,
+    )

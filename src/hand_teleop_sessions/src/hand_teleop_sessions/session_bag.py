@@ -28,6 +28,7 @@ the last bits of a float, so its test compares decoded values within a tolerance
 
 (re-run it after changing the scene, the mapping in hand_teleop_control/config/arm.yaml or the planner).
 """
+
 import importlib
 from pathlib import Path
 from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
@@ -65,6 +66,7 @@ class SessionBagError(RuntimeError):
 def default_msg_dir() -> Path:
     """hand_teleop_msgs/msg (the .msg files the bag's connection headers carry)."""
     from hand_teleop_common.paths import package_dir
+
     try:
         return package_dir('hand_teleop_msgs') / 'msg'
     except Exception as exc:  # pragma: no cover - depends on the install
@@ -124,8 +126,9 @@ def message_definition(msgtype: str, typestore) -> Tuple[str, str]:
     return msgdef, md5
 
 
-def check_bag_md5s(path, topics: Optional[Sequence[str]] = None, typestore=None,
-                   require: Sequence[str] = ()) -> Dict[str, str]:
+def check_bag_md5s(
+    path, topics: Optional[Sequence[str]] = None, typestore=None, require: Sequence[str] = ()
+) -> Dict[str, str]:
     """Refuse a bag whose topics' md5 sums differ from the installed definitions.
 
     Checks every topic in `topics` (all topics if None) whose type is installed; a topic of an
@@ -149,12 +152,14 @@ def check_bag_md5s(path, topics: Optional[Sequence[str]] = None, typestore=None,
                 if want is None:
                     raise SessionBagError(
                         f'topic {topic}: type {ros1_name(conn.msgtype)} is not installed; '
-                        f'cannot check its md5 {conn.digest}')
+                        f'cannot check its md5 {conn.digest}'
+                    )
                 if conn.digest != want:
                     raise SessionBagError(
                         f'topic {topic}: md5 mismatch for {ros1_name(conn.msgtype)}: bag has '
                         f'{conn.digest}, installed definition has {want} (the bag was recorded '
-                        f'with a different message definition)')
+                        f'with a different message definition)'
+                    )
                 result[topic] = conn.digest
     return result
 
@@ -179,8 +184,10 @@ def read_raw(path, topics: Optional[Iterable[str]] = None) -> List[Tuple[str, in
         conns = [c for c in reader.connections if topics is None or c.topic in topics]
         if not conns:
             return []
-        return [(conn.topic, int(t_ns), ros1_name(conn.msgtype), bytes(raw))
-                for conn, t_ns, raw in reader.messages(connections=conns)]
+        return [
+            (conn.topic, int(t_ns), ros1_name(conn.msgtype), bytes(raw))
+            for conn, t_ns, raw in reader.messages(connections=conns)
+        ]
 
 
 def _stamp(ts, t_ns: int):
@@ -228,8 +235,16 @@ def make_hand(ts, sample: Optional[dict], seq: int, t_ns: int, frame_id: str = U
     )
 
 
-def make_human(ts, right: Optional[dict], seq: int, t_ns: int, frame_id_counter: int,
-               fps: float, frame_id: str = UNITY_FRAME_ID, left: Optional[dict] = None):
+def make_human(
+    ts,
+    right: Optional[dict],
+    seq: int,
+    t_ns: int,
+    frame_id_counter: int,
+    fps: float,
+    frame_id: str = UNITY_FRAME_ID,
+    left: Optional[dict] = None,
+):
     """A Human_Orion frame (right hand = `right`, left hand absent unless given)."""
     Header = ts.types['std_msgs/msg/Header']
     HO = ts.types[HUMAN_TYPE]
@@ -250,8 +265,14 @@ def make_human(ts, right: Optional[dict], seq: int, t_ns: int, frame_id_counter:
 class SessionWriter:
     """Writes a session bag (context manager). Times are ROS time in ns (int)."""
 
-    def __init__(self, path, compression: Optional[str] = 'bz2', callerid: str = DEFAULT_CALLERID,
-                 typestore=None, overwrite: bool = False):
+    def __init__(
+        self,
+        path,
+        compression: Optional[str] = 'bz2',
+        callerid: str = DEFAULT_CALLERID,
+        typestore=None,
+        overwrite: bool = False,
+    ):
         self.path = Path(path)
         if overwrite and self.path.exists():
             self.path.unlink()
@@ -278,8 +299,9 @@ class SessionWriter:
         conn = self._conns.get(topic)
         if conn is None:
             msgdef, md5 = message_definition(msgtype, self.ts)
-            conn = self.writer.add_connection(topic, rosbags_name(msgtype), msgdef=msgdef, md5sum=md5,
-                                              callerid=self.callerid, latching=latching)
+            conn = self.writer.add_connection(
+                topic, rosbags_name(msgtype), msgdef=msgdef, md5sum=md5, callerid=self.callerid, latching=latching
+            )
             self._conns[topic] = conn
         return conn
 
@@ -291,18 +313,30 @@ class SessionWriter:
         self._seq[topic] = self._seq.get(topic, -1) + 1
         return self._seq[topic]
 
-    def write_hand_frame(self, t_ns: int, stamp_ns: int, right: Optional[dict], lmc_frame_id: int,
-                         fps: float, left: Optional[dict] = None):
-        msg = make_human(self.ts, right, self.next_seq(LEAP_TOPIC), stamp_ns, lmc_frame_id, fps,
-                         left=left)
+    def write_hand_frame(
+        self,
+        t_ns: int,
+        stamp_ns: int,
+        right: Optional[dict],
+        lmc_frame_id: int,
+        fps: float,
+        left: Optional[dict] = None,
+    ):
+        msg = make_human(self.ts, right, self.next_seq(LEAP_TOPIC), stamp_ns, lmc_frame_id, fps, left=left)
         self.write_msg(LEAP_TOPIC, HUMAN_TYPE, t_ns, msg)
 
     def write_mode(self, t_ns: int, mode: str):
         self.write_msg(MODE_TOPIC, STRING_TYPE, t_ns, self.ts.types[STRING_TYPE](data=str(mode)))
 
 
-def write_session(path, session, start_ns: int, compression: Optional[str] = 'bz2',
-                  callerid: str = DEFAULT_CALLERID, overwrite: bool = False) -> Path:
+def write_session(
+    path,
+    session,
+    start_ns: int,
+    compression: Optional[str] = 'bz2',
+    callerid: str = DEFAULT_CALLERID,
+    overwrite: bool = False,
+) -> Path:
     """Write a planned session (session.Session) to `path`.
 
     Bag time of sample i = start_ns + t_i; the Human_Orion header stamp equals the bag time
@@ -320,15 +354,15 @@ def write_session(path, session, start_ns: int, compression: Optional[str] = 'bz
                 w.write_mode(start_ns + int(round(events[ei][0] * 1e9)), events[ei][1])
                 ei += 1
             t_ns = start_ns + int(round(f.t * 1e9))
-            w.write_hand_frame(t_ns, t_ns, f.right.to_hand_fields(), f.frame_id, f.fps,
-                               left=f.left.to_hand_fields())
+            w.write_hand_frame(t_ns, t_ns, f.right.to_hand_fields(), f.frame_id, f.fps, left=f.left.to_hand_fields())
         for t, mode in events[ei:]:
             w.write_mode(start_ns + int(round(t * 1e9)), mode)
     return path
 
 
-def iter_bag(path, topics: Optional[Iterable[str]] = None, typestore=None, sources=False
-             ) -> Iterator[Tuple[str, int, object]]:
+def iter_bag(
+    path, topics: Optional[Iterable[str]] = None, typestore=None, sources=False
+) -> Iterator[Tuple[str, int, object]]:
     """Yield (topic, bag_time_ns, message) in time order, deserialised with rosbags (with
     sources=True: (topic, bag_time_ns, message, publishing node's callerid or '')).
 
@@ -376,13 +410,16 @@ def stamp_ns(header) -> int:
 def hand_dict(h) -> dict:
     """Plain-number view of a deserialised Hand_Orion (Unity frame)."""
     return dict(
-        is_present=bool(h.is_present), grab_strength=float(h.grab_strength),
-        pinch_strength=float(h.pinch_strength), lmc_hand_id=int(h.lmc_hand_id),
+        is_present=bool(h.is_present),
+        grab_strength=float(h.grab_strength),
+        pinch_strength=float(h.pinch_strength),
+        lmc_hand_id=int(h.lmc_hand_id),
         time_visible=float(h.time_visible),
         palm_center=np.array([h.palm_center.x, h.palm_center.y, h.palm_center.z]),
         palm_velocity=np.asarray(h.palm_velocity, dtype=float),
         palm_normal=np.array([h.palm_normal.x, h.palm_normal.y, h.palm_normal.z]),
-        palm_direction=np.array([h.palm_direction.x, h.palm_direction.y, h.palm_direction.z]))
+        palm_direction=np.array([h.palm_direction.x, h.palm_direction.y, h.palm_direction.z]),
+    )
 
 
 def read_session(path, typestore=None) -> Tuple[List[dict], List[Tuple[float, str]]]:
@@ -397,9 +434,17 @@ def read_session(path, typestore=None) -> Tuple[List[dict], List[Tuple[float, st
         if topic == MODE_TOPIC:
             modes.append((t_ns * 1e-9, msg.data))
             continue
-        frames.append(dict(
-            t=t_ns * 1e-9, stamp=stamp_ns(msg.header) * 1e-9, seq=int(msg.header.seq),
-            lmc_frame_id=int(msg.lmc_frame_id), fps=float(msg.current_frames_per_second),
-            frame_id=msg.header.frame_id, nr_of_hands=int(msg.nr_of_hands),
-            left=hand_dict(msg.left_hand), right=hand_dict(msg.right_hand)))
+        frames.append(
+            dict(
+                t=t_ns * 1e-9,
+                stamp=stamp_ns(msg.header) * 1e-9,
+                seq=int(msg.header.seq),
+                lmc_frame_id=int(msg.lmc_frame_id),
+                fps=float(msg.current_frames_per_second),
+                frame_id=msg.header.frame_id,
+                nr_of_hands=int(msg.nr_of_hands),
+                left=hand_dict(msg.left_hand),
+                right=hand_dict(msg.right_hand),
+            )
+        )
     return frames, modes

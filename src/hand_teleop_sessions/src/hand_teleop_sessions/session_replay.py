@@ -11,6 +11,7 @@ until `gap` s after the last published frame, with the position held; then the m
 that position in the bag is published again before the frames. Pause just stops publishing (the
 arm nodes' stale-input timeout brings the arm to rest; a resumed stream continues smoothly).
 """
+
 import bisect
 import json
 import math
@@ -26,12 +27,27 @@ MIN_RATE, MAX_RATE = 0.1, 4.0
 def param_specs():
     """Parameters of session_replay_node."""
     return [
-        Param('session_dirs', list, ['sessions'], '', 'folders whose *.bag files the console may load (by file '
-              'name; relative paths are relative to the hand_teleop_sessions package)', check=_check_dirs),
+        Param(
+            'session_dirs',
+            list,
+            ['sessions'],
+            '',
+            'folders whose *.bag files the console may load (by file '
+            'name; relative paths are relative to the hand_teleop_sessions package)',
+            check=_check_dirs,
+        ),
         Param('state_rate', float, 5.0, 'Hz', 'rate of /teleop/replay/state', min=0.5, max=50.0),
-        Param('seek_gap', float, 0.75, 's', 'silence between the last published frame and the first after a '
-              'seek / load / restart; must exceed the arm nodes\' filter_reset_after (0.5 s) and '
-              'max_frame_interval (0.1 s) so the hand re-anchors instead of jumping', min=0.6, max=10.0),
+        Param(
+            'seek_gap',
+            float,
+            0.75,
+            's',
+            'silence between the last published frame and the first after a '
+            'seek / load / restart; must exceed the arm nodes\' filter_reset_after (0.5 s) and '
+            'max_frame_interval (0.1 s) so the hand re-anchors instead of jumping',
+            min=0.6,
+            max=10.0,
+        ),
         Param('rate', float, 1.0, '', 'initial playback rate factor', min=MIN_RATE, max=MAX_RATE),
     ]
 
@@ -97,8 +113,12 @@ def parse_command(text) -> dict:
         return dict(cmd, t=float(t))
     if op == 'rate':
         r = d.get('rate')
-        if isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or \
-                not MIN_RATE <= r <= MAX_RATE:
+        if (
+            isinstance(r, bool)
+            or not isinstance(r, (int, float))
+            or not math.isfinite(r)
+            or not MIN_RATE <= r <= MAX_RATE
+        ):
             raise ValueError(f'rate needs "rate" in {MIN_RATE}..{MAX_RATE}')
         return dict(cmd, rate=float(r))
     return cmd
@@ -108,8 +128,14 @@ class ReplayTimeline:
     """Play position over a list of (t s from the bag start, topic, payload), by a wall clock
     (monotonic s) given to every call. `mode_topic` messages are re-published after a jump."""
 
-    def __init__(self, messages: List[Tuple[float, str, object]], mode_topic: str, gap: float, rate: float = 1.0,
-                 last_published: Optional[float] = None):
+    def __init__(
+        self,
+        messages: List[Tuple[float, str, object]],
+        mode_topic: str,
+        gap: float,
+        rate: float = 1.0,
+        last_published: Optional[float] = None,
+    ):
         """last_published: wall time of the last message published from a previous timeline (the
         gap applies across bags too)."""
         self.msgs = sorted(messages, key=lambda m: m[0])
@@ -119,11 +145,11 @@ class ReplayTimeline:
         self.gap = gap
         self.rate = rate
         self.playing = False
-        self._pos0 = 0.0           # position at wall time _wall0 (held until then)
+        self._pos0 = 0.0  # position at wall time _wall0 (held until then)
         self._wall0 = 0.0
-        self._idx = 0              # next message to publish
-        self._last_pub = last_published            # wall time of the last published message
-        self._jumped = True        # a jump since the last published message: gap + mode first
+        self._idx = 0  # next message to publish
+        self._last_pub = last_published  # wall time of the last published message
+        self._jumped = True  # a jump since the last published message: gap + mode first
 
     @property
     def last_published(self) -> Optional[float]:
@@ -143,7 +169,7 @@ class ReplayTimeline:
         if self.playing:
             return
         if self._idx >= len(self.msgs):
-            self._seek_to(0.0)                 # at the end: play again from the start
+            self._seek_to(0.0)  # at the end: play again from the start
         self.playing = True
         self._wall0 = self._hold_until(now)
 
@@ -186,11 +212,14 @@ class ReplayTimeline:
         out = []
         if self._jumped:
             m = self._mode_at(self._idx)
-            if m is not None and not (self._idx < len(self.msgs) and self.msgs[self._idx][1] == self.mode_topic
-                                      and self.times[self._idx] <= pos):
+            if m is not None and not (
+                self._idx < len(self.msgs)
+                and self.msgs[self._idx][1] == self.mode_topic
+                and self.times[self._idx] <= pos
+            ):
                 out.append(m)
         end = bisect.bisect_right(self.times, pos, lo=self._idx)
-        out += self.msgs[self._idx:end]
+        out += self.msgs[self._idx : end]
         self._idx = end
         if out:
             self._last_pub = now
@@ -233,16 +262,38 @@ def apply_command(timeline: Optional[ReplayTimeline], cmd: dict, rate: float, no
     return rate
 
 
-def replay_state(bags: Sequence[str], bag: Optional[str], timeline: Optional[ReplayTimeline], now: float,
-                 rate: float, error: Optional[str], last_id) -> dict:
+def replay_state(
+    bags: Sequence[str],
+    bag: Optional[str],
+    timeline: Optional[ReplayTimeline],
+    now: float,
+    rate: float,
+    error: Optional[str],
+    last_id,
+) -> dict:
     """The /teleop/replay/state document."""
     tl = timeline
-    return {'bags': sorted(bags), 'bag': bag,
-            'duration': round(tl.duration, 3) if tl else 0.0,
-            'position': round(tl.position(now), 3) if tl else 0.0,
-            'playing': bool(tl and tl.playing), 'rate': rate, 'error': error,
-            'last_id': last_id}
+    return {
+        'bags': sorted(bags),
+        'bag': bag,
+        'duration': round(tl.duration, 3) if tl else 0.0,
+        'position': round(tl.position(now), 3) if tl else 0.0,
+        'playing': bool(tl and tl.playing),
+        'rate': rate,
+        'error': error,
+        'last_id': last_id,
+    }
 
 
-__all__ = ['OPS', 'MIN_RATE', 'MAX_RATE', 'param_specs', 'list_bags', 'command_id', 'parse_command', 'ReplayTimeline',
-           'apply_command', 'replay_state']
+__all__ = [
+    'OPS',
+    'MIN_RATE',
+    'MAX_RATE',
+    'param_specs',
+    'list_bags',
+    'command_id',
+    'parse_command',
+    'ReplayTimeline',
+    'apply_command',
+    'replay_state',
+]

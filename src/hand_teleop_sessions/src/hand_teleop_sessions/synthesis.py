@@ -11,6 +11,7 @@ Human_Orion has no finger list): thumbs-up = fist (grab ~0.95, pinch ~0.05) with
 the midline (right hand: normal along Unity -x -> base_link +y, thumb axis d x n = up);
 open hand = grab ~0.02, pinch 0, palm down. sphere_radius / palm_width follow the shape.
 """
+
 import math
 from dataclasses import replace
 from typing import List
@@ -28,8 +29,8 @@ D_FWD = U_FORWARD
 # thumbs-up of a right hand: palm turned to face the midline (normal along Unity -x)
 R_THUMBS_UP = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # -90 deg about z_u
 
-GESTURE_IN = 0.45     # s, gesture hand rises into view and forms the shape
-GESTURE_OUT = 0.4     # s, gesture hand drops out of view
+GESTURE_IN = 0.45  # s, gesture hand rises into view and forms the shape
+GESTURE_OUT = 0.4  # s, gesture hand drops out of view
 
 
 def segment_at(segments, t, hint=0):
@@ -58,12 +59,17 @@ def gesture_state(window, t, P: PlanParams):
     """Gesture hand inside its window: rises GESTURE_IN s from 15 cm below while forming the
     shape, holds, drops out of view keeping the shape."""
     t_in, t_out, shape = window
-    home = np.array([abs(P.gesture_palm_home[0]) * (1.0 if P.gesture_hand == 'right' else -1.0),
-                     P.gesture_palm_home[1], P.gesture_palm_home[2]])
+    home = np.array(
+        [
+            abs(P.gesture_palm_home[0]) * (1.0 if P.gesture_hand == 'right' else -1.0),
+            P.gesture_palm_home[1],
+            P.gesture_palm_home[2],
+        ]
+    )
     low = home - np.array([0.0, 0.15, 0.0])
     target_rot = R_THUMBS_UP if shape == 'thumbs_up' else np.eye(3)
     if P.gesture_hand == 'left' and shape == 'thumbs_up':
-        target_rot = R_THUMBS_UP.T          # mirror: a left palm faces +x
+        target_rot = R_THUMBS_UP.T  # mirror: a left palm faces +x
     target_grab = P.thumbs_grab if shape == 'thumbs_up' else P.open_grab
     hold_end = t_out - GESTURE_OUT
     if t < t_in + GESTURE_IN:
@@ -111,16 +117,22 @@ class HandNoise:
         R = so3.exp(rng.normal(0.0, P.angle_noise, 3)) @ rot
         g = float(np.clip(grab + rng.normal(0.0, P.grab_noise), 0.0, 0.995))
         if shape == 'fist' and grab >= P.fist_grab - 1e-9:
-            g = max(g, CLUTCH_GRAB + 0.03)       # a held fist never flickers below the clutch
+            g = max(g, CLUTCH_GRAB + 0.03)  # a held fist never flickers below the clutch
         pinch, sph, width = SHAPE_FIELDS[shape]
         return HandSample(
             is_present=True,
             palm_center=palm + trem + rng.normal(0.0, P.position_noise, 3),
             palm_velocity=vel + trem_v + rng.normal(0.0, P.velocity_noise, 3),
-            palm_normal=R @ N_DOWN, palm_direction=R @ D_FWD, grab_strength=g,
+            palm_normal=R @ N_DOWN,
+            palm_direction=R @ D_FWD,
+            grab_strength=g,
             pinch_strength=float(np.clip(pinch + rng.normal(0, 0.01), 0, 1)),
-            sphere_radius=float(sph + rng.normal(0, 0.001)), palm_width=width,
-            time_visible=float(t - visible), hand_id=hand_id, phase=phase)
+            sphere_radius=float(sph + rng.normal(0, 0.001)),
+            palm_width=width,
+            time_visible=float(t - visible),
+            hand_id=hand_id,
+            phase=phase,
+        )
 
 
 def sample_frames(segments, windows, withdraw_t, duration, P: PlanParams, rng) -> List[Frame]:
@@ -135,10 +147,16 @@ def sample_frames(segments, windows, withdraw_t, duration, P: PlanParams, rng) -
 
     # drop-outs of the arm hand inside non-driving, non-fist segments long enough
     busy = [(a - 0.1, b_ + 0.1) for a, b_, _ in windows]
-    eligible = [s for s in segments if not s.driving and s.t0 + s.dur < withdraw_t
-                and s.dur > P.dropout_s[1] + 0.2 and 'fist' not in (s.a.shape, s.b.shape)
-                and not s.phase.startswith('gesture')
-                and not any(a < s.t0 + s.dur and s.t0 < b_ for a, b_ in busy)]
+    eligible = [
+        s
+        for s in segments
+        if not s.driving
+        and s.t0 + s.dur < withdraw_t
+        and s.dur > P.dropout_s[1] + 0.2
+        and 'fist' not in (s.a.shape, s.b.shape)
+        and not s.phase.startswith('gesture')
+        and not any(a < s.t0 + s.dur and s.t0 < b_ for a, b_ in busy)
+    ]
     drops = []
     if eligible and P.n_dropouts > 0:
         idx = rng.choice(len(eligible), size=min(P.n_dropouts, len(eligible)), replace=False)
@@ -167,7 +185,7 @@ def sample_frames(segments, windows, withdraw_t, duration, P: PlanParams, rng) -
         seg = segments[hint]
         present = t < withdraw_t and not any(a <= t < b_ for a, b_ in drops)
         if present:
-            if not was_present:       # Leap gives a reacquired hand a new id
+            if not was_present:  # Leap gives a reacquired hand a new id
                 hand_id, next_id = next_id, next_id + 1
                 visible_since = t
             arm = arm_noise.sample(t, *segment_state(seg, t), hand_id, visible_since, seg.phase)

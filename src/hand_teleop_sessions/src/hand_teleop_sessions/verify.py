@@ -2,6 +2,7 @@
 the open gripper keeps clear of the canister and tool0 of the table, the gesture classifier selects
 the /system_mode events, and the arm nodes' control laws on an ideal arm (closed_loop) do the
 planned grasp and place."""
+
 import math
 from typing import Dict, List, Optional, Tuple
 
@@ -37,9 +38,14 @@ def classify_gestures(session: Session, cfg=None) -> List[Tuple[float, str]]:
     return out
 
 
-def verify(session: Session, every: int = 10, table_clearance: float = 0.06,
-           closed_loop: bool = True, closed_loop_tolerance: float = 0.008,
-           configs: Optional[dict] = None) -> List[str]:
+def verify(
+    session: Session,
+    every: int = 10,
+    table_clearance: float = 0.06,
+    closed_loop: bool = True,
+    closed_loop_tolerance: float = 0.008,
+    configs: Optional[dict] = None,
+) -> List[str]:
     """Problems of a planned session (empty list = fine): the ideal replay must reach the
     planned grasp (< 5 mm, < 1 deg), every replayed pose must have an IK solution near the
     previous one (checked every `every` frames), the open gripper must keep 5 mm from the canister
@@ -73,8 +79,7 @@ def closed_loop_errors(session: Session, configs: Optional[dict] = None) -> Dict
         i = first_index(session, phase)
         j = min(int(np.searchsorted(cl.times, session.frames[i].t)), len(cl.times) - 1)
         T, G = cl.poses[j], session.targets[name]
-        out[name] = (float(np.linalg.norm(T[:3, 3] - G[:3, 3])),
-                     math.degrees(so3.angle_between(T[:3, :3], G[:3, :3])))
+        out[name] = (float(np.linalg.norm(T[:3, 3] - G[:3, 3])), math.degrees(so3.angle_between(T[:3, :3], G[:3, :3])))
     return out
 
 
@@ -99,8 +104,10 @@ def _clearance_problems(session: Session, rr, every: int) -> List[str]:
     for i in range(0, i_app if i_app is not None else 0, every):
         c = gripper_clearance(rr.poses[i], session.scene)
         if c < 0.005:
-            return [f't={rr.times[i]:.2f} s ({_phase_at(session, i)}): '
-                    f'open gripper {c * 1000:.0f} mm from the canister before the approach']
+            return [
+                f't={rr.times[i]:.2f} s ({_phase_at(session, i)}): '
+                f'open gripper {c * 1000:.0f} mm from the canister before the approach'
+            ]
     return []
 
 

@@ -6,13 +6,14 @@ Exact: topics, types, md5 sums, message definitions, callerids, latching, chunk 
 message counts, bag times, and every integer, bool and string field (header stamps, seq, ids).
 Floats: within `FLOAT_ATOL` plus, for float32 fields, one float32 ulp of the value (see below).
 """
+
 import dataclasses
 from typing import List
 
 import numpy as np
 from rosbags.rosbag1 import Reader
 
-from hand_teleop_sessions import session_bag as sb   # the typestore of the installed messages
+from hand_teleop_sessions import session_bag as sb  # the typestore of the installed messages
 
 # A float64 field may differ by FLOAT_ATOL (absolute, in the field's unit: m, m/s, rad, s).
 # Observed between two machines: 174 of 4917 messages differed, in palm_center, palm_normal and
@@ -68,18 +69,19 @@ def _compare_floats(a: np.ndarray, b: np.ndarray, dtype, path: str, out: List[st
     same_nan = np.isnan(a) & np.isnan(b)
     err = np.where(same_nan, 0.0, np.abs(a - b))
     tol = _float_tol(dtype, a, b)
-    bad = ~(err <= tol)          # a NaN on one side only is bad
+    bad = ~(err <= tol)  # a NaN on one side only is bad
     if bad.any():
         i = int(np.argmax(np.where(bad, err, -1.0)))
         where = f'{path}[{i}]' if a.ndim and a.size > 1 else path
-        out.append(f'{where}: {float(a.flat[i])!r} vs {float(b.flat[i])!r} (|diff| {err.flat[i]:.3g} > '
-                   f'tolerance {tol.flat[i]:.3g})')
+        out.append(
+            f'{where}: {float(a.flat[i])!r} vs {float(b.flat[i])!r} (|diff| {err.flat[i]:.3g} > '
+            f'tolerance {tol.flat[i]:.3g})'
+        )
 
 
 def _header(path):
     with Reader(str(path)) as r:
-        conns = {c.topic: (c.msgtype, c.digest, c.msgdef.data, c.ext.callerid, c.ext.latching)
-                 for c in r.connections}
+        conns = {c.topic: (c.msgtype, c.digest, c.msgdef.data, c.ext.callerid, c.ext.latching) for c in r.connections}
         counts = {}
         for c in r.connections:
             counts[c.topic] = counts.get(c.topic, 0) + c.msgcount
@@ -103,8 +105,7 @@ def bag_differences(path_a, path_b, max_report: int = 10) -> List[str]:
             if (ca.topic, tna) != (cb.topic, tnb):
                 out.append(f'{where}: topic/bag time {ca.topic} {tna} vs {cb.topic} {tnb}')
             else:
-                _compare(ts, ts.deserialize_ros1(raw_a, ca.msgtype), ts.deserialize_ros1(raw_b, cb.msgtype),
-                         where, out)
+                _compare(ts, ts.deserialize_ros1(raw_a, ca.msgtype), ts.deserialize_ros1(raw_b, cb.msgtype), where, out)
             if len(out) >= max_report:
                 out.append('... (more differences not listed)')
                 break

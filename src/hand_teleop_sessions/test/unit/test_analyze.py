@@ -1,5 +1,6 @@
 """Tests of the run analyzer (run_analysis, run_report, scripts/analyze_session.py) on small
 synthetic RUN bags written here (synthetic_run.py): success, failures, latency, plots, cameras."""
+
 import json
 import os
 import subprocess
@@ -7,8 +8,8 @@ import sys
 
 import numpy as np
 import pytest
-
 import synthetic_run
+
 from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_sessions import session_bag as sb
 from hand_teleop_sessions.plan import plan_session
@@ -48,7 +49,7 @@ def test_tracking_error_reflects_lag(good, session, tmp_path):
     _, o = good
     tr = o['tracking']
     assert tr['n'] > 1000
-    assert 0.1 < tr['rms_mm'] < 10.0          # 30 ms lag at up to ~0.25 m/s
+    assert 0.1 < tr['rms_mm'] < 10.0  # 30 ms lag at up to ~0.25 m/s
     assert tr['max_mm'] >= tr['rms_mm']
     assert tr['rot_rms_deg'] is not None and tr['rot_rms_deg'] < 2.0
     # a lag-free run tracks better than the lagging one: the metric measures the lag
@@ -61,7 +62,7 @@ def test_latency_by_stamp_match(good):
     _, o = good
     y = o['latency']
     assert y['method'].startswith('stamp match')
-    assert y['p50_ms'] == pytest.approx(4.0, abs=0.6)      # synthetic latency 4 ms +- 2 ms
+    assert y['p50_ms'] == pytest.approx(4.0, abs=0.6)  # synthetic latency 4 ms +- 2 ms
     assert 5.0 < y['p99_ms'] <= 6.1
     assert y['n'] > 3000
 
@@ -77,10 +78,14 @@ def test_latency_from_arrival_stamps(good):
 
 def test_in_node_latency_from_status_windows():
     """Frame-weighted over the arm nodes' ~status windows; a window without frames does not count."""
+
     def st(n, p50, p99, mx):
         return {'latency_ms': {'n': n, 'p50': p50, 'p99': p99, 'max': mx} if n else None}
-    status = {'/reaching_node/status': [(0.1 * i, st(9, 1.0, 2.0, 2.5)) for i in range(99)] + [(10.0, st(0, 0, 0, 0))],
-              '/manipulating_node/status': [(11.0, st(1, 30.0, 40.0, 41.0)), (11.1, {'events': {}})]}
+
+    status = {
+        '/reaching_node/status': [(0.1 * i, st(9, 1.0, 2.0, 2.5)) for i in range(99)] + [(10.0, st(0, 0, 0, 0))],
+        '/manipulating_node/status': [(11.0, st(1, 30.0, 40.0, 41.0)), (11.1, {'events': {}})],
+    }
     y = ra.in_node_latency(ra.RunData(status=status))
     assert y == {'n': 892, 'p50_ms': 1.0, 'p99_ms': 2.0, 'max_ms': 41.0}
     status['/manipulating_node/status'][0] = (11.0, st(100, 30.0, 40.0, 41.0))
@@ -133,29 +138,70 @@ def test_session_bag_alone_gives_na_not_a_crash(tmp_path, session):
 
 def test_cli_writes_report(good_bag, tmp_path):
     out = tmp_path / 'report'
-    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(good_bag),
-                        '--out', str(out), '--place', '0.5', '-0.2'], capture_output=True, text=True,
-                       timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(SCRIPTS, 'analyze_session.py'),
+            str(good_bag),
+            '--out',
+            str(out),
+            '--place',
+            '0.5',
+            '-0.2',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
-    for line in ('canister lifted', 'canister placed', 'tracking error', 'limit events',
-                 'hand->command latency', 'SUCCESS'):
+    for line in (
+        'canister lifted',
+        'canister placed',
+        'tracking error',
+        'limit events',
+        'hand->command latency',
+        'SUCCESS',
+    ):
         assert line in r.stdout
-    for name in ('paths.png', 'joint_speeds.png', 'mode_timeline.png', 'grab_vs_gripper.png',
-                 'latency_hist.png', 'canister_height.png', 'camera_montage.png', 'camera1.gif',
-                 'outcome.json', 'outcome.txt'):
+    for name in (
+        'paths.png',
+        'joint_speeds.png',
+        'mode_timeline.png',
+        'grab_vs_gripper.png',
+        'latency_hist.png',
+        'canister_height.png',
+        'camera_montage.png',
+        'camera1.gif',
+        'outcome.json',
+        'outcome.txt',
+    ):
         f = out / name
         assert f.is_file() and f.stat().st_size > 100, name
     from PIL import Image
+
     with Image.open(out / 'camera_montage.png') as im:
-        assert im.size[1] >= 3 * 24          # one row per camera
+        assert im.size[1] >= 3 * 24  # one row per camera
     with Image.open(out / 'camera1.gif') as im:
         assert im.n_frames >= 2
     summary = json.loads((out / 'outcome.json').read_text())
     assert summary['success'] is True and summary['latency']['p50_ms'] > 0
     # the same run judged against another place target fails, with exit status 1
-    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(good_bag),
-                        '--out', str(tmp_path / 'r2'), '--place', '0.3', '0.3', '--no-plots'],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(SCRIPTS, 'analyze_session.py'),
+            str(good_bag),
+            '--out',
+            str(tmp_path / 'r2'),
+            '--place',
+            '0.3',
+            '0.3',
+            '--no-plots',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 1 and 'FAILURE' in r.stdout
 
 
@@ -163,9 +209,21 @@ def test_cli_takes_the_recorded_place_target(good_bag, tmp_path):
     """/sim/place_target in the run bag beats the scene file (which here says elsewhere)."""
     scene = tmp_path / 'scene.yaml'
     scene.write_text('canister_xy: [0.6, 0.25]\nplace_target_xyz: [0.2, 0.4, 0.0575]\n')
-    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(good_bag),
-                        '--out', str(tmp_path / 'r'), '--scene', str(scene), '--no-plots'],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(SCRIPTS, 'analyze_session.py'),
+            str(good_bag),
+            '--out',
+            str(tmp_path / 'r'),
+            '--scene',
+            str(scene),
+            '--no-plots',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert ra.load_run(good_bag).place_xy == pytest.approx(SCENE.place_xy)
 
@@ -173,8 +231,12 @@ def test_cli_takes_the_recorded_place_target(good_bag, tmp_path):
 def test_cli_unreadable_bag(tmp_path):
     p = tmp_path / 'junk.bag'
     p.write_bytes(b'not a bag at all')
-    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(p),
-                        '--out', str(tmp_path / 'r')], capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        [sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(p), '--out', str(tmp_path / 'r')],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert r.returncode == 2 and 'cannot read' in r.stderr
 
 
@@ -197,11 +259,24 @@ def test_limits_judged_command_to_command(good, session, tmp_path):
     bag = synthetic_run.write_run_bag(tmp_path / 'step.bag', session, cameras=False, step_at=3.0)
     o2 = ra.analyze(ra.load_run(bag), ra.RunConfig(place_xy=SCENE.place_xy))
     assert o2['success'] and not o2['limits']['ok']
-    assert o2['limits']['cmd_js']['frames_over'] == 1          # onto the step (ramped off)
+    assert o2['limits']['cmd_js']['frames_over'] == 1  # onto the step (ramped off)
     assert o2['limits']['cmd_js']['over_by_source'] == {'/rosbag_test': 1}
-    r = subprocess.run([sys.executable, os.path.join(SCRIPTS, 'analyze_session.py'), str(bag),
-                        '--out', str(tmp_path / 'r3'), '--place', '0.5', '-0.2', '--no-plots'],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(SCRIPTS, 'analyze_session.py'),
+            str(bag),
+            '--out',
+            str(tmp_path / 'r3'),
+            '--place',
+            '0.5',
+            '-0.2',
+            '--no-plots',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 3 and 'LIMITS FAILED' in r.stderr, r.stdout + r.stderr
 
 
@@ -209,8 +284,7 @@ def test_bag_without_command_times_is_not_judged():
     """Commands all with one time_from_start (older bags: a constant 8 ms) have no command time
     base: the limits row fails rather than judging record times."""
     v = np.zeros(6)
-    d = ra.RunData(streams={'/joint_speed_temp': [(1.0, v, 3.0, 'n'), (1.0, v + 0.1, 3.0, 'n')]},
-                   temp_tfs={8_000_000})
+    d = ra.RunData(streams={'/joint_speed_temp': [(1.0, v, 3.0, 'n'), (1.0, v + 0.1, 3.0, 'n')]}, temp_tfs={8_000_000})
     lim = ra.judge_limits(d, (1.0,) * 6, (3.0,) * 6)
     assert not lim['command_time_base'] and not lim['ok']
     assert 'no command time base' in ra.limits_line(lim)
@@ -227,7 +301,7 @@ def test_measured_acceleration_on_simulated_time():
     on_stamps = ra.measured_acceleration(stamps, qd, [3.0] * 6)
     assert on_sim['ratio_max'] == pytest.approx(1.0, rel=1e-6) and on_sim['over'] == 0
     assert on_stamps['ratio_max'] == pytest.approx(0.5, rel=1e-6)
-    assert 100.0 <= on_sim['t_max'] <= stamps[-1]        # reported on the stamps
+    assert 100.0 <= on_sim['t_max'] <= stamps[-1]  # reported on the stamps
     # a stop at stamp 101.0 excludes its braking window (on the stamps)
     qd[130:, 1] = 0.0
     braked = ra.measured_acceleration(stamps, qd, [3.0] * 6, stop_times=[stamps[130]], t_sim=t_sim)

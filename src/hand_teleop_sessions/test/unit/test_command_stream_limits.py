@@ -6,27 +6,36 @@ judged against the speed the stop's braking has reached. Scenarios: burst-delive
 a VM freeze (regulator stop, then the frames of the freeze in one burst and the reference
 catch-up), a clutch re-engage, stops (stale joint_states, software stop) and the
 reaching <-> manipulating hand-over."""
+
 from collections import deque
 
 import numpy as np
 import pytest
 
-from hand_teleop_sessions import run_analysis as ra
 from hand_teleop_control.control_laws import MANIPULATING, REACHING, ArmController
 from hand_teleop_control.control_params import shipped_arm_config
 from hand_teleop_control.hand_mapping import HandMapping, HandSample, map_hand
+from hand_teleop_sessions import run_analysis as ra
 
 DT = 0.008
-STALE = 0.1            # s, the regulator's stale_timeout
-STOP_A = 10.0          # rad/s^2, the regulator's stop_acceleration
-JS_LAG = 2             # control periods: age of /joint_states (driver + transport)
-Q0 = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])   # as hand_teleop_control's test/unit/arm_sim.py
+STALE = 0.1  # s, the regulator's stale_timeout
+STOP_A = 10.0  # rad/s^2, the regulator's stop_acceleration
+JS_LAG = 2  # control periods: age of /joint_states (driver + transport)
+Q0 = np.array([0.0, -1.9, 1.9, -1.57, -1.57, 0.0])  # as hand_teleop_control's test/unit/arm_sim.py
 
 
 def left_hand(pos, grab=1.0, stamp=0.0):
     """Unity-frame sample: palm down, fingers forward (arm_sim.left_hand of the control tests)."""
-    return HandSample('left', True, grab, 0.0, np.asarray(pos, float), np.array([0.0, -1.0, 0.0]),
-                      np.array([0.0, 0.0, 1.0]), stamp=stamp)
+    return HandSample(
+        'left',
+        True,
+        grab,
+        0.0,
+        np.asarray(pos, float),
+        np.array([0.0, -1.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+        stamp=stamp,
+    )
 
 
 class Cell:
@@ -35,19 +44,18 @@ class Cell:
     periods behind the arm."""
 
     def __init__(self, mode=REACHING):
-        self.nodes = {law: ArmController(shipped_arm_config(law))
-                      for law in (REACHING, MANIPULATING)}
+        self.nodes = {law: ArmController(shipped_arm_config(law)) for law in (REACHING, MANIPULATING)}
         self.cfg = self.nodes[REACHING].cfg
         self.mode = mode
         self.t = 0.0
         self.q = np.array(Q0, float)
-        self.v = np.zeros(6)             # the controller's speed (what the arm does)
+        self.v = np.zeros(6)  # the controller's speed (what the arm does)
         self.goal, self.goal_a = np.zeros(6), 3.0
-        self.last_input = None           # time of the newest controller command (regulator)
-        self.stream = []                 # (command time, v, a, source): what the arm received
+        self.last_input = None  # time of the newest controller command (regulator)
+        self.stream = []  # (command time, v, a, source): what the arm received
         self.js = deque([(0.0, self.q.copy(), self.v.copy())], maxlen=JS_LAG + 1)
         self.js_fresh = True
-        self.hand_pos = np.array([0.0, 0.2, 0.3])   # Unity frame, m
+        self.hand_pos = np.array([0.0, 0.2, 0.3])  # Unity frame, m
         self.hand_vel = np.zeros(3)
         self.grab = 1.0
         self.stamp = 0.0
@@ -119,8 +127,8 @@ class Cell:
 
 def moving_cell(mode=REACHING, speed=(0.15, 0.0, -0.1)):
     c = Cell(mode)
-    c.run(0.1)                       # engage, at rest
-    c.hand_vel = np.array(speed)     # hand moving (Unity frame, m/s)
+    c.run(0.1)  # engage, at rest
+    c.hand_vel = np.array(speed)  # hand moving (Unity frame, m/s)
     c.run(0.6)
     assert np.max(np.abs(c.v)) > 0.1, 'the arm should be moving'
     return c
@@ -135,8 +143,8 @@ def test_steady_motion_is_within_the_limits():
 def test_burst_delivered_hand_frames():
     c = moving_cell()
     for _ in range(3):
-        c.run(0.06, frames=0)        # hand frames held up 60 ms ...
-        c.tick(frames=6)             # ... then delivered at once
+        c.run(0.06, frames=0)  # hand frames held up 60 ms ...
+        c.tick(frames=6)  # ... then delivered at once
         c.run(0.1)
     c.judge()
 
@@ -156,9 +164,9 @@ def test_freeze_then_catch_up(secs):
 
 def test_clutch_reengage_while_the_arm_still_moves():
     c = moving_cell()
-    c.grab = 0.5                     # clutch opens: ramp down
+    c.grab = 0.5  # clutch opens: ramp down
     c.run(0.05)
-    c.grab = 1.0                     # re-engaged before the arm is at rest
+    c.grab = 1.0  # re-engaged before the arm is at rest
     c.run(0.4)
     c.judge()
 
@@ -176,7 +184,7 @@ def test_stale_joint_states_brake_within_the_limit():
 def test_software_stop_and_release():
     c = moving_cell()
     c.mode = 'software_stop'
-    c.run(0.5)                       # ramp to rest, then silent: the regulator's zeros
+    c.run(0.5)  # ramp to rest, then silent: the regulator's zeros
     c.mode = REACHING
     c.run(0.4)
     c.judge()
@@ -189,7 +197,7 @@ def test_hand_over_between_the_arm_nodes(first, second):
     c = moving_cell(first)
     c.mode = second
     c.run(0.4)
-    c.mode = first                   # and back, with the first node's own last command stale
+    c.mode = first  # and back, with the first node's own last command stale
     c.run(0.4)
     c.judge()
 
@@ -218,13 +226,13 @@ def test_hard_stop_then_resume():
     from rest within a_max."""
     c = moving_cell()
     node = c.nodes[c.mode]
-    c.move(c.cfg.dt)                 # the next control cycle: the hard stop replaces its command
+    c.move(c.cfg.dt)  # the next control cycle: the hard stop replaces its command
     cmd = node.hard_stop(c.t)
     assert not np.any(cmd.velocities) and cmd.events == ['hand_stop']
-    c.send(c.mode, cmd.velocities, 40.0)        # published by the node itself
-    for _ in range(6):               # no input: the controller brakes at 40 rad/s^2 to rest
+    c.send(c.mode, cmd.velocities, 40.0)  # published by the node itself
+    for _ in range(6):  # no input: the controller brakes at 40 rad/s^2 to rest
         c.move(c.cfg.dt)
     assert not np.any(c.v)
-    c.run(0.5)                       # frames again
+    c.run(0.5)  # frames again
     assert np.max(np.abs(c.v)) > 0.1, 'the arm should move again'
     assert c.judge()['stop_commands'] == 1

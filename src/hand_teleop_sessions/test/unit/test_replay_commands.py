@@ -1,4 +1,5 @@
 """What session_replay_node does with a parsed command and what it reports, without ROS."""
+
 import pytest
 
 from hand_teleop_sessions.session_replay import ReplayTimeline, apply_command, parse_command, replay_state
@@ -41,10 +42,25 @@ def test_load_is_the_nodes():
 
 def test_state_without_and_with_a_bag():
     assert replay_state({'b.bag': '/x/b.bag', 'a.bag': '/x/a.bag'}, None, None, 0.0, 1.0, None, None) == {
-        'bags': ['a.bag', 'b.bag'], 'bag': None, 'duration': 0.0, 'position': 0.0, 'playing': False,
-        'rate': 1.0, 'error': None, 'last_id': None}
+        'bags': ['a.bag', 'b.bag'],
+        'bag': None,
+        'duration': 0.0,
+        'position': 0.0,
+        'playing': False,
+        'rate': 1.0,
+        'error': None,
+        'last_id': None,
+    }
     tl = timeline()
     tl.seek(1.23456, 0.0)
     state = replay_state(['a.bag'], 'a.bag', tl, 0.0, 2.0, 'oops', 7)
-    assert state == {'bags': ['a.bag'], 'bag': 'a.bag', 'duration': 3.0, 'position': 1.235, 'playing': False,
-                     'rate': 2.0, 'error': 'oops', 'last_id': 7}
+    assert state == {
+        'bags': ['a.bag'],
+        'bag': 'a.bag',
+        'duration': 3.0,
+        'position': 1.235,
+        'playing': False,
+        'rate': 2.0,
+        'error': 'oops',
+        'last_id': 7,
+    }

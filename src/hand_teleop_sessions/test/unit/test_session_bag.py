@@ -1,6 +1,7 @@
 """Tests of session bags (hand_teleop_sessions.session_bag): write with rosbags, read back with rosbags
 AND with Debian's python rosbag, md5 sums and connection headers as `rosbag record` writes them,
 the md5 gate of the playback tool."""
+
 import dataclasses
 import hashlib
 import os
@@ -57,7 +58,7 @@ def test_read_back_with_rosbags(bag, session):
             h, hs = f[side], s.hand(side)
             assert h['is_present'] == hs.is_present
             if hs.is_present:
-                np.testing.assert_allclose(h['palm_center'], hs.palm_center, atol=1e-12)   # float64 Point
+                np.testing.assert_allclose(h['palm_center'], hs.palm_center, atol=1e-12)  # float64 Point
                 np.testing.assert_allclose(h['palm_velocity'], hs.palm_velocity, atol=1e-6)  # float32[]
                 assert h['grab_strength'] == pytest.approx(hs.grab_strength, abs=1e-6)
                 assert len(h['palm_velocity']) == 3
@@ -68,7 +69,9 @@ def test_read_back_with_rosbags(bag, session):
 
 def test_read_back_with_debian_rosbag(bag, session):
     import rosbag
+
     import hand_teleop_msgs.msg as htm
+
     with rosbag.Bag(str(bag)) as b:
         info = b.get_type_and_topic_info()
         assert info.topics['/leap_motion_input'].msg_type == 'hand_teleop_msgs/Human_Orion'
@@ -112,6 +115,7 @@ def test_bag_is_small_and_deterministic(bag, session, tmp_path):
 
 def test_lz4_and_uncompressed(tmp_path, session):
     import rosbag
+
     for comp in ('lz4', None):
         p = tmp_path / f'{comp}.bag'
         sb.write_session(p, session, START_NS, compression=comp)
@@ -126,8 +130,9 @@ def test_md5_check_accepts_good_bag(bag):
     assert md5s == {'/leap_motion_input': HUMAN_MD5, '/system_mode': STRING_MD5}
 
 
-def _bad_bag(path, topic='/leap_motion_input', msgtype='hand_teleop_msgs/msg/Human_Orion',
-             md5='0123456789abcdef0123456789abcdef'):
+def _bad_bag(
+    path, topic='/leap_motion_input', msgtype='hand_teleop_msgs/msg/Human_Orion', md5='0123456789abcdef0123456789abcdef'
+):
     w = Writer(path)
     w.open()
     c = w.add_connection(topic, msgtype, msgdef='int32 lmc_frame_id\n', md5sum=md5, callerid='/old_unity')
@@ -156,8 +161,13 @@ def test_unknown_type_and_missing_topic_refused(tmp_path, bag):
 
 def _run(script, *args):
     env = dict(os.environ)
-    return subprocess.run([sys.executable, os.path.join(SCRIPTS, script)] + [str(a) for a in args],
-                          capture_output=True, text=True, env=env, timeout=120)
+    return subprocess.run(
+        [sys.executable, os.path.join(SCRIPTS, script)] + [str(a) for a in args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
 
 
 def test_play_session_refuses_bad_md5(tmp_path, bag):
@@ -178,12 +188,13 @@ def test_play_command_line():
         import play_session
     finally:
         sys.path.remove(SCRIPTS)
-    cmd = play_session.build_command('/x.bag', rate=2.0, start=3.5, delay=1.0,
-                                     topics=['/leap_motion_input', '/system_mode'], extra=['--clock'])
+    cmd = play_session.build_command(
+        '/x.bag', rate=2.0, start=3.5, delay=1.0, topics=['/leap_motion_input', '/system_mode'], extra=['--clock']
+    )
     assert cmd[:3] == ['rosbag', 'play', '/x.bag']
     assert cmd[cmd.index('--rate') + 1] == '2.0' and cmd[cmd.index('--start') + 1] == '3.5'
     assert cmd[cmd.index('--delay') + 1] == '1.0' and '--clock' in cmd
-    assert cmd[-3:] == ['--topics', '/leap_motion_input', '/system_mode']   # --topics must come last
+    assert cmd[-3:] == ['--topics', '/leap_motion_input', '/system_mode']  # --topics must come last
 
 
 def test_generate_session_cli(tmp_path):
@@ -216,8 +227,9 @@ def test_reference_session_is_current(tmp_path):
     r = _run('generate_session.py', '--seed', 1, '--scene', SIM_SCENE, '--out', out)
     assert r.returncode == 0, r.stderr
     diff = bag_differences(out, REFERENCE)
-    assert not diff, 'reference_session.bag is stale: regenerate it (command in session_bag.py ' \
-        'docstring):\n' + '\n'.join(diff)
+    assert not diff, (
+        'reference_session.bag is stale: regenerate it (command in session_bag.py docstring):\n' + '\n'.join(diff)
+    )
 
 
 # ---- the comparison itself can fail --------------------------------------------------------------
@@ -231,8 +243,14 @@ def _rewrite(src, dst, edit):
     conns = {}
     with Reader(str(src)) as r:
         for c in r.connections:
-            conns[c.id] = w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
-                                           callerid=c.ext.callerid, latching=c.ext.latching)
+            conns[c.id] = w.add_connection(
+                c.topic,
+                c.msgtype,
+                msgdef=c.msgdef.data,
+                md5sum=c.digest,
+                callerid=c.ext.callerid,
+                latching=c.ext.latching,
+            )
         for i, (c, t_ns, raw) in enumerate(r.messages()):
             out = edit(i, c.topic, t_ns, ts.deserialize_ros1(raw, c.msgtype))
             if out is not None:
@@ -254,24 +272,27 @@ def short_bag(short_session, tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize('case, expect', [
-    ('copy', None),
-    ('palm_center_1ulp', None),                  # the cross-machine rounding: accepted
-    ('palm_center_0.9e-9', None),                # inside the stated tolerance (1e-9)
-    ('palm_center_1.2e-9', 'palm_center.z'),     # just outside it
-    ('palm_normal_1e-6', 'palm_normal.x'),
-    ('grab_1ulp32', None),                       # a float32 rounding flip
-    ('grab_2ulp32', 'grab_strength'),
-    ('velocity_1e-6', 'palm_velocity[1]'),       # float32[]
-    ('stamp_1ns', 'header.stamp.nanosec'),
-    ('bag_time_1ns', 'bag time'),
-    ('frame_id', 'frame_id'),
-    ('mode', 'data'),
-    ('present', 'is_present'),
-])
+@pytest.mark.parametrize(
+    'case, expect',
+    [
+        ('copy', None),
+        ('palm_center_1ulp', None),  # the cross-machine rounding: accepted
+        ('palm_center_0.9e-9', None),  # inside the stated tolerance (1e-9)
+        ('palm_center_1.2e-9', 'palm_center.z'),  # just outside it
+        ('palm_normal_1e-6', 'palm_normal.x'),
+        ('grab_1ulp32', None),  # a float32 rounding flip
+        ('grab_2ulp32', 'grab_strength'),
+        ('velocity_1e-6', 'palm_velocity[1]'),  # float32[]
+        ('stamp_1ns', 'header.stamp.nanosec'),
+        ('bag_time_1ns', 'bag time'),
+        ('frame_id', 'frame_id'),
+        ('mode', 'data'),
+        ('present', 'is_present'),
+    ],
+)
 def test_bag_differences_catches_what_matters(short_bag, short_session, tmp_path, case, expect):
     bag = short_bag
-    k = 1 + next(i for i, f in enumerate(short_session.frames) if f.left.is_present)   # mode 0 first
+    k = 1 + next(i for i, f in enumerate(short_session.frames) if f.left.is_present)  # mode 0 first
 
     def edit(i, topic, t_ns, m):
         if topic == sb.MODE_TOPIC:

@@ -20,7 +20,7 @@ from hand_teleop_sessions.session import Session, first_index, map_sample
 from hand_teleop_sessions.synthesis import segment_at
 from hand_teleop_sessions.verify import classify_gestures, verify
 
-SCENE = Scene()                                # the simulator's default scene
+SCENE = Scene()  # the simulator's default scene
 OTHER = Scene(canister_xy=(0.55, -0.22), place_xy=(0.62, 0.18))
 
 
@@ -85,13 +85,17 @@ def test_scene_changes_targets(ref, other):
         axis = s.targets['grasp'][:3, 3] + s.params.grasp_offset * s.targets['grasp'][:3, 2]
         np.testing.assert_allclose(axis[:2], s.scene.canister_xy, atol=1e-9)
         assert axis[2] == pytest.approx(s.scene.table_top_z + s.params.grasp_height)
-        placed = s.targets["placed"][:3, 3] + s.params.held_offset * s.targets["placed"][:3, 2] \
+        placed = (
+            s.targets["placed"][:3, 3]
+            + s.params.held_offset * s.targets["placed"][:3, 2]
             + s.params.held_lateral * s.targets["placed"][:3, 0]
+        )
         np.testing.assert_allclose(placed[:2], s.scene.place_xy, atol=1e-9)
 
 
-@pytest.mark.parametrize('scene,seed', [(SCENE, 1), (OTHER, 7), (Scene(canister_xy=(0.7, -0.15),
-                                                                       place_xy=(0.5, 0.2)), 2)])
+@pytest.mark.parametrize(
+    'scene,seed', [(SCENE, 1), (OTHER, 7), (Scene(canister_xy=(0.7, -0.15), place_xy=(0.5, 0.2)), 2)]
+)
 def test_plan_verifies_in_several_scenes(scene, seed):
     """Ideal replay reaches the grasp, IK exists all along, classifier agrees with /system_mode."""
     s = plan_session(scene, seed)
@@ -115,9 +119,18 @@ def test_reaching_route_and_standoff_keep_clear(ref, other):
 
 def test_verify_detects_a_wrong_plan(ref):
     """verify() can fail: replaying the plan from a different start pose misses the grasp."""
-    wrong = Session(ref.frames, ref.mode_events, ref.segments, ref.gesture_windows,
-                    dict(ref.targets, grasp=ref.targets['grasp'] @ _shift(0.02)), ref.mapping,
-                    ref.scene, ref.params, ref.seed, ref.duration)
+    wrong = Session(
+        ref.frames,
+        ref.mode_events,
+        ref.segments,
+        ref.gesture_windows,
+        dict(ref.targets, grasp=ref.targets['grasp'] @ _shift(0.02)),
+        ref.mapping,
+        ref.scene,
+        ref.params,
+        ref.seed,
+        ref.duration,
+    )
     probs = verify(wrong)
     assert any('grasp position error' in p for p in probs)
 
@@ -133,18 +146,18 @@ def test_frame_rate_and_jitter(ref):
     dt = np.diff(ref.times())
     assert 100.0 <= 1.0 / dt.mean() <= 120.0
     assert dt.min() >= 1 / 125.0 - 1e-9 and dt.max() <= 1 / 95.0 + 1e-9
-    assert dt.std() > 1e-4          # uneven like a real Leap, not a perfect clock
+    assert dt.std() > 1e-4  # uneven like a real Leap, not a perfect clock
     fps = np.array([f.fps for f in ref.frames])
     assert 95 < fps.min() and fps.max() < 125
 
 
 def test_speeds_human_like(ref):
     v, ph = smooth_speed(ref)
-    assert v.max() < 0.6                                   # m/s, no superhuman jumps
+    assert v.max() < 0.6  # m/s, no superhuman jumps
     reach = v[np.char.startswith(ph.astype(str), 'reach_')]
     assert 0.1 < reach.max() < 0.35
     approach = v[ph == 'approach']
-    assert approach.max() < 0.12                           # fine approach is slow (0.08 m/s peak + tremor)
+    assert approach.max() < 0.12  # fine approach is slow (0.08 m/s peak + tremor)
 
 
 def test_minimum_jerk_profile():
@@ -173,7 +186,7 @@ def test_tremor_and_noise_sub_mm(ref):
     f = np.fft.rfftfreq(len(x), 0.005)
     band = (f > 7.5) & (f < 12.5)
     rest = (f > 1.0) & ~band
-    assert power[band].mean() > 5.0 * power[rest].mean()     # tremor peak above the white noise
+    assert power[band].mean() > 5.0 * power[rest].mean()  # tremor peak above the white noise
 
 
 # ---- clutch, drop-outs, grab strength ---------------------------------------------------------
@@ -201,11 +214,15 @@ def test_grab_strength_per_phase(ref):
     arm = ref.arm()
     segs_driving = [s for s in ref.segments if s.phase.startswith('reach_') and s.driving]
     for s in segs_driving:
-        g = [h.grab_strength for f, h in zip(ref.frames, arm)
-             if s.t0 <= f.t < s.t0 + s.dur and h.is_present]
-        assert g and min(g) >= 0.9           # fist = clutch closed all through a stroke
-    for phase, lo, hi in (('approach', 0.0, 0.1), ('wrist_rotate', 0.0, 0.1),
-                          ('hold_lifted', 0.9, 1.0), ('carry', 0.9, 1.0), ('retreat', 0.0, 0.1)):
+        g = [h.grab_strength for f, h in zip(ref.frames, arm) if s.t0 <= f.t < s.t0 + s.dur and h.is_present]
+        assert g and min(g) >= 0.9  # fist = clutch closed all through a stroke
+    for phase, lo, hi in (
+        ('approach', 0.0, 0.1),
+        ('wrist_rotate', 0.0, 0.1),
+        ('hold_lifted', 0.9, 1.0),
+        ('carry', 0.9, 1.0),
+        ('retreat', 0.0, 0.1),
+    ):
         g = [h.grab_strength for h in arm if h.phase == phase and h.is_present]
         assert g and lo <= min(g) and max(g) <= hi, phase
 
@@ -230,7 +247,7 @@ def test_dropouts_present_and_harmless(ref):
         for i in range(a, b):
             seg = ref.segments[segment_at(ref.segments, t[i])]
             assert not seg.driving and 'fist' not in (seg.a.shape, seg.b.shape)
-        assert ref.arm()[b].hand_id != ref.arm()[a - 1].hand_id       # reacquired hand: new id
+        assert ref.arm()[b].hand_id != ref.arm()[a - 1].hand_id  # reacquired hand: new id
         assert ref.arm()[b].time_visible < 0.02
     assert withdrawn.any() and not ok[withdrawn].any()
 
@@ -300,8 +317,10 @@ def test_other_mapping_still_reaches_the_grasp(ref):
 
 def test_scene_from_sim_yaml(tmp_path):
     p = tmp_path / 'scene.yaml'
-    p.write_text('table_height: 0.75\nq0: [0, -1.5, 1.5, -1.5, -1.5, 0]\ncanister_xy: [0.5, 0.1]\n'
-                 'canister_height: 0.12\nplace_target_xyz: [0.4, -0.3, 0.06]\n')
+    p.write_text(
+        'table_height: 0.75\nq0: [0, -1.5, 1.5, -1.5, -1.5, 0]\ncanister_xy: [0.5, 0.1]\n'
+        'canister_height: 0.12\nplace_target_xyz: [0.4, -0.3, 0.06]\n'
+    )
     s = load_scene(p)
     assert s.canister_xy == (0.5, 0.1) and s.place_xy == (0.4, -0.3)
     assert s.table_top_z == 0.0 and s.canister_height == 0.12 and s.q0[1] == -1.5
@@ -318,13 +337,14 @@ def test_control_laws_execute_the_plan(ref):
     j = int(np.searchsorted(cl.times, ref.frames[i].t))
     err = np.linalg.norm(cl.poses[j][:3, 3] - ref.targets['grasp'][:3, 3])
     assert err < 0.008
-    assert cl.events.get('clutch_open', 0) > 0        # the clutch really opened between strokes
+    assert cl.events.get('clutch_open', 0) > 0  # the clutch really opened between strokes
     assert not any(k.startswith('ik_') for k in cl.events)
 
 
 def test_closed_loop_check_can_fail(ref):
     """A controller far slower than the plan loses the hand motion: verify() says so."""
     import dataclasses
+
     configs = load_control_configs()
     slow = {}
     for law, (cfg, mapping, filt, side) in configs.items():

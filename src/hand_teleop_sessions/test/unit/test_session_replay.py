@@ -1,13 +1,14 @@
 """Unit tests of session_replay: the replay timeline (play / pause / seek / rate / stop, the gap
 and mode re-publication after a jump), the command parser, the bag listing, and the shared
 playback gate in session_bag (check_playable / read_raw on the reference session)."""
+
 import json
 import os
 
 import pytest
 
-from hand_teleop_sessions import session_bag as sb
 from hand_teleop_common.params import validate
+from hand_teleop_sessions import session_bag as sb
 from hand_teleop_sessions.session_replay import ReplayTimeline, command_id, list_bags, param_specs, parse_command
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -55,18 +56,18 @@ def test_pause_stops_publishing_and_resume_continues_without_gap():
     assert tl.position(3.0) == pytest.approx(1.0, abs=0.006)
     tl.play(3.0)
     out = run(tl, 3.0, 3.05)
-    assert out and out[0][1][1] == HAND and out[0][1][2] in (100, 101)     # no mode, no gap
+    assert out and out[0][1][1] == HAND and out[0][1][2] in (100, 101)  # no mode, no gap
 
 
 def test_seek_holds_for_the_gap_then_republishes_the_mode():
     tl = timeline(gap=0.75)
     tl.play(0.0)
-    run(tl, 0.0, 6.0)                        # past the mode change at 5 s
+    run(tl, 0.0, 6.0)  # past the mode change at 5 s
     tl.seek(2.0, 6.0)
     assert tl.position(6.5) == pytest.approx(2.0)
-    assert run(tl, 6.0, 6.74) == []          # silence: last frame at 6.0
+    assert run(tl, 6.0, 6.74) == []  # silence: last frame at 6.0
     out = run(tl, 6.75, 6.8)
-    assert out[0][1] == (0.0, MODE, 'reaching')       # the mode in effect at 2 s
+    assert out[0][1] == (0.0, MODE, 'reaching')  # the mode in effect at 2 s
     assert out[1][1][2] == 200
     last = out[-1][0]
     # seek forward past the mode change
@@ -116,12 +117,22 @@ def test_parse_command():
     assert parse_command('{"op":"rate","rate":0.1}') == {'op': 'rate', 'rate': 0.1}
     assert parse_command('{"op":"play","extra":1}') == {'op': 'play'}
     assert parse_command('{"op":"seek","t":3,"id":7}') == {'op': 'seek', 't': 3.0, 'id': 7}
-    for bad, what in (('x', 'JSON'), ('[]', 'op'), ('{"op":"jump"}', 'op'),
-                      ('{"op":"load","bag":"../etc/passwd"}', 'bag'), ('{"op":"load","bag":"/tmp/x.bag"}', 'bag'),
-                      ('{"op":"load"}', 'bag'), ('{"op":"seek","t":-1}', 't'), ('{"op":"seek","t":"1"}', 't'),
-                      ('{"op":"seek","t":NaN}', 't'), ('{"op":"rate","rate":5}', 'rate'),
-                      ('{"op":"rate","rate":true}', 'rate'), (None, 'JSON'),
-                      ('{"op":"play","id":[1]}', 'id'), ('{"op":"play","id":true}', 'id')):
+    for bad, what in (
+        ('x', 'JSON'),
+        ('[]', 'op'),
+        ('{"op":"jump"}', 'op'),
+        ('{"op":"load","bag":"../etc/passwd"}', 'bag'),
+        ('{"op":"load","bag":"/tmp/x.bag"}', 'bag'),
+        ('{"op":"load"}', 'bag'),
+        ('{"op":"seek","t":-1}', 't'),
+        ('{"op":"seek","t":"1"}', 't'),
+        ('{"op":"seek","t":NaN}', 't'),
+        ('{"op":"rate","rate":5}', 'rate'),
+        ('{"op":"rate","rate":true}', 'rate'),
+        (None, 'JSON'),
+        ('{"op":"play","id":[1]}', 'id'),
+        ('{"op":"play","id":true}', 'id'),
+    ):
         with pytest.raises(ValueError, match=what):
             parse_command(bad)
 
@@ -163,8 +174,10 @@ def test_reference_session_is_playable_and_raw_messages_are_ordered():
     assert len(raw) == counts[HAND][1] + counts[MODE][1] > 1000
     ts = [t for _, t, _, _ in raw]
     assert ts == sorted(ts)
-    assert {(topic, typ) for topic, _, typ, _ in raw} == {(HAND, 'hand_teleop_msgs/Human_Orion'),
-                                                          (MODE, 'std_msgs/String')}
+    assert {(topic, typ) for topic, _, typ, _ in raw} == {
+        (HAND, 'hand_teleop_msgs/Human_Orion'),
+        (MODE, 'std_msgs/String'),
+    }
     assert sb.playback_topics(all_topics=True) is None
     json.dumps([t for t, _ in md5s.items()])
 

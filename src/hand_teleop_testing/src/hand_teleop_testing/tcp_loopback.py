@@ -1,5 +1,6 @@
 """Tiny loopback TCP server for client tests: each accepted connection runs handler(conn, index)
 in its own thread; bytes the client sends are collected by `recv_into_log`."""
+
 import socket
 import threading
 import time

@@ -1,23 +1,24 @@
 """Helpers for the control nodes' rostests: synthetic Human_Orion frames, an ideal simulated UR5
 that integrates /joint_speed_temp and publishes /joint_states, and topic recorders."""
+
 import threading
 import time
 
 import numpy as np
 import rospy
-from hand_teleop_msgs.msg import Human_Orion
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from hand_teleop_common.vocabulary import HAND_TOPIC, JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
-from hand_teleop_common.vocabulary import MANIPULATING as MANIP, REACHING  # noqa: F401 (the rostests import them from here)
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP  # noqa: F401 (the rostests import them from here)
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
+from hand_teleop_msgs.msg import Human_Orion
 
 Q0 = [0.0, -1.9, 1.9, -1.57, -1.57, 0.0]
-A_MAX, DT = 3.0, 0.008              # config/arm.yaml: a_max, 1 / rate
-STEP_MAX = A_MAX * DT + 0.01        # per-command speed change the law allows (+ round-off margin)
+A_MAX, DT = 3.0, 0.008  # config/arm.yaml: a_max, 1 / rate
+STEP_MAX = A_MAX * DT + 0.01  # per-command speed change the law allows (+ round-off margin)
 
 
 def fill_hand(h, pos, grab, normal=(0.0, -1.0, 0.0), direction=(0.0, 0.0, 1.0), pinch=0.0, present=True):
@@ -61,8 +62,15 @@ class FakeArm:
     """Integrates the newest /joint_speed_temp velocities at 125 Hz and publishes /joint_states
     (names shuffled and an extra gripper joint, like a real cell)."""
 
-    NAMES = ['elbow_joint', 'finger_1_joint_1', 'shoulder_lift_joint', 'shoulder_pan_joint',
-             'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
+    NAMES = [
+        'elbow_joint',
+        'finger_1_joint_1',
+        'shoulder_lift_joint',
+        'shoulder_pan_joint',
+        'wrist_1_joint',
+        'wrist_2_joint',
+        'wrist_3_joint',
+    ]
 
     def __init__(self, q0=Q0):
         self.lock = threading.Lock()
@@ -82,10 +90,18 @@ class FakeArm:
     def _on_cmd(self, msg):
         with self.lock:
             self.qd = np.array(msg.points[0].velocities, float)
-            self.commands.append((time.monotonic(), self.qd.copy(), list(msg.points[0].positions),
-                                  list(msg.points[0].accelerations), list(msg.joint_names),
-                                  msg._connection_header.get('callerid', ''), msg.header.seq,
-                                  msg.header.stamp.to_sec()))
+            self.commands.append(
+                (
+                    time.monotonic(),
+                    self.qd.copy(),
+                    list(msg.points[0].positions),
+                    list(msg.points[0].accelerations),
+                    list(msg.joint_names),
+                    msg._connection_header.get('callerid', ''),
+                    msg.header.seq,
+                    msg.header.stamp.to_sec(),
+                )
+            )
 
     def _run(self):
         t_prev = time.monotonic()
@@ -107,7 +123,7 @@ class FakeArm:
                 try:
                     self.pub.publish(js)
                 except rospy.ROSException:
-                    return                     # shutting down
+                    return  # shutting down
 
     def tool(self):
         with self.lock:
@@ -152,6 +168,7 @@ def wait_connected(what, *ends, ready=None, timeout=20.0, settle=0.5):
 
     def up():
         return all(e.get_num_connections() >= n for e, n in ends) and (ready is None or ready())
+
     if not wait_for(up, timeout):
         raise AssertionError('%s did not connect' % what)
     time.sleep(settle)
@@ -186,6 +203,7 @@ def all_zero(cmds):
 def rotvec_between(Ra, Rb):
     """Rotation vector (base_link) of Rb Ra^T."""
     from hand_teleop_kinematics import so3
+
     return so3.log(Rb @ Ra.T)
 
 

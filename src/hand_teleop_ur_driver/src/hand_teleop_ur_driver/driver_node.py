@@ -7,6 +7,7 @@ them to topics. Realtime packets are published from the client's reader thread a
 JointState per packet, never a repeated or stale one); the command loop runs in the main thread,
 woken by each new /joint_speed message.
 """
+
 import threading
 import time
 
@@ -17,13 +18,18 @@ from std_msgs.msg import Bool, String
 from trajectory_msgs.msg import JointTrajectory
 
 from hand_teleop_common.ros_params import load_private_params
+from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_ur_driver import realtime_state as rs
 from hand_teleop_ur_driver import ur_protocol as up
 from hand_teleop_ur_driver.driver_params import PARAMS, start_problems
 from hand_teleop_ur_driver.ur_client import RealtimeClient, read_controller_version
-from hand_teleop_kinematics.ur5_model import JOINT_NAMES
-from hand_teleop_ur_driver.ur_speed_command import (SpeedCommandError, SpeedjScheduler, SpeedLimits,
-                                                    command_from_trajectory, names_ignored)
+from hand_teleop_ur_driver.ur_speed_command import (
+    SpeedCommandError,
+    SpeedjScheduler,
+    SpeedLimits,
+    command_from_trajectory,
+    names_ignored,
+)
 
 
 class URDriverNode:
@@ -37,8 +43,7 @@ class URDriverNode:
         for text in warnings:
             rospy.logwarn(text)
         self.limits = SpeedLimits(p.default_acceleration, p.max_acceleration, p.max_joint_speed)
-        self.scheduler = SpeedjScheduler(1.0 / p.command_rate, p.speedj_time, p.command_timeout,
-                                         p.stop_acceleration)
+        self.scheduler = SpeedjScheduler(1.0 / p.command_rate, p.speedj_time, p.command_timeout, p.stop_acceleration)
         self.joint_names = [p.joint_prefix + n for n in JOINT_NAMES]
 
         self.pub_js = rospy.Publisher('joint_states', JointState, queue_size=10)
@@ -53,29 +58,45 @@ class URDriverNode:
 
         self._cond = threading.Condition()
         self._latest_msg = None
-        self.sub = rospy.Subscriber('joint_speed', JointTrajectory, self._on_joint_speed, queue_size=1,
-                                    tcp_nodelay=True)
+        self.sub = rospy.Subscriber(
+            'joint_speed', JointTrajectory, self._on_joint_speed, queue_size=1, tcp_nodelay=True
+        )
 
         if p.check_version:
             self._log_version()
-        self.client = RealtimeClient(p.robot_ip, p.realtime_port, on_packet=self._on_packet,
-                                     connect_timeout=p.connect_timeout, data_timeout=p.data_timeout,
-                                     reconnect_min=p.reconnect_min, reconnect_max=p.reconnect_max,
-                                     on_error=lambda text: rospy.logerr_throttle(2.0, text),
-                                     on_connection=self._on_connection)
+        self.client = RealtimeClient(
+            p.robot_ip,
+            p.realtime_port,
+            on_packet=self._on_packet,
+            connect_timeout=p.connect_timeout,
+            data_timeout=p.data_timeout,
+            reconnect_min=p.reconnect_min,
+            reconnect_max=p.reconnect_max,
+            on_error=lambda text: rospy.logerr_throttle(2.0, text),
+            on_connection=self._on_connection,
+        )
 
     def _log_version(self):
         try:
             v = read_controller_version(self.p.robot_ip, self.p.primary_port, timeout=self.p.connect_timeout)
         except (OSError, ValueError) as e:
-            rospy.logwarn('could not read the controller version from %s:%d (%s); assuming 3.3+',
-                          self.p.robot_ip, self.p.primary_port, e)
+            rospy.logwarn(
+                'could not read the controller version from %s:%d (%s); assuming 3.3+',
+                self.p.robot_ip,
+                self.p.primary_port,
+                e,
+            )
             return
-        rospy.loginfo('UR controller %s %d.%d.%d (build %d)', v['project_name'], v['major'], v['minor'],
-                      v['bugfix'], v['build'])
+        rospy.loginfo(
+            'UR controller %s %d.%d.%d (build %d)', v['project_name'], v['major'], v['minor'], v['bugfix'], v['build']
+        )
         if (v['major'], v['minor']) < (3, 3):
-            rospy.logwarn('controller software %d.%d < 3.3: speedj(qd, a, t) semantics may differ '
-                          '(reference §3.4); this driver always sends t', v['major'], v['minor'])
+            rospy.logwarn(
+                'controller software %d.%d < 3.3: speedj(qd, a, t) semantics may differ '
+                '(reference §3.4); this driver always sends t',
+                v['major'],
+                v['minor'],
+            )
 
     # -- ROS callbacks: store only ----------------------------------------------------------
     def _on_joint_speed(self, msg):
@@ -85,7 +106,7 @@ class URDriverNode:
 
     # -- client callbacks (reader thread) -----------------------------------------------------
     def _on_connection(self, connected, text):
-        if connected:                            # losses are already logged by on_error
+        if connected:  # losses are already logged by on_error
             rospy.loginfo('UR realtime: %s', text)
         self.pub_connected.publish(Bool(connected))
         if not connected:
@@ -104,7 +125,7 @@ class URDriverNode:
         js.name = self.joint_names
         js.position = pkt['q_actual']
         js.velocity = pkt['qd_actual']
-        js.effort = pkt['i_actual']          # motor currents [A], as ur_modern_driver publishes
+        js.effort = pkt['i_actual']  # motor currents [A], as ur_modern_driver publishes
         self.pub_js.publish(js)
         (x, y, z), (qx, qy, qz, qw) = up.tool_vector_to_pose(pkt['tool_vector_actual'])
         ps = PoseStamped()
@@ -131,17 +152,28 @@ class URDriverNode:
     def _to_command(self, msg):
         cmd = command_from_trajectory(msg.points, self.limits)
         if names_ignored(msg.joint_names, self.joint_names):
-            rospy.logwarn_throttle(5.0, '/joint_speed joint_names %s ignored: velocities are taken in the '
-                                   'order %s (ur_modern_driver semantics)', list(msg.joint_names), list(JOINT_NAMES))
+            rospy.logwarn_throttle(
+                5.0,
+                '/joint_speed joint_names %s ignored: velocities are taken in the '
+                'order %s (ur_modern_driver semantics)',
+                list(msg.joint_names),
+                list(JOINT_NAMES),
+            )
         if cmd.scaled:
-            rospy.logwarn_throttle(2.0, '/joint_speed above max_joint_speed %.3f rad/s: scaled down',
-                                   self.p.max_joint_speed)
+            rospy.logwarn_throttle(
+                2.0, '/joint_speed above max_joint_speed %.3f rad/s: scaled down', self.p.max_joint_speed
+            )
         return cmd
 
     def spin(self):
         self.client.start()
-        rospy.loginfo('UR driver: realtime %s:%d, speedj t = %.3f s at %.0f Hz', self.p.robot_ip,
-                      self.p.realtime_port, self.p.speedj_time, self.p.command_rate)
+        rospy.loginfo(
+            'UR driver: realtime %s:%d, speedj t = %.3f s at %.0f Hz',
+            self.p.robot_ip,
+            self.p.realtime_port,
+            self.p.speedj_time,
+            self.p.command_rate,
+        )
         try:
             while not rospy.is_shutdown():
                 now = time.monotonic()

@@ -1,12 +1,13 @@
 """What ur_driver_node publishes from the realtime packets (no ROS): each packet once, only finite
 ones, stamps that never go backwards, and the robot/safety mode names only when they change."""
+
 import math
 
 from hand_teleop_ur_driver import ur_protocol as up
 
 NEW, REPEATED, NOT_FINITE = 'new', 'repeated', 'not finite'
 _FINITE_FIELDS = ('q_actual', 'qd_actual', 'i_actual', 'tool_vector_actual')
-STAMP_STEP_NS = 1000      # a stamp that would not increase is moved this far past the previous one
+STAMP_STEP_NS = 1000  # a stamp that would not increase is moved this far past the previous one
 
 
 class PacketGate:
@@ -23,8 +24,9 @@ class PacketGate:
     def classify(self, pkt):
         if pkt['time'] == self.last_time:
             return REPEATED
-        if not all(math.isfinite(v) for k in _FINITE_FIELDS for v in pkt[k]) \
-                or not math.isfinite(pkt['robot_mode'] + pkt['safety_mode']):
+        if not all(math.isfinite(v) for k in _FINITE_FIELDS for v in pkt[k]) or not math.isfinite(
+            pkt['robot_mode'] + pkt['safety_mode']
+        ):
             return NOT_FINITE
         self.last_time = pkt['time']
         return NEW
@@ -47,8 +49,10 @@ class StrictlyIncreasingStamp:
 
 def mode_names(pkt):
     """(robot mode, safety mode) names of a realtime packet; unknown codes as MODE_<n> / SAFETY_<n>."""
-    return (up.ROBOT_MODE_NAMES.get(int(pkt['robot_mode']), 'MODE_%g' % pkt['robot_mode']),
-            up.SAFETY_MODE_NAMES.get(int(pkt['safety_mode']), 'SAFETY_%g' % pkt['safety_mode']))
+    return (
+        up.ROBOT_MODE_NAMES.get(int(pkt['robot_mode']), 'MODE_%g' % pkt['robot_mode']),
+        up.SAFETY_MODE_NAMES.get(int(pkt['safety_mode']), 'SAFETY_%g' % pkt['safety_mode']),
+    )
 
 
 class ModeLatch:

@@ -7,6 +7,7 @@ Each client owns one background thread that connects, reads, reassembles length-
 Callbacks run in that thread; they must be quick and must not raise (exceptions are caught and
 reported through `on_error`).
 """
+
 import socket
 import threading
 import time
@@ -29,8 +30,17 @@ class _StreamClient:
 
     name = 'UR stream'
 
-    def __init__(self, host, port, connect_timeout=1.0, data_timeout=0.5, reconnect_min=0.1,
-                 reconnect_max=2.0, on_error=None, on_connection=None):
+    def __init__(
+        self,
+        host,
+        port,
+        connect_timeout=1.0,
+        data_timeout=0.5,
+        reconnect_min=0.1,
+        reconnect_max=2.0,
+        on_error=None,
+        on_connection=None,
+    ):
         if connect_timeout <= 0 or data_timeout <= 0:
             raise ValueError('connect_timeout and data_timeout must be > 0')
         self.host, self.port = host, int(port)
@@ -43,8 +53,8 @@ class _StreamClient:
         self._sock_lock = threading.Lock()
         self._stop = threading.Event()
         self._thread = None
-        self.connects = 0            # successful connections so far
-        self.dropped = 0             # well-framed packets/messages that failed to decode
+        self.connects = 0  # successful connections so far
+        self.dropped = 0  # well-framed packets/messages that failed to decode
         self.last_error = ''
 
     # -- lifecycle --------------------------------------------------------------------------
@@ -52,8 +62,9 @@ class _StreamClient:
         if self._thread is not None:
             return
         self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name='%s %s:%d' % (self.name, self.host, self.port),
-                                        daemon=True)
+        self._thread = threading.Thread(
+            target=self._run, name='%s %s:%d' % (self.name, self.host, self.port), daemon=True
+        )
         self._thread.start()
 
     def stop(self, join_timeout=2.0):
@@ -89,7 +100,7 @@ class _StreamClient:
         self.last_error = text
         try:
             self._on_error(text)
-        except Exception:        # a logging callback must not kill the reader
+        except Exception:  # a logging callback must not kill the reader
             pass
 
     def _close(self, reason):
@@ -124,8 +135,9 @@ class _StreamClient:
                 sock = self._connect()
             except OSError as e:
                 delay = self._backoff.next()
-                self._report('%s %s:%d unreachable (%s); retrying in %.1f s'
-                             % (self.name, self.host, self.port, e, delay))
+                self._report(
+                    '%s %s:%d unreachable (%s); retrying in %.1f s' % (self.name, self.host, self.port, e, delay)
+                )
                 self._stop.wait(delay)
                 continue
             with self._sock_lock:
@@ -152,8 +164,12 @@ class _StreamClient:
             try:
                 data = sock.recv(65536)
             except socket.timeout:
-                return ('%s %s:%d: no data for %.2f s; reconnecting'
-                        % (self.name, self.host, self.port, self.data_timeout))
+                return '%s %s:%d: no data for %.2f s; reconnecting' % (
+                    self.name,
+                    self.host,
+                    self.port,
+                    self.data_timeout,
+                )
             except OSError as e:
                 return '%s %s:%d: read failed: %s' % (self.name, self.host, self.port, e)
             if not data:
@@ -166,12 +182,11 @@ class _StreamClient:
                 return '%s %s:%d: %s; reconnecting' % (self.name, self.host, self.port, e)
             if decoder.dropped != dropped_before:
                 self.dropped += decoder.dropped - dropped_before
-                self._report('%s %s:%d: dropped a packet: %s'
-                             % (self.name, self.host, self.port, decoder.last_error))
+                self._report('%s %s:%d: dropped a packet: %s' % (self.name, self.host, self.port, decoder.last_error))
             for item in items:
                 if not got_first:
                     got_first = True
-                    self._backoff.reset()   # only a connection that delivers data counts
+                    self._backoff.reset()  # only a connection that delivers data counts
                 try:
                     self._handle(item, t_recv)
                 except Exception as e:

@@ -9,12 +9,13 @@ The realtime decoder also accepts the longer 3.5+ packets (1108/1116/1140 bytes)
 
 Everything is big-endian. Realtime payload = doubles only, even for modes and bit fields.
 """
+
 import math
 import re
 import struct
 
-SOFTWARE_VERSION = (3, 4, 5, 0)          # major, minor, bugfix ("svn"), build
-SOFTWARE_BUILD_DATE = '01-01-2018, 00:00:00'   # 20 chars; content is not checked by any client
+SOFTWARE_VERSION = (3, 4, 5, 0)  # major, minor, bugfix ("svn"), build
+SOFTWARE_BUILD_DATE = '01-01-2018, 00:00:00'  # 20 chars; content is not checked by any client
 PROJECT_NAME = 'URControl'
 
 # ---------------------------------------------------------------------------------------------
@@ -56,11 +57,11 @@ RT_FIELDS = (
     ('digital_outputs', 1),
     ('program_state', 1),
 )
-RT_NUM_DOUBLES = sum(n for _, n in RT_FIELDS)          # 132
-RT_PACKET_SIZE = 4 + 8 * RT_NUM_DOUBLES                # 1060
+RT_NUM_DOUBLES = sum(n for _, n in RT_FIELDS)  # 132
+RT_PACKET_SIZE = 4 + 8 * RT_NUM_DOUBLES  # 1060
 # Sizes of CB3 packets whose first 1060 bytes have this layout (3.2-3.4, 3.5-3.9, 3.10-3.13, 3.14+).
 RT_ACCEPTED_SIZES = (1060, 1108, 1116, 1140)
-RT_MAX_PLAUSIBLE_SIZE = 4096       # anything larger is a desynchronised stream, not a packet
+RT_MAX_PLAUSIBLE_SIZE = 4096  # anything larger is a desynchronised stream, not a packet
 
 _RT_PAYLOAD = struct.Struct('>%dd' % RT_NUM_DOUBLES)
 _INT32 = struct.Struct('>i')
@@ -74,18 +75,35 @@ def _rt_offsets():
     return offs
 
 
-RT_OFFSETS = _rt_offsets()     # byte offset of each field from the start of the packet
+RT_OFFSETS = _rt_offsets()  # byte offset of each field from the start of the packet
 
 # Enumerations (reference §2.4, 3.x).
 ROBOT_MODE_RUNNING = 7
-ROBOT_MODE_NAMES = {-1: 'NO_CONTROLLER', 0: 'DISCONNECTED', 1: 'CONFIRM_SAFETY', 2: 'BOOTING',
-                    3: 'POWER_OFF', 4: 'POWER_ON', 5: 'IDLE', 6: 'BACKDRIVE', 7: 'RUNNING',
-                    8: 'UPDATING_FIRMWARE'}
+ROBOT_MODE_NAMES = {
+    -1: 'NO_CONTROLLER',
+    0: 'DISCONNECTED',
+    1: 'CONFIRM_SAFETY',
+    2: 'BOOTING',
+    3: 'POWER_OFF',
+    4: 'POWER_ON',
+    5: 'IDLE',
+    6: 'BACKDRIVE',
+    7: 'RUNNING',
+    8: 'UPDATING_FIRMWARE',
+}
 JOINT_MODE_RUNNING = 253
 SAFETY_MODE_NORMAL = 1
-SAFETY_MODE_NAMES = {1: 'NORMAL', 2: 'REDUCED', 3: 'PROTECTIVE_STOP', 4: 'RECOVERY',
-                     5: 'SAFEGUARD_STOP', 6: 'SYSTEM_EMERGENCY_STOP', 7: 'ROBOT_EMERGENCY_STOP',
-                     8: 'VIOLATION', 9: 'FAULT'}
+SAFETY_MODE_NAMES = {
+    1: 'NORMAL',
+    2: 'REDUCED',
+    3: 'PROTECTIVE_STOP',
+    4: 'RECOVERY',
+    5: 'SAFEGUARD_STOP',
+    6: 'SYSTEM_EMERGENCY_STOP',
+    7: 'ROBOT_EMERGENCY_STOP',
+    8: 'VIOLATION',
+    9: 'FAULT',
+}
 
 
 def pack_realtime(values):
@@ -125,12 +143,13 @@ def unpack_realtime(buf):
     if size != len(buf):
         raise ValueError('realtime packet size field says %d bytes but the buffer holds %d' % (size, len(buf)))
     if size not in RT_ACCEPTED_SIZES:
-        raise ValueError('realtime packet of %d bytes is not a CB3 3.2+ packet (expected one of %s)'
-                         % (size, RT_ACCEPTED_SIZES))
+        raise ValueError(
+            'realtime packet of %d bytes is not a CB3 3.2+ packet (expected one of %s)' % (size, RT_ACCEPTED_SIZES)
+        )
     flat = _RT_PAYLOAD.unpack_from(buf, 4)
     out, i = {'message_size': size}, 0
     for name, n in RT_FIELDS:
-        out[name] = flat[i] if n == 1 else tuple(flat[i:i + n])
+        out[name] = flat[i] if n == 1 else tuple(flat[i : i + n])
         i += n
     return out
 
@@ -168,8 +187,9 @@ class RealtimeStreamDecoder:
             size = _INT32.unpack_from(self._buf)[0]
             if size < 12 or size > RT_MAX_PLAUSIBLE_SIZE:
                 self._buf.clear()
-                raise FramingError('realtime stream out of sync: size field %d (plausible: 12..%d)'
-                                   % (size, RT_MAX_PLAUSIBLE_SIZE))
+                raise FramingError(
+                    'realtime stream out of sync: size field %d (plausible: 12..%d)' % (size, RT_MAX_PLAUSIBLE_SIZE)
+                )
             if len(self._buf) < size:
                 break
             packet = bytes(self._buf[:size])
@@ -206,59 +226,117 @@ SUBTYPE_TOOL_DATA = 2
 SUBTYPE_MASTERBOARD_DATA = 3
 SUBTYPE_CARTESIAN_INFO = 4
 
-_HEADER = struct.Struct('>iB')      # size (incl. header), type/subtype
+_HEADER = struct.Struct('>iB')  # size (incl. header), type/subtype
 
 # Sub-package bodies: (field names, struct format after the 5-byte header).
-ROBOT_MODE_FIELDS = ('timestamp', 'is_real_robot_connected', 'is_real_robot_enabled',
-                     'is_robot_power_on', 'is_emergency_stopped', 'is_protective_stopped',
-                     'is_program_running', 'is_program_paused', 'robot_mode', 'control_mode',
-                     'target_speed_fraction', 'speed_scaling', 'target_speed_fraction_limit')
+ROBOT_MODE_FIELDS = (
+    'timestamp',
+    'is_real_robot_connected',
+    'is_real_robot_enabled',
+    'is_robot_power_on',
+    'is_emergency_stopped',
+    'is_protective_stopped',
+    'is_program_running',
+    'is_program_paused',
+    'robot_mode',
+    'control_mode',
+    'target_speed_fraction',
+    'speed_scaling',
+    'target_speed_fraction_limit',
+)
 _ROBOT_MODE = struct.Struct('>Q???????bBddd')
-JOINT_FIELDS = ('q_actual', 'q_target', 'qd_actual', 'i_actual', 'v_actual', 't_motor',
-                't_micro', 'joint_mode')
+JOINT_FIELDS = ('q_actual', 'q_target', 'qd_actual', 'i_actual', 'v_actual', 't_motor', 't_micro', 'joint_mode')
 _JOINT = struct.Struct('>dddffffB')
-TOOL_FIELDS = ('analog_input_range2', 'analog_input_range3', 'analog_input2', 'analog_input3',
-               'tool_voltage_48v', 'tool_output_voltage', 'tool_current', 'tool_temperature',
-               'tool_mode')
+TOOL_FIELDS = (
+    'analog_input_range2',
+    'analog_input_range3',
+    'analog_input2',
+    'analog_input3',
+    'tool_voltage_48v',
+    'tool_output_voltage',
+    'tool_current',
+    'tool_temperature',
+    'tool_mode',
+)
 _TOOL = struct.Struct('>bbddfBffB')
-MASTERBOARD_FIELDS = ('digital_input_bits', 'digital_output_bits', 'analog_input_range0',
-                      'analog_input_range1', 'analog_input0', 'analog_input1',
-                      'analog_output_domain0', 'analog_output_domain1', 'analog_output0',
-                      'analog_output1', 'masterboard_temperature', 'robot_voltage_48v',
-                      'robot_current', 'master_io_current', 'safety_mode', 'in_reduced_mode',
-                      'euromap67_installed')
+MASTERBOARD_FIELDS = (
+    'digital_input_bits',
+    'digital_output_bits',
+    'analog_input_range0',
+    'analog_input_range1',
+    'analog_input0',
+    'analog_input1',
+    'analog_output_domain0',
+    'analog_output_domain1',
+    'analog_output0',
+    'analog_output1',
+    'masterboard_temperature',
+    'robot_voltage_48v',
+    'robot_current',
+    'master_io_current',
+    'safety_mode',
+    'in_reduced_mode',
+    'euromap67_installed',
+)
 _MASTERBOARD_HEAD = struct.Struct('>iibbddbbddffffB??')
 EUROMAP_FIELDS = ('euromap_input_bits', 'euromap_output_bits', 'euromap_voltage', 'euromap_current')
 _EUROMAP = struct.Struct('>iiff')
-MASTERBOARD_TAIL_FIELDS = ('internal', 'operational_mode_selector_input',
-                           'three_position_enabling_device_input')
+MASTERBOARD_TAIL_FIELDS = ('internal', 'operational_mode_selector_input', 'three_position_enabling_device_input')
 _MASTERBOARD_TAIL = struct.Struct('>IBB')
-CARTESIAN_FIELDS = ('x', 'y', 'z', 'rx', 'ry', 'rz',
-                    'tcp_offset_x', 'tcp_offset_y', 'tcp_offset_z',
-                    'tcp_offset_rx', 'tcp_offset_ry', 'tcp_offset_rz')
+CARTESIAN_FIELDS = (
+    'x',
+    'y',
+    'z',
+    'rx',
+    'ry',
+    'rz',
+    'tcp_offset_x',
+    'tcp_offset_y',
+    'tcp_offset_z',
+    'tcp_offset_rx',
+    'tcp_offset_ry',
+    'tcp_offset_rz',
+)
 _CARTESIAN = struct.Struct('>12d')
 
-ROBOT_MODE_DATA_SIZE = 5 + _ROBOT_MODE.size          # 46
-JOINT_DATA_SIZE = 5 + 6 * _JOINT.size                # 251
-TOOL_DATA_SIZE = 5 + _TOOL.size                      # 37
-MASTERBOARD_DATA_SIZE = 5 + _MASTERBOARD_HEAD.size + _MASTERBOARD_TAIL.size   # 74 (no Euromap67)
-MASTERBOARD_DATA_SIZE_EUROMAP = MASTERBOARD_DATA_SIZE + _EUROMAP.size         # 90
-CARTESIAN_INFO_SIZE = 5 + _CARTESIAN.size            # 101
-STATE_MESSAGE_SIZE = (5 + ROBOT_MODE_DATA_SIZE + JOINT_DATA_SIZE + TOOL_DATA_SIZE
-                      + MASTERBOARD_DATA_SIZE + CARTESIAN_INFO_SIZE)            # 514
+ROBOT_MODE_DATA_SIZE = 5 + _ROBOT_MODE.size  # 46
+JOINT_DATA_SIZE = 5 + 6 * _JOINT.size  # 251
+TOOL_DATA_SIZE = 5 + _TOOL.size  # 37
+MASTERBOARD_DATA_SIZE = 5 + _MASTERBOARD_HEAD.size + _MASTERBOARD_TAIL.size  # 74 (no Euromap67)
+MASTERBOARD_DATA_SIZE_EUROMAP = MASTERBOARD_DATA_SIZE + _EUROMAP.size  # 90
+CARTESIAN_INFO_SIZE = 5 + _CARTESIAN.size  # 101
+STATE_MESSAGE_SIZE = (
+    5 + ROBOT_MODE_DATA_SIZE + JOINT_DATA_SIZE + TOOL_DATA_SIZE + MASTERBOARD_DATA_SIZE + CARTESIAN_INFO_SIZE
+)  # 514
 
 # Values a running, healthy robot reports (what clients wait for, reference §2.5).
 ROBOT_MODE_DATA_RUNNING = {
-    'timestamp': 0, 'is_real_robot_connected': True, 'is_real_robot_enabled': True,
-    'is_robot_power_on': True, 'is_emergency_stopped': False, 'is_protective_stopped': False,
-    'is_program_running': False, 'is_program_paused': False, 'robot_mode': ROBOT_MODE_RUNNING,
-    'control_mode': 0, 'target_speed_fraction': 1.0, 'speed_scaling': 1.0,
+    'timestamp': 0,
+    'is_real_robot_connected': True,
+    'is_real_robot_enabled': True,
+    'is_robot_power_on': True,
+    'is_emergency_stopped': False,
+    'is_protective_stopped': False,
+    'is_program_running': False,
+    'is_program_paused': False,
+    'robot_mode': ROBOT_MODE_RUNNING,
+    'control_mode': 0,
+    'target_speed_fraction': 1.0,
+    'speed_scaling': 1.0,
     'target_speed_fraction_limit': 1.0,
 }
 
-_DEFAULTS_BOOL = {'is_real_robot_connected', 'is_real_robot_enabled', 'is_robot_power_on',
-                  'is_emergency_stopped', 'is_protective_stopped', 'is_program_running',
-                  'is_program_paused', 'in_reduced_mode', 'euromap67_installed'}
+_DEFAULTS_BOOL = {
+    'is_real_robot_connected',
+    'is_real_robot_enabled',
+    'is_robot_power_on',
+    'is_emergency_stopped',
+    'is_protective_stopped',
+    'is_program_running',
+    'is_program_paused',
+    'in_reduced_mode',
+    'euromap67_installed',
+}
 _INT_FORMATS = set('bBiIqQ')
 
 
@@ -296,13 +374,19 @@ def pack_state_message(robot_mode_data, joints, tool, masterboard, cartesian, ti
     rmd = dict(robot_mode_data)
     if timestamp is not None:
         rmd['timestamp'] = timestamp
-    parts = [_subpackage(SUBTYPE_ROBOT_MODE_DATA,
-                         _ROBOT_MODE.pack(*_values(ROBOT_MODE_FIELDS, _ROBOT_MODE, rmd, 'RobotModeData')))]
+    parts = [
+        _subpackage(
+            SUBTYPE_ROBOT_MODE_DATA, _ROBOT_MODE.pack(*_values(ROBOT_MODE_FIELDS, _ROBOT_MODE, rmd, 'RobotModeData'))
+        )
+    ]
     joints = list(joints)
     if len(joints) != 6:
         raise ValueError('JointData needs 6 joints, got %d' % len(joints))
-    parts.append(_subpackage(SUBTYPE_JOINT_DATA, b''.join(
-        _JOINT.pack(*_values(JOINT_FIELDS, _JOINT, j, 'JointData')) for j in joints)))
+    parts.append(
+        _subpackage(
+            SUBTYPE_JOINT_DATA, b''.join(_JOINT.pack(*_values(JOINT_FIELDS, _JOINT, j, 'JointData')) for j in joints)
+        )
+    )
     parts.append(_subpackage(SUBTYPE_TOOL_DATA, _TOOL.pack(*_values(TOOL_FIELDS, _TOOL, tool, 'ToolData'))))
     mb = dict(masterboard)
     head = {k: mb.pop(k) for k in list(mb) if k in MASTERBOARD_FIELDS}
@@ -312,16 +396,18 @@ def pack_state_message(robot_mode_data, joints, tool, masterboard, cartesian, ti
         body += _EUROMAP.pack(*_values(EUROMAP_FIELDS, _EUROMAP, euro, 'MasterboardData Euromap67'))
     body += _MASTERBOARD_TAIL.pack(*_values(MASTERBOARD_TAIL_FIELDS, _MASTERBOARD_TAIL, mb, 'MasterboardData'))
     parts.append(_subpackage(SUBTYPE_MASTERBOARD_DATA, body))
-    parts.append(_subpackage(SUBTYPE_CARTESIAN_INFO,
-                             _CARTESIAN.pack(*_values(CARTESIAN_FIELDS, _CARTESIAN, cartesian, 'CartesianInfo'))))
+    parts.append(
+        _subpackage(
+            SUBTYPE_CARTESIAN_INFO, _CARTESIAN.pack(*_values(CARTESIAN_FIELDS, _CARTESIAN, cartesian, 'CartesianInfo'))
+        )
+    )
     payload = b''.join(parts)
     return _HEADER.pack(5 + len(payload), MSG_ROBOT_STATE) + payload
 
 
 def _expect(size, expected, what):
     if size != expected:
-        raise ValueError('%s sub-package is %d bytes, expected %d for software 3.2-3.4'
-                         % (what, size, expected))
+        raise ValueError('%s sub-package is %d bytes, expected %d for software 3.2-3.4' % (what, size, expected))
 
 
 def _unpack_subpackage(subtype, sub):
@@ -332,8 +418,7 @@ def _unpack_subpackage(subtype, sub):
         return 'robot_mode_data', dict(zip(ROBOT_MODE_FIELDS, _ROBOT_MODE.unpack_from(sub, 5)))
     if subtype == SUBTYPE_JOINT_DATA:
         _expect(size, JOINT_DATA_SIZE, 'JointData')
-        return 'joint_data', [dict(zip(JOINT_FIELDS, _JOINT.unpack_from(sub, 5 + i * _JOINT.size)))
-                              for i in range(6)]
+        return 'joint_data', [dict(zip(JOINT_FIELDS, _JOINT.unpack_from(sub, 5 + i * _JOINT.size))) for i in range(6)]
     if subtype == SUBTYPE_TOOL_DATA:
         _expect(size, TOOL_DATA_SIZE, 'ToolData')
         return 'tool_data', dict(zip(TOOL_FIELDS, _TOOL.unpack_from(sub, 5)))
@@ -373,13 +458,14 @@ def unpack_state_message(buf):
     off = 5
     while off < size:
         if size - off < 5:
-            raise ValueError('state message has %d trailing bytes, too short for a sub-package header'
-                             % (size - off))
+            raise ValueError('state message has %d trailing bytes, too short for a sub-package header' % (size - off))
         sub_size, subtype = _HEADER.unpack_from(buf, off)
         if sub_size < 5 or off + sub_size > size:
-            raise ValueError('sub-package %d at offset %d has size %d, outside the message (%d bytes)'
-                             % (subtype, off, sub_size, size))
-        decoded = _unpack_subpackage(subtype, buf[off:off + sub_size])
+            raise ValueError(
+                'sub-package %d at offset %d has size %d, outside the message (%d bytes)'
+                % (subtype, off, sub_size, size)
+            )
+        decoded = _unpack_subpackage(subtype, buf[off : off + sub_size])
         if decoded is None:
             out['unknown_subtypes'].append(subtype)
         else:
@@ -388,15 +474,18 @@ def unpack_state_message(buf):
     return out
 
 
-def pack_version_message(major, minor, bugfix, build, date, timestamp=0, source=0,
-                         project_name=PROJECT_NAME):
+def pack_version_message(major, minor, bugfix, build, date, timestamp=0, source=0, project_name=PROJECT_NAME):
     """Type-20 robot message, robotMessageType 3 (version). With a 20-char date: 55 bytes.
     `source` (int8) is not checked by any studied client; its real value is undocumented."""
     name = project_name.encode('latin-1')
     date_b = date.encode('latin-1')
-    body = (struct.pack('>QbB', timestamp, source, ROBOT_MESSAGE_VERSION)
-            + struct.pack('>b', len(name)) + name
-            + struct.pack('>BBii', major, minor, bugfix, build) + date_b)
+    body = (
+        struct.pack('>QbB', timestamp, source, ROBOT_MESSAGE_VERSION)
+        + struct.pack('>b', len(name))
+        + name
+        + struct.pack('>BBii', major, minor, bugfix, build)
+        + date_b
+    )
     return _HEADER.pack(5 + len(body), MSG_ROBOT_MESSAGE) + body
 
 
@@ -409,16 +498,16 @@ def unpack_robot_message(buf):
     if size != len(buf) or mtype != MSG_ROBOT_MESSAGE:
         raise ValueError('not a complete robot message (size %d, buffer %d, type %d)' % (size, len(buf), mtype))
     timestamp, source, rmt = struct.unpack_from('>QbB', buf, 5)
-    out = {'type': MSG_ROBOT_MESSAGE, 'timestamp': timestamp, 'source': source,
-           'robot_message_type': rmt}
+    out = {'type': MSG_ROBOT_MESSAGE, 'timestamp': timestamp, 'source': source, 'robot_message_type': rmt}
     if rmt == ROBOT_MESSAGE_VERSION:
         n = struct.unpack_from('>b', buf, 15)[0]
         if n < 0 or 16 + n + 10 > size:
             raise ValueError('version message with project name length %d does not fit %d bytes' % (n, size))
-        out['project_name'] = buf[16:16 + n].decode('latin-1')
+        out['project_name'] = buf[16 : 16 + n].decode('latin-1')
         major, minor, bugfix, build = struct.unpack_from('>BBii', buf, 16 + n)
-        out.update(major=major, minor=minor, bugfix=bugfix, build=build,
-                   build_date=buf[16 + n + 10:].decode('latin-1'))
+        out.update(
+            major=major, minor=minor, bugfix=bugfix, build=build, build_date=buf[16 + n + 10 :].decode('latin-1')
+        )
     else:
         out['body'] = buf[15:]
     return out
@@ -462,8 +551,9 @@ class PrimaryStreamDecoder:
             size = _INT32.unpack_from(self._buf)[0]
             if size < 5 or size > PRIMARY_MAX_PLAUSIBLE_SIZE:
                 self._buf.clear()
-                raise FramingError('primary stream out of sync: size field %d (plausible: 5..%d)'
-                                   % (size, PRIMARY_MAX_PLAUSIBLE_SIZE))
+                raise FramingError(
+                    'primary stream out of sync: size field %d (plausible: 5..%d)' % (size, PRIMARY_MAX_PLAUSIBLE_SIZE)
+                )
             if len(self._buf) < size:
                 break
             msg = bytes(self._buf[:size])
@@ -478,6 +568,7 @@ class PrimaryStreamDecoder:
 
 # ---------------------------------------------------------------------------------------------
 # URScript command lines (reference §3). One statement per line, '\n' terminated.
+
 
 def _finite(x, what):
     x = float(x)
@@ -510,8 +601,11 @@ def _non_negative(x, what):
 def format_speedj(qd, a, t):
     """`speedj([qd x6], a, t)\\n`: joint speeds [rad/s], leading-axis acceleration a [rad/s^2],
     t [s] after which the one-line program ends and the arm brakes (3.3+ form)."""
-    return 'speedj(%s,%.6f,%.6f)\n' % (_joint_list(qd, 'speedj qd'), _positive(a, 'speedj a'),
-                                       _non_negative(t, 'speedj t'))
+    return 'speedj(%s,%.6f,%.6f)\n' % (
+        _joint_list(qd, 'speedj qd'),
+        _positive(a, 'speedj a'),
+        _non_negative(t, 'speedj t'),
+    )
 
 
 def format_speedj_program(qd, a, t, stop_a):
@@ -536,16 +630,25 @@ def format_servoj(q, a=0.0, v=0.0, t=0.008, lookahead_time=0.1, gain=300.0):
     if not 100.0 <= g <= 2000.0:
         raise ValueError('servoj gain must be in [100, 2000], got %r' % g)
     return 'servoj(%s,%.6f,%.6f,%.6f,%.6f,%.6f)\n' % (
-        _joint_list(q, 'servoj q'), _non_negative(a, 'servoj a'), _non_negative(v, 'servoj v'),
-        _positive(t, 'servoj t'), lt, g)
+        _joint_list(q, 'servoj q'),
+        _non_negative(a, 'servoj a'),
+        _non_negative(v, 'servoj v'),
+        _positive(t, 'servoj t'),
+        lt,
+        g,
+    )
 
 
 def format_movej(q, a=1.4, v=1.05, t=0.0, r=0.0):
     """`movej([q x6], a, v, t, r)\\n`: joint-space move to q [rad] with leading-axis acceleration a
     [rad/s^2] and speed v [rad/s]; t [s] (0 = use a, v) and blend radius r [m]."""
     return 'movej(%s,%.6f,%.6f,%.6f,%.6f)\n' % (
-        _joint_list(q, 'movej q'), _positive(a, 'movej a'), _positive(v, 'movej v'),
-        _non_negative(t, 'movej t'), _non_negative(r, 'movej r'))
+        _joint_list(q, 'movej q'),
+        _positive(a, 'movej a'),
+        _positive(v, 'movej v'),
+        _non_negative(t, 'movej t'),
+        _non_negative(r, 'movej r'),
+    )
 
 
 def format_program(name, statements):
@@ -557,17 +660,52 @@ def format_program(name, statements):
 
 
 __all__ = [
-    'SOFTWARE_VERSION', 'SOFTWARE_BUILD_DATE', 'PROJECT_NAME',
-    'RT_FIELDS', 'RT_OFFSETS', 'RT_NUM_DOUBLES', 'RT_PACKET_SIZE', 'RT_ACCEPTED_SIZES',
-    'RT_MAX_PLAUSIBLE_SIZE', 'pack_realtime', 'unpack_realtime', 'FramingError',
-    'RealtimeStreamDecoder', 'tool_vector_to_pose', 'ROBOT_MODE_RUNNING', 'ROBOT_MODE_NAMES', 'JOINT_MODE_RUNNING',
-    'SAFETY_MODE_NORMAL', 'SAFETY_MODE_NAMES',
-    'MSG_ROBOT_STATE', 'MSG_ROBOT_MESSAGE', 'ROBOT_MESSAGE_VERSION', 'ROBOT_MODE_FIELDS',
-    'JOINT_FIELDS', 'TOOL_FIELDS', 'MASTERBOARD_FIELDS', 'MASTERBOARD_TAIL_FIELDS',
-    'EUROMAP_FIELDS', 'CARTESIAN_FIELDS', 'ROBOT_MODE_DATA_SIZE', 'JOINT_DATA_SIZE',
-    'TOOL_DATA_SIZE', 'MASTERBOARD_DATA_SIZE', 'CARTESIAN_INFO_SIZE', 'STATE_MESSAGE_SIZE',
-    'ROBOT_MODE_DATA_RUNNING', 'pack_state_message', 'unpack_state_message',
-    'pack_version_message', 'unpack_robot_message', 'unpack_primary_message',
-    'PrimaryStreamDecoder', 'format_speedj', 'format_speedj_program', 'format_stopj', 'format_servoj', 'format_movej',
+    'SOFTWARE_VERSION',
+    'SOFTWARE_BUILD_DATE',
+    'PROJECT_NAME',
+    'RT_FIELDS',
+    'RT_OFFSETS',
+    'RT_NUM_DOUBLES',
+    'RT_PACKET_SIZE',
+    'RT_ACCEPTED_SIZES',
+    'RT_MAX_PLAUSIBLE_SIZE',
+    'pack_realtime',
+    'unpack_realtime',
+    'FramingError',
+    'RealtimeStreamDecoder',
+    'tool_vector_to_pose',
+    'ROBOT_MODE_RUNNING',
+    'ROBOT_MODE_NAMES',
+    'JOINT_MODE_RUNNING',
+    'SAFETY_MODE_NORMAL',
+    'SAFETY_MODE_NAMES',
+    'MSG_ROBOT_STATE',
+    'MSG_ROBOT_MESSAGE',
+    'ROBOT_MESSAGE_VERSION',
+    'ROBOT_MODE_FIELDS',
+    'JOINT_FIELDS',
+    'TOOL_FIELDS',
+    'MASTERBOARD_FIELDS',
+    'MASTERBOARD_TAIL_FIELDS',
+    'EUROMAP_FIELDS',
+    'CARTESIAN_FIELDS',
+    'ROBOT_MODE_DATA_SIZE',
+    'JOINT_DATA_SIZE',
+    'TOOL_DATA_SIZE',
+    'MASTERBOARD_DATA_SIZE',
+    'CARTESIAN_INFO_SIZE',
+    'STATE_MESSAGE_SIZE',
+    'ROBOT_MODE_DATA_RUNNING',
+    'pack_state_message',
+    'unpack_state_message',
+    'pack_version_message',
+    'unpack_robot_message',
+    'unpack_primary_message',
+    'PrimaryStreamDecoder',
+    'format_speedj',
+    'format_speedj_program',
+    'format_stopj',
+    'format_servoj',
+    'format_movej',
     'format_program',
 ]

@@ -9,6 +9,7 @@ acceleration is a parameter (ur_modern_driver's 100 rad/s^2 is effectively unlim
 a is clamped to max_acceleration; a vector with a joint above max_joint_speed is scaled down
 uniformly (direction kept).
 """
+
 import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
@@ -23,17 +24,17 @@ class SpeedCommandError(ValueError):
 
 @dataclass(frozen=True)
 class SpeedLimits:
-    default_acceleration: float = 10.0    # rad/s^2, used when accelerations is empty
-    max_acceleration: float = 40.0        # rad/s^2
-    max_joint_speed: float = math.pi      # rad/s (UR5: 180 deg/s on every joint)
+    default_acceleration: float = 10.0  # rad/s^2, used when accelerations is empty
+    max_acceleration: float = 40.0  # rad/s^2
+    max_joint_speed: float = math.pi  # rad/s (UR5: 180 deg/s on every joint)
 
 
 @dataclass(frozen=True)
 class SpeedCommand:
-    qd: Tuple[float, ...]     # rad/s, joint order ur5_model.JOINT_NAMES
-    a: float                  # rad/s^2, leading-axis acceleration
-    scaled: bool = False      # True if qd was scaled down to max_joint_speed
-    clamped: bool = False     # True if a was clamped to max_acceleration
+    qd: Tuple[float, ...]  # rad/s, joint order ur5_model.JOINT_NAMES
+    a: float  # rad/s^2, leading-axis acceleration
+    scaled: bool = False  # True if qd was scaled down to max_joint_speed
+    clamped: bool = False  # True if a was clamped to max_acceleration
 
     @property
     def is_zero(self):
@@ -99,8 +100,7 @@ class SpeedjScheduler:
 
     def __init__(self, period=0.008, speedj_time=0.02, command_timeout=0.1, stop_acceleration=4.0):
         if not 0 < period <= speedj_time:
-            raise ValueError('need 0 < period <= speedj_time, got period %r, speedj_time %r'
-                             % (period, speedj_time))
+            raise ValueError('need 0 < period <= speedj_time, got period %r, speedj_time %r' % (period, speedj_time))
         if command_timeout < period:
             raise ValueError('command_timeout %r must be >= period %r' % (command_timeout, period))
         self.period = period
@@ -111,7 +111,7 @@ class SpeedjScheduler:
         self._cmd_time = -math.inf
         self._pending = False
         self._last_send = -math.inf
-        self._stopped = True       # nothing moving that we know of
+        self._stopped = True  # nothing moving that we know of
         self._last_poll = -math.inf
         self._fresh_at_last_poll = False
         self._grace_used = False
@@ -127,7 +127,7 @@ class SpeedjScheduler:
             return now
         stale_at = self._cmd_time + self.command_timeout
         if self._cmd is None or now > stale_at:
-            return now if not self._stopped else now + self.command_timeout    # idle
+            return now if not self._stopped else now + self.command_timeout  # idle
         return max(now, min(self._last_send + self.period, stale_at + 1e-6))
 
     def poll(self, now: float) -> Optional[str]:
@@ -135,14 +135,13 @@ class SpeedjScheduler:
         fresh = self._cmd is not None and now - self._cmd_time <= self.command_timeout
         overslept = self._fresh_at_last_poll and now - self._last_poll >= 2.0 * self.period
         self._last_poll, self._fresh_at_last_poll = now, fresh
-        if not fresh and overslept and not self._grace_used and not self._pending \
-                and not self._stopped:
+        if not fresh and overslept and not self._grace_used and not self._pending and not self._stopped:
             self._grace_used = True
             self._last_send = now
             return self._speedj()
         if self._pending or (fresh and now - self._last_send >= self.period):
             self._pending = False
-            if not fresh:        # a new command that is already old (clock jump): treat as stale
+            if not fresh:  # a new command that is already old (clock jump): treat as stale
                 return self._stop_line(now)
             self._last_send = now
             self._stopped = self._cmd.is_zero
@@ -167,5 +166,12 @@ class SpeedjScheduler:
         return up.format_stopj(self.stop_acceleration)
 
 
-__all__ = ['SpeedCommandError', 'SpeedLimits', 'SpeedCommand', 'command_from_point',
-           'command_from_trajectory', 'names_ignored', 'SpeedjScheduler']
+__all__ = [
+    'SpeedCommandError',
+    'SpeedLimits',
+    'SpeedCommand',
+    'command_from_point',
+    'command_from_trajectory',
+    'names_ignored',
+    'SpeedjScheduler',
+]

@@ -1,4 +1,5 @@
 """ur_driver_node's parameter declarations (read without ROS) and its start checks."""
+
 import subprocess
 import sys
 

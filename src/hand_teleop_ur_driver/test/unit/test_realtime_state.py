@@ -1,17 +1,30 @@
 """ur_driver_node's decisions on realtime packets and /joint_speed messages, without ROS."""
+
 import math
 from types import SimpleNamespace
 
 import pytest
 
-from hand_teleop_ur_driver import realtime_state as rs
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
-from hand_teleop_ur_driver.ur_speed_command import SpeedCommandError, SpeedLimits, command_from_trajectory, names_ignored
+from hand_teleop_ur_driver import realtime_state as rs
+from hand_teleop_ur_driver.ur_speed_command import (
+    SpeedCommandError,
+    SpeedLimits,
+    command_from_trajectory,
+    names_ignored,
+)
 
 
 def packet(time=1.0, q=0.0, robot_mode=7.0, safety_mode=1.0):
-    return {'time': time, 'q_actual': [q] * 6, 'qd_actual': [0.0] * 6, 'i_actual': [0.0] * 6,
-            'tool_vector_actual': [0.0] * 6, 'robot_mode': robot_mode, 'safety_mode': safety_mode}
+    return {
+        'time': time,
+        'q_actual': [q] * 6,
+        'qd_actual': [0.0] * 6,
+        'i_actual': [0.0] * 6,
+        'tool_vector_actual': [0.0] * 6,
+        'robot_mode': robot_mode,
+        'safety_mode': safety_mode,
+    }
 
 
 def test_each_packet_time_passes_once():
@@ -28,8 +41,9 @@ def test_reset_lets_the_same_time_pass_again():
     assert gate.classify(packet(1.0)) == rs.NEW
 
 
-@pytest.mark.parametrize('pkt', [packet(q=math.nan), packet(q=math.inf), packet(robot_mode=math.nan),
-                                 packet(safety_mode=-math.inf)])
+@pytest.mark.parametrize(
+    'pkt', [packet(q=math.nan), packet(q=math.inf), packet(robot_mode=math.nan), packet(safety_mode=-math.inf)]
+)
 def test_non_finite_packets_are_dropped_and_not_remembered(pkt):
     gate = rs.PacketGate()
     assert gate.classify(pkt) == rs.NOT_FINITE
@@ -39,9 +53,9 @@ def test_non_finite_packets_are_dropped_and_not_remembered(pkt):
 def test_stamps_are_the_read_time_and_strictly_increase():
     st = rs.StrictlyIncreasingStamp()
     assert st.next(10_000_000_000, 0.002) == 9_998_000_000
-    assert st.next(10_000_000_000, 0.002) == 9_998_000_000 + rs.STAMP_STEP_NS    # same read: moved on
-    assert st.next(9_000_000_000, 0.0) == 9_998_000_000 + 2 * rs.STAMP_STEP_NS   # clock went back
-    assert st.next(20_000_000_000, -1.0) == 20_000_000_000                       # negative age: none
+    assert st.next(10_000_000_000, 0.002) == 9_998_000_000 + rs.STAMP_STEP_NS  # same read: moved on
+    assert st.next(9_000_000_000, 0.0) == 9_998_000_000 + 2 * rs.STAMP_STEP_NS  # clock went back
+    assert st.next(20_000_000_000, -1.0) == 20_000_000_000  # negative age: none
 
 
 def test_mode_names_known_and_unknown():

@@ -1,15 +1,16 @@
 """UR realtime / secondary clients against loopback servers written here: partial reads,
 truncated and oversized packets, garbage, silence, reconnect, URScript reception."""
+
 import socket
 import threading
 import time
 
 import pytest
 
-from hand_teleop_ur_driver import ur_protocol as up
 from hand_teleop_common.backoff import Backoff
-from hand_teleop_ur_driver.ur_client import RealtimeClient, SecondaryClient, read_controller_version
 from hand_teleop_testing.tcp_loopback import LoopbackServer, wait_for
+from hand_teleop_ur_driver import ur_protocol as up
+from hand_teleop_ur_driver.ur_client import RealtimeClient, SecondaryClient, read_controller_version
 
 
 class Recorder:
@@ -32,9 +33,17 @@ class Recorder:
 
 def make_client(port, rec, **kw):
     kw.setdefault('data_timeout', 0.5)
-    return RealtimeClient('127.0.0.1', port, on_packet=rec.on_packet, on_error=rec.on_error,
-                          on_connection=rec.on_connection, connect_timeout=0.5,
-                          reconnect_min=0.02, reconnect_max=0.1, **kw)
+    return RealtimeClient(
+        '127.0.0.1',
+        port,
+        on_packet=rec.on_packet,
+        on_error=rec.on_error,
+        on_connection=rec.on_connection,
+        connect_timeout=0.5,
+        reconnect_min=0.02,
+        reconnect_max=0.1,
+        **kw,
+    )
 
 
 @pytest.fixture
@@ -48,8 +57,8 @@ def cleanup():
 def test_partial_reads_and_script_reception(cleanup):
     def handler(srv, conn, idx):
         stream = b''.join(up.pack_realtime({'time': 0.008 * k, 'q_actual': [k] * 6}) for k in range(1, 4))
-        for i in range(0, len(stream), 333):            # chunks straddling packet boundaries
-            conn.sendall(stream[i:i + 333])
+        for i in range(0, len(stream), 333):  # chunks straddling packet boundaries
+            conn.sendall(stream[i : i + 333])
             time.sleep(0.002)
         srv.recv_into_log(conn, 1.0)
 
@@ -69,7 +78,7 @@ def test_partial_reads_and_script_reception(cleanup):
 def test_truncated_packet_then_reconnect(cleanup):
     def handler(srv, conn, idx):
         if idx == 0:
-            conn.sendall(up.pack_realtime({'time': 1.0})[:500])    # truncated, then closed
+            conn.sendall(up.pack_realtime({'time': 1.0})[:500])  # truncated, then closed
             conn.close()
             return
         conn.sendall(up.pack_realtime({'time': 2.0}))
@@ -81,16 +90,20 @@ def test_truncated_packet_then_reconnect(cleanup):
     cleanup += [cli, srv]
     cli.start()
     assert wait_for(lambda: rec.packets)
-    assert [p['time'] for p in rec.packets] == [2.0]     # the truncated packet never surfaced
+    assert [p['time'] for p in rec.packets] == [2.0]  # the truncated packet never surfaced
     assert cli.connects == 2
     assert any('closed by the controller' in e for e in rec.errors)
     assert rec.events[:3] == [True, False, True]
 
 
-@pytest.mark.parametrize('garbage', [
-    b'\x7f\xff\xff\xff' + bytes(100),            # absurd size field (2 GiB)
-    b'\x00\x00\x00\x02',                        # too small to be a packet
-    b'HTTP/1.1 400 Bad Request\r\n\r\n'])
+@pytest.mark.parametrize(
+    'garbage',
+    [
+        b'\x7f\xff\xff\xff' + bytes(100),  # absurd size field (2 GiB)
+        b'\x00\x00\x00\x02',  # too small to be a packet
+        b'HTTP/1.1 400 Bad Request\r\n\r\n',
+    ],
+)
 def test_garbage_stream_forces_reconnect(cleanup, garbage):
     def handler(srv, conn, idx):
         if idx == 0:
@@ -129,7 +142,7 @@ def test_unsupported_length_is_dropped_not_fatal(cleanup):
 def test_silence_triggers_reconnect(cleanup):
     def handler(srv, conn, idx):
         conn.sendall(up.pack_realtime({'time': float(idx)}))
-        srv.recv_into_log(conn, 2.0)           # then silent
+        srv.recv_into_log(conn, 2.0)  # then silent
 
     srv = LoopbackServer(handler)
     rec = Recorder()
@@ -144,7 +157,7 @@ def test_unreachable_host_reports_and_send_fails(cleanup):
     s = socket.socket()
     s.bind(('127.0.0.1', 0))
     port = s.getsockname()[1]
-    s.close()                                   # nothing listens there
+    s.close()  # nothing listens there
     rec = Recorder()
     cli = make_client(port, rec)
     cleanup.append(cli)
@@ -174,13 +187,14 @@ def test_secondary_client_and_version(cleanup):
     def handler(srv, conn, idx):
         stream = version + _state() + _state()
         for i in range(0, len(stream), 50):
-            conn.sendall(stream[i:i + 50])
+            conn.sendall(stream[i : i + 50])
         srv.recv_into_log(conn, 1.0)
 
     srv = LoopbackServer(handler)
     got = []
-    cli = SecondaryClient('127.0.0.1', srv.port, on_message=lambda m, t: got.append(m['type']),
-                          reconnect_min=0.02, reconnect_max=0.1)
+    cli = SecondaryClient(
+        '127.0.0.1', srv.port, on_message=lambda m, t: got.append(m['type']), reconnect_min=0.02, reconnect_max=0.1
+    )
     cleanup += [cli, srv]
     cli.start()
     assert wait_for(lambda: len(got) == 3)

@@ -1,10 +1,16 @@
 """/joint_speed validation (ur_modern_driver semantics) and the speedj/stopj send schedule."""
+
 import math
 
 import pytest
 
-from hand_teleop_ur_driver.ur_speed_command import (SpeedCommand, SpeedCommandError, SpeedjScheduler,
-                                                  SpeedLimits, command_from_point)
+from hand_teleop_ur_driver.ur_speed_command import (
+    SpeedCommand,
+    SpeedCommandError,
+    SpeedjScheduler,
+    SpeedLimits,
+    command_from_point,
+)
 
 LIM = SpeedLimits(default_acceleration=10.0, max_acceleration=40.0, max_joint_speed=3.0)
 
@@ -17,10 +23,19 @@ def test_acceleration_is_max_of_list_or_default():
     assert c.a == 40.0 and c.clamped
 
 
-@pytest.mark.parametrize('vel,acc', [
-    ([0.1] * 5, []), ([0.1] * 7, []), ([], []),
-    ([math.nan] + [0] * 5, []), ([math.inf] + [0] * 5, []),
-    ([0] * 6, [math.nan]), ([0] * 6, [0.0]), ([0] * 6, [-1.0, -2.0])])
+@pytest.mark.parametrize(
+    'vel,acc',
+    [
+        ([0.1] * 5, []),
+        ([0.1] * 7, []),
+        ([], []),
+        ([math.nan] + [0] * 5, []),
+        ([math.inf] + [0] * 5, []),
+        ([0] * 6, [math.nan]),
+        ([0] * 6, [0.0]),
+        ([0] * 6, [-1.0, -2.0]),
+    ],
+)
 def test_bad_points_are_ignored(vel, acc):
     with pytest.raises(SpeedCommandError):
         command_from_point(vel, acc, LIM)
@@ -37,19 +52,21 @@ def cmd(v=0.1):
 
 def test_new_command_sent_at_once_then_repeated_each_period():
     s = SpeedjScheduler(period=0.008, speedj_time=0.02, command_timeout=0.1, stop_acceleration=4.0)
-    assert s.poll(0.0) is None                       # nothing yet, nothing moving
+    assert s.poll(0.0) is None  # nothing yet, nothing moving
     s.new_command(cmd(), 1.0)
     assert s.next_deadline(1.0) == 1.0
     line = s.poll(1.0)
-    assert line == ('def teleop_speedj():\n'
-                    '  speedj([0.100000,0.000000,0.000000,0.000000,0.000000,0.000000],2.000000,0.020000)\n'
-                    '  stopj(4.000000)\n'
-                    'end\n')
-    assert s.poll(1.004) is None                     # sent 4 ms ago
+    assert line == (
+        'def teleop_speedj():\n'
+        '  speedj([0.100000,0.000000,0.000000,0.000000,0.000000,0.000000],2.000000,0.020000)\n'
+        '  stopj(4.000000)\n'
+        'end\n'
+    )
+    assert s.poll(1.004) is None  # sent 4 ms ago
     assert s.next_deadline(1.004) == pytest.approx(1.008)
-    assert s.poll(1.008) == line                     # repeat while fresh
+    assert s.poll(1.008) == line  # repeat while fresh
     s.new_command(cmd(0.2), 1.010)
-    assert '0.200000' in s.poll(1.010)               # new one at once, not on the tick
+    assert '0.200000' in s.poll(1.010)  # new one at once, not on the tick
 
 
 def test_stale_input_sends_one_stopj():
@@ -65,7 +82,7 @@ def test_stale_input_sends_one_stopj():
     stops = [x for x in lines if x[1].startswith('stopj')]
     assert stops == [(0.104, 'stopj(4.000000)\n')]
     assert all(x[0] <= 0.1 for x in lines if x[1].startswith('def teleop_speedj'))
-    assert s.next_deadline(0.3) == pytest.approx(0.4)    # idle: no busy loop
+    assert s.next_deadline(0.3) == pytest.approx(0.4)  # idle: no busy loop
 
 
 def test_oversleep_into_stale_resends_once_then_stops():
@@ -74,8 +91,8 @@ def test_oversleep_into_stale_resends_once_then_stops():
     s.poll(0.0)
     assert s.poll(0.008).startswith('def teleop_speedj')
     # The VM freezes 80 ms: the command went stale while this driver slept too.
-    assert s.poll(0.088).startswith('def teleop_speedj')        # grace: one re-send
-    assert s.poll(0.096) == 'stopj(4.000000)\n'      # nothing came: stop
+    assert s.poll(0.088).startswith('def teleop_speedj')  # grace: one re-send
+    assert s.poll(0.096) == 'stopj(4.000000)\n'  # nothing came: stop
     # Fresh input re-arms the grace; without an oversleep a stale command stops at once.
     s.new_command(cmd(), 0.2)
     s.poll(0.2)

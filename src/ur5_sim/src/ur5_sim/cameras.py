@@ -9,10 +9,11 @@ previous frame set is done (frames are dropped, never queued) and collects JPEG 
 Camera poses are in `world` (z up, floor at 0, base_link at (0, 0, table_height)); the image
 frame follows the ROS optical convention (z forward, x right, y down).
 """
-from dataclasses import dataclass
+
 import io
 import math
 import multiprocessing as mp
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,9 +21,9 @@ import numpy as np
 @dataclass(frozen=True)
 class CameraSpec:
     name: str
-    eye: tuple          # m, world
-    target: tuple       # m, world
-    fov_y: float = 60.0   # deg
+    eye: tuple  # m, world
+    target: tuple  # m, world
+    fov_y: float = 60.0  # deg
     up: tuple = (0.0, 0.0, 1.0)
 
     def intrinsics(self, width, height):
@@ -34,28 +35,35 @@ class CameraSpec:
 def default_cameras(table_height=0.75):
     """Like the paper's three webcams: front-right oblique, left side, high overview."""
     h = table_height
-    return (CameraSpec('camera1', (1.45, -0.75, h + 0.65), (0.45, 0.05, h + 0.1)),
-            CameraSpec('camera2', (0.45, 1.25, h + 0.45), (0.45, 0.0, h + 0.1)),
-            CameraSpec('camera3', (0.2, -0.05, h + 1.6), (0.5, 0.05, h), fov_y=55.0))
+    return (
+        CameraSpec('camera1', (1.45, -0.75, h + 0.65), (0.45, 0.05, h + 0.1)),
+        CameraSpec('camera2', (0.45, 1.25, h + 0.45), (0.45, 0.0, h + 0.1)),
+        CameraSpec('camera3', (0.2, -0.05, h + 1.6), (0.5, 0.05, h), fov_y=55.0),
+    )
 
 
 class CameraRenderer:
     """Renders the cameras for a snapshot of the cell state."""
 
-    def __init__(self, cameras, width=320, height=240, jpeg_quality=80, world_kwargs=None,
-                 static_background=True):
+    def __init__(self, cameras, width=320, height=240, jpeg_quality=80, world_kwargs=None, static_background=True):
         import pybullet as pb
+
         from ur5_sim.world import World
+
         self.pb = pb
         self.world = World(**(world_kwargs or {}))
         self.width, self.height = int(width), int(height)
         self.quality = int(jpeg_quality)
         self.cameras = tuple(cameras)
         c = self.world.cid
-        self._views = [pb.computeViewMatrix(list(cam.eye), list(cam.target), list(cam.up), physicsClientId=c)
-                       for cam in self.cameras]
-        self._projs = [pb.computeProjectionMatrixFOV(cam.fov_y, self.width / self.height, 0.05, 6.0,
-                                                     physicsClientId=c) for cam in self.cameras]
+        self._views = [
+            pb.computeViewMatrix(list(cam.eye), list(cam.target), list(cam.up), physicsClientId=c)
+            for cam in self.cameras
+        ]
+        self._projs = [
+            pb.computeProjectionMatrixFOV(cam.fov_y, self.width / self.height, 0.05, 6.0, physicsClientId=c)
+            for cam in self.cameras
+        ]
         # The software renderer's cost grows with covered pixels and the table covers many: render
         # the static part (table, robot base = the multibody's base link) once per camera, then
         # only the moving links + canister each frame and composite by depth.
@@ -63,7 +71,7 @@ class CameraRenderer:
         if static_background:
             w = self.world
             moving = list(range(pb.getNumJoints(w.robot, physicsClientId=c)))
-            colours = {}       # (body, link) -> colours of its visual shapes, in shape order
+            colours = {}  # (body, link) -> colours of its visual shapes, in shape order
             for body in (w.robot, w.can):
                 for d in pb.getVisualShapeData(body, physicsClientId=c):
                     colours.setdefault((d[0], d[1]), []).append(d[7])
@@ -76,14 +84,20 @@ class CameraRenderer:
         for body, link in links:
             for shape, rgba in enumerate(colours.get((body, link), ())):
                 rgba = list(rgba) if alpha is None else [rgba[0], rgba[1], rgba[2], alpha]
-                self.pb.changeVisualShape(body, link, shapeIndex=shape, rgbaColor=rgba,
-                                          physicsClientId=self.world.cid)
+                self.pb.changeVisualShape(body, link, shapeIndex=shape, rgbaColor=rgba, physicsClientId=self.world.cid)
 
     def _raw(self, view, proj):
         """(rgb HxWx3 uint8, depth HxW float) of one camera."""
-        img = self.pb.getCameraImage(self.width, self.height, view, proj, shadow=0,
-                                     renderer=self.pb.ER_TINY_RENDERER,
-                                     flags=self.pb.ER_NO_SEGMENTATION_MASK, physicsClientId=self.world.cid)
+        img = self.pb.getCameraImage(
+            self.width,
+            self.height,
+            view,
+            proj,
+            shadow=0,
+            renderer=self.pb.ER_TINY_RENDERER,
+            flags=self.pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self.world.cid,
+        )
         rgba = np.asarray(img[2], dtype=np.uint8).reshape(self.height, self.width, 4)
         depth = np.asarray(img[3], dtype=np.float32).reshape(self.height, self.width)
         return rgba[:, :, :3], depth
@@ -95,12 +109,14 @@ class CameraRenderer:
             pb.resetJointState(w.robot, j, float(q), physicsClientId=w.cid)
         for name, a in zip(state['gripper_names'], state['gripper_angles']):
             pb.resetJointState(w.robot, w.joint_index[name], float(a), physicsClientId=w.cid)
-        pb.resetBasePositionAndOrientation(w.can, list(state['canister_pos']), list(state['canister_quat']),
-                                           physicsClientId=w.cid)
+        pb.resetBasePositionAndOrientation(
+            w.can, list(state['canister_pos']), list(state['canister_quat']), physicsClientId=w.cid
+        )
 
     def render(self, state):
         """List of JPEG bytes, one per camera."""
         from PIL import Image
+
         self.pose(state)
         out = []
         for k, (view, proj) in enumerate(zip(self._views, self._projs)):
@@ -123,8 +139,13 @@ def snapshot(world):
     q, _, _ = world.arm_state()
     names, angles = world.gripper_joint_angles()
     pos, quat = world.canister_pose()
-    return {'arm_q': [float(x) for x in q], 'gripper_names': names,
-            'gripper_angles': [float(a) for a in angles], 'canister_pos': pos, 'canister_quat': quat}
+    return {
+        'arm_q': [float(x) for x in q],
+        'gripper_names': names,
+        'gripper_angles': [float(a) for a in angles],
+        'canister_pos': pos,
+        'canister_quat': quat,
+    }
 
 
 def _worker(conn, cameras, width, height, quality, world_kwargs):
@@ -137,7 +158,7 @@ def _worker(conn, cameras, width, height, quality, world_kwargs):
             _, stamp, state = msg
             try:
                 conn.send(('images', stamp, renderer.render(state)))
-            except Exception as e:       # keep rendering the next snapshots
+            except Exception as e:  # keep rendering the next snapshots
                 conn.send(('error', stamp, repr(e)))
     except (EOFError, KeyboardInterrupt, BrokenPipeError):
         pass
@@ -153,8 +174,12 @@ class CameraProcess:
         ctx = mp.get_context('spawn')
         self._conn, child = ctx.Pipe()
         self.cameras = tuple(cameras)
-        self.proc = ctx.Process(target=_worker, name='ur5_sim_cameras', daemon=True,
-                                args=(child, self.cameras, width, height, jpeg_quality, world_kwargs))
+        self.proc = ctx.Process(
+            target=_worker,
+            name='ur5_sim_cameras',
+            daemon=True,
+            args=(child, self.cameras, width, height, jpeg_quality, world_kwargs),
+        )
         self.proc.start()
         child.close()
         self.busy = False

@@ -7,6 +7,7 @@ targets, drive the arm and finger motors, step physics. The controller clock `ti
 exactly dt per tick, so the 125 Hz realtime packets (every `ticks_per_rt_packet` ticks) carry
 times 0.008 s apart regardless of wall-clock jitter.
 """
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,23 +18,23 @@ from ur5_sim.joint_controller import JointController
 from ur5_sim.urscript import ScriptExecutor
 from ur5_sim.world import World
 
-RT_PERIOD = 0.008     # s, CB3 realtime interface period
+RT_PERIOD = 0.008  # s, CB3 realtime interface period
 
 
 @dataclass
 class CellConfig:
-    physics_rate: float = 500.0                   # Hz, physics and joint-control tick
-    table_height: float = 0.75                    # m, table top above the floor
-    q0: tuple = ur5_model.Q0                      # rad, initial joints
-    canister_xy: tuple = (0.60, 0.25)             # m, canister centre in base_link (x, y)
-    canister_yaw: float = 0.0                     # rad
-    canister_radius: float = 0.033                # m
-    canister_height: float = 0.115                # m
-    canister_mass: float = 0.02                   # kg
-    canister_friction: float = 0.8                # Coulomb coefficient
-    solver_iterations: int = 30                   # enough for a squeezed 20 g can (penetration < 6 mm)
-    gripper_activation_time: float = 1.5          # s
-    gripper_mode_change_time: float = 0.6         # s
+    physics_rate: float = 500.0  # Hz, physics and joint-control tick
+    table_height: float = 0.75  # m, table top above the floor
+    q0: tuple = ur5_model.Q0  # rad, initial joints
+    canister_xy: tuple = (0.60, 0.25)  # m, canister centre in base_link (x, y)
+    canister_yaw: float = 0.0  # rad
+    canister_radius: float = 0.033  # m
+    canister_height: float = 0.115  # m
+    canister_mass: float = 0.02  # kg
+    canister_friction: float = 0.8  # Coulomb coefficient
+    solver_iterations: int = 30  # enough for a squeezed 20 g can (penetration < 6 mm)
+    gripper_activation_time: float = 1.5  # s
+    gripper_mode_change_time: float = 0.6  # s
     extra: dict = field(default_factory=dict)
 
 
@@ -47,11 +48,17 @@ class SimCell:
         self.ticks_per_rt_packet = int(round(RT_PERIOD / self.dt))
         if abs(self.ticks_per_rt_packet * self.dt - RT_PERIOD) > 1e-9:
             raise ValueError('physics_rate must be a multiple of 125 Hz, got %g' % c.physics_rate)
-        self.world = World(dt=self.dt, table_height=c.table_height, q0=c.q0,
-                           canister_xyz=c.canister_xy, canister_yaw=c.canister_yaw,
-                           canister=dict(radius=c.canister_radius, height=c.canister_height,
-                                         mass=c.canister_mass, friction=c.canister_friction),
-                           solver_iterations=c.solver_iterations)
+        self.world = World(
+            dt=self.dt,
+            table_height=c.table_height,
+            q0=c.q0,
+            canister_xyz=c.canister_xy,
+            canister_yaw=c.canister_yaw,
+            canister=dict(
+                radius=c.canister_radius, height=c.canister_height, mass=c.canister_mass, friction=c.canister_friction
+            ),
+            solver_iterations=c.solver_iterations,
+        )
         self.ctrl = JointController(c.q0)
         self.script = ScriptExecutor(self.ctrl)
         self.gripper = GripperModel(c.gripper_activation_time, c.gripper_mode_change_time)
@@ -70,8 +77,11 @@ class SimCell:
         self.script.halt()
         self.ctrl.reset(q)
         self.gripper.reset()
-        self.world.reset(q, c.canister_xy if canister_xy is None else canister_xy,
-                         c.canister_yaw if canister_yaw is None else canister_yaw)
+        self.world.reset(
+            q,
+            c.canister_xy if canister_xy is None else canister_xy,
+            c.canister_yaw if canister_yaw is None else canister_yaw,
+        )
 
     def step(self):
         """One physics tick."""
@@ -101,15 +111,28 @@ class SimCell:
         cur = self.world.arm_currents(tau)
         return {
             'time': self.time,
-            'q_target': self.ctrl.q, 'qd_target': self.ctrl.qd, 'qdd_target': self.ctrl.qdd,
-            'i_target': cur, 'm_target': tau,
-            'q_actual': q, 'qd_actual': qd, 'i_actual': cur, 'i_control': cur,
-            'tool_vector_actual': tv, 'tool_vector_target': tv_target,
+            'q_target': self.ctrl.q,
+            'qd_target': self.ctrl.qd,
+            'qdd_target': self.ctrl.qdd,
+            'i_target': cur,
+            'm_target': tau,
+            'q_actual': q,
+            'qd_actual': qd,
+            'i_actual': cur,
+            'i_control': cur,
+            'tool_vector_actual': tv,
+            'tool_vector_target': tv_target,
             'tcp_speed_actual': self.world.tool0_speed_base(),
-            'motor_temperatures': (30.0,) * 6, 'controller_timer': 0.0005,
-            'robot_mode': 7.0, 'joint_modes': (253.0,) * 6, 'safety_mode': 1.0,
+            'motor_temperatures': (30.0,) * 6,
+            'controller_timer': 0.0005,
+            'robot_mode': 7.0,
+            'joint_modes': (253.0,) * 6,
+            'safety_mode': 1.0,
             'tool_accelerometer_values': (0.0, 0.0, 9.81),
-            'speed_scaling': 1.0, 'v_main': 48.0, 'v_robot': 48.0, 'i_robot': float(np.sum(np.abs(cur))) * 0.1,
+            'speed_scaling': 1.0,
+            'v_main': 48.0,
+            'v_robot': 48.0,
+            'i_robot': float(np.sum(np.abs(cur))) * 0.1,
             'v_actual': (48.0,) * 6,
             'program_state': 2.0 if self.script.running else 1.0,
         }
@@ -119,17 +142,41 @@ class SimCell:
         cartesian), with RobotModeData reporting a running robot."""
         q, qd, tau = self.world.arm_state()
         cur = self.world.arm_currents(tau)
-        rmd = {'timestamp': int(self.time * 1000), 'is_real_robot_connected': True,
-               'is_real_robot_enabled': True, 'is_robot_power_on': True,
-               'is_emergency_stopped': False, 'is_protective_stopped': False,
-               'is_program_running': self.script.running or not self.ctrl.at_rest,
-               'is_program_paused': False, 'robot_mode': 7, 'control_mode': 0,
-               'target_speed_fraction': 1.0, 'speed_scaling': 1.0, 'target_speed_fraction_limit': 1.0}
-        joints = [{'q_actual': q[i], 'q_target': self.ctrl.q[i], 'qd_actual': qd[i], 'i_actual': cur[i],
-                   'v_actual': 48.0, 't_motor': 30.0, 't_micro': 35.0, 'joint_mode': 253}
-                  for i in range(6)]
-        tool = {'tool_voltage_48v': 0.0, 'tool_output_voltage': 0, 'tool_current': 0.0,
-                'tool_temperature': 30.0, 'tool_mode': 253}
+        rmd = {
+            'timestamp': int(self.time * 1000),
+            'is_real_robot_connected': True,
+            'is_real_robot_enabled': True,
+            'is_robot_power_on': True,
+            'is_emergency_stopped': False,
+            'is_protective_stopped': False,
+            'is_program_running': self.script.running or not self.ctrl.at_rest,
+            'is_program_paused': False,
+            'robot_mode': 7,
+            'control_mode': 0,
+            'target_speed_fraction': 1.0,
+            'speed_scaling': 1.0,
+            'target_speed_fraction_limit': 1.0,
+        }
+        joints = [
+            {
+                'q_actual': q[i],
+                'q_target': self.ctrl.q[i],
+                'qd_actual': qd[i],
+                'i_actual': cur[i],
+                'v_actual': 48.0,
+                't_motor': 30.0,
+                't_micro': 35.0,
+                'joint_mode': 253,
+            }
+            for i in range(6)
+        ]
+        tool = {
+            'tool_voltage_48v': 0.0,
+            'tool_output_voltage': 0,
+            'tool_current': 0.0,
+            'tool_temperature': 30.0,
+            'tool_mode': 253,
+        }
         mb = {'robot_voltage_48v': 48.0, 'masterboard_temperature': 35.0, 'safety_mode': 1}
         tv = ur5_model.tool_vector(self.world.tool0_base())
         cart = dict(zip(('x', 'y', 'z', 'rx', 'ry', 'rz'), map(float, tv)))

@@ -21,24 +21,42 @@ as the manual describes B/C interference). Positions are register counts (0 open
 """
 
 FINGERS = ('A', 'B', 'C', 'S')
-STROKE_MM = 155.0            # fingertip travel for 255 counts (the brief's 155 mm opening)
+STROKE_MM = 155.0  # fingertip travel for 255 counts (the brief's 155 mm opening)
 SPEED_MIN_MM_S, SPEED_MAX_MM_S = 22.0, 110.0
 FORCE_MIN_N, FORCE_MAX_N = 15.0, 60.0
-OPEN_LIMIT = {'A': 7.0, 'B': 6.0, 'C': 6.0, 'S': 0.0}   # open software limit (manual example)
-BASIC_SCISSOR = 137.0        # scissor position in basic mode (manual example)
-PINCH_SCISSOR = 240.0        # scissor closed (fingers B/C together, about -11 deg)
-WIDE_SCISSOR = 15.0          # scissor open (fingers B/C spread, about +11 deg)
-PINCH_TRAVEL = 177.0         # finger travel limit in pinch mode
-SCISSOR_MODE_RANGE = 215.0   # scissor travel in scissor mode
-STALL_COUNTS = 8.0           # commanded-actual lag that counts as "blocked"
-HOLD_MARGIN_COUNTS = 3.0   # squeeze margin beyond the contact position
-AT_REQUEST_COUNTS = 3.0      # |actual - request| below this counts as "at request"
+OPEN_LIMIT = {'A': 7.0, 'B': 6.0, 'C': 6.0, 'S': 0.0}  # open software limit (manual example)
+BASIC_SCISSOR = 137.0  # scissor position in basic mode (manual example)
+PINCH_SCISSOR = 240.0  # scissor closed (fingers B/C together, about -11 deg)
+WIDE_SCISSOR = 15.0  # scissor open (fingers B/C spread, about +11 deg)
+PINCH_TRAVEL = 177.0  # finger travel limit in pinch mode
+SCISSOR_MODE_RANGE = 215.0  # scissor travel in scissor mode
+STALL_COUNTS = 8.0  # commanded-actual lag that counts as "blocked"
+HOLD_MARGIN_COUNTS = 3.0  # squeeze margin beyond the contact position
+AT_REQUEST_COUNTS = 3.0  # |actual - request| below this counts as "at request"
 
 MODE_BASIC, MODE_PINCH, MODE_WIDE, MODE_SCISSOR = 0, 1, 2, 3
 
-COMMAND_KEYS = ('rACT', 'rMOD', 'rGTO', 'rATR', 'rGLV', 'rICF', 'rICS',
-                'rPRA', 'rSPA', 'rFRA', 'rPRB', 'rSPB', 'rFRB', 'rPRC', 'rSPC', 'rFRC',
-                'rPRS', 'rSPS', 'rFRS')
+COMMAND_KEYS = (
+    'rACT',
+    'rMOD',
+    'rGTO',
+    'rATR',
+    'rGLV',
+    'rICF',
+    'rICS',
+    'rPRA',
+    'rSPA',
+    'rFRA',
+    'rPRB',
+    'rSPB',
+    'rFRB',
+    'rPRC',
+    'rSPC',
+    'rFRC',
+    'rPRS',
+    'rSPS',
+    'rFRS',
+)
 
 
 def speed_counts_per_s(rsp):
@@ -70,10 +88,10 @@ class GripperModel:
         self.gto = 0
         self._timer = 0.0
         self._release = False
-        self.target = {f: OPEN_LIMIT[f] for f in FINGERS}        # commanded (moving) position
+        self.target = {f: OPEN_LIMIT[f] for f in FINGERS}  # commanded (moving) position
         self.target['S'] = BASIC_SCISSOR
         self.actual = dict(self.target)
-        self.goal = dict(self.target)                           # where the fingers are heading
+        self.goal = dict(self.target)  # where the fingers are heading
         self.detect = {f: 0 for f in FINGERS}
         self.moving = {f: False for f in FINGERS}
         self.blocked = {f: False for f in FINGERS}
@@ -88,7 +106,7 @@ class GripperModel:
         if not new['rACT']:
             # Reset: clears faults and activation; fingers stop unpowered.
             self.imc, self.gto, self._release = 0, 0, False
-            self.fault = 0x07 if new['rGTO'] else 0      # go-to needs the activation bit
+            self.fault = 0x07 if new['rGTO'] else 0  # go-to needs the activation bit
             self.limp = True
             return
         if new['rATR'] and self.imc in (1, 2, 3):
@@ -98,7 +116,7 @@ class GripperModel:
             self._open_all()
             return
         if self._release or self.fault == 0x0F:
-            return                           # needs reset + activation
+            return  # needs reset + activation
         if not old['rACT'] or self.imc == 0:
             # Rising activation edge: start the activation motion.
             self.imc, self._timer, self.fault, self.limp = 1, 0.0, 0, False
@@ -126,8 +144,12 @@ class GripperModel:
         self._apply_goals()
 
     def _mode_scissor(self):
-        return {MODE_BASIC: BASIC_SCISSOR, MODE_PINCH: PINCH_SCISSOR,
-                MODE_WIDE: WIDE_SCISSOR, MODE_SCISSOR: WIDE_SCISSOR}.get(self.mode, BASIC_SCISSOR)
+        return {
+            MODE_BASIC: BASIC_SCISSOR,
+            MODE_PINCH: PINCH_SCISSOR,
+            MODE_WIDE: WIDE_SCISSOR,
+            MODE_SCISSOR: WIDE_SCISSOR,
+        }.get(self.mode, BASIC_SCISSOR)
 
     def _open_all(self):
         for f in 'ABC':
@@ -144,8 +166,7 @@ class GripperModel:
             for f in FINGERS:
                 self.goal[f] = self.target[f]
             return
-        req = {'A': c['rPRA'], 'B': c['rPRB'] if c['rICF'] else c['rPRA'],
-               'C': c['rPRC'] if c['rICF'] else c['rPRA']}
+        req = {'A': c['rPRA'], 'B': c['rPRB'] if c['rICF'] else c['rPRA'], 'C': c['rPRC'] if c['rICF'] else c['rPRA']}
         if self.mode == MODE_SCISSOR and not c['rICS']:
             # Scissor mode: the scissor axis follows rPRA, fingers stay open.
             self.goal['S'] = WIDE_SCISSOR + (SCISSOR_MODE_RANGE - WIDE_SCISSOR) * c['rPRA'] / 255.0
@@ -158,7 +179,7 @@ class GripperModel:
             self.goal['S'] = float(c['rPRS']) if c['rICS'] else self._mode_scissor()
         for f in FINGERS:
             if self.blocked[f] and self._still_blocked(f):
-                continue        # the object is still in the way: keep pressing, keep reporting it
+                continue  # the object is still in the way: keep pressing, keep reporting it
             self.detect[f] = 0
             self.blocked[f] = False
 
@@ -175,15 +196,23 @@ class GripperModel:
         c = self.cmd
         if self.imc in (1, 2) or self._release:
             return speed_counts_per_s(255)
-        key = {'A': 'rSPA', 'B': 'rSPB' if c['rICF'] else 'rSPA', 'C': 'rSPC' if c['rICF'] else 'rSPA',
-               'S': 'rSPS' if c['rICS'] else 'rSPA'}[f]
+        key = {
+            'A': 'rSPA',
+            'B': 'rSPB' if c['rICF'] else 'rSPA',
+            'C': 'rSPC' if c['rICF'] else 'rSPA',
+            'S': 'rSPS' if c['rICS'] else 'rSPA',
+        }[f]
         return speed_counts_per_s(c[key])
 
     def force(self, f):
         """Force limit [N] of finger f under the current command."""
         c = self.cmd
-        key = {'A': 'rFRA', 'B': 'rFRB' if c['rICF'] else 'rFRA', 'C': 'rFRC' if c['rICF'] else 'rFRA',
-               'S': 'rFRS' if c['rICS'] else 'rFRA'}[f]
+        key = {
+            'A': 'rFRA',
+            'B': 'rFRB' if c['rICF'] else 'rFRA',
+            'C': 'rFRC' if c['rICF'] else 'rFRA',
+            'S': 'rFRS' if c['rICS'] else 'rFRA',
+        }[f]
         return force_newton(c[key])
 
     def step(self, dt, actual=None, contact=None):
@@ -227,15 +256,18 @@ class GripperModel:
                 self.moving[f] = False
                 self.detect[f] = 2 if direction > 0 else 1
                 self.target[f] = self.actual[f] + direction * HOLD_MARGIN_COUNTS
-        if self._release and all(abs(self.goal[f] - self.actual[f]) <= AT_REQUEST_COUNTS + 2
-                                 for f in 'ABC'):
+        if self._release and all(abs(self.goal[f] - self.actual[f]) <= AT_REQUEST_COUNTS + 2 for f in 'ABC'):
             self._release = False
             self.fault = 0x0F
         for f in FINGERS:
             if self.detect[f] in (1, 2):
                 continue
-            if self.imc == 3 and self.gto and not self.moving[f] and \
-                    abs(self.goal[f] - self.actual[f]) <= AT_REQUEST_COUNTS + 3:
+            if (
+                self.imc == 3
+                and self.gto
+                and not self.moving[f]
+                and abs(self.goal[f] - self.actual[f]) <= AT_REQUEST_COUNTS + 3
+            ):
                 self.detect[f] = 3
             else:
                 self.detect[f] = 0
@@ -248,8 +280,7 @@ class GripperModel:
         """dict finger -> (commanded position counts, force limit N, limp flag, blocked flag).
         A blocked finger holds its position like the real non-backdrivable finger drive."""
         limp = self.imc == 0 and not self._release
-        return {f: (self.target[f], self.force(f) if not limp else 0.0, limp, self.blocked[f])
-                for f in FINGERS}
+        return {f: (self.target[f], self.force(f) if not limp else 0.0, limp, self.blocked[f]) for f in FINGERS}
 
     def status(self):
         """Robot-input registers as a dict of ints."""
@@ -270,8 +301,14 @@ class GripperModel:
                 sta = 0
         else:
             sta = 0
-        s = {'gACT': act, 'gMOD': self.mode if act else 0, 'gGTO': gto, 'gIMC': self.imc,
-             'gSTA': sta, 'gFLT': self.fault}
+        s = {
+            'gACT': act,
+            'gMOD': self.mode if act else 0,
+            'gGTO': gto,
+            'gIMC': self.imc,
+            'gSTA': sta,
+            'gFLT': self.fault,
+        }
         for f in FINGERS:
             s['gDT' + f] = self.detect[f] if act else 0
             s['gPR' + f] = c['rPR' + f]
@@ -286,5 +323,14 @@ class GripperModel:
         return s
 
 
-__all__ = ['GripperModel', 'FINGERS', 'COMMAND_KEYS', 'speed_counts_per_s', 'force_newton',
-           'MODE_BASIC', 'MODE_PINCH', 'MODE_WIDE', 'MODE_SCISSOR']
+__all__ = [
+    'GripperModel',
+    'FINGERS',
+    'COMMAND_KEYS',
+    'speed_counts_per_s',
+    'force_newton',
+    'MODE_BASIC',
+    'MODE_PINCH',
+    'MODE_WIDE',
+    'MODE_SCISSOR',
+]

@@ -6,6 +6,7 @@ read as soon as they arrive and no I/O thread competes with physics for the GIL.
 `Connection` buffers outgoing bytes for a non-blocking client: each message is handed to one
 `send()` call; a client that stops reading is dropped once its backlog passes `max_backlog`.
 """
+
 import selectors
 import socket
 
@@ -36,7 +37,7 @@ class IoHub:
         for key, mask in self.sel.select(max(0.0, timeout)):
             try:
                 key.data(key.fileobj, mask)
-            except Exception as exc:     # a bad client must never take the simulator down
+            except Exception as exc:  # a bad client must never take the simulator down
                 self.errors += 1
                 self.on_error(key.fileobj, exc)
                 if not isinstance(key.fileobj, socket.socket) or key.fileobj.fileno() < 0:

@@ -8,6 +8,7 @@ vector down (direction kept); movej follows a synchronised trapezoidal profile; 
 position setpoint with a first-order lag of `lookahead_time` scaled by `gain`. Positions are kept
 inside the joint limits (the joint stops at a limit).
 """
+
 import math
 
 import numpy as np
@@ -33,8 +34,9 @@ class JointController:
 
     IDLE, SPEED, STOP, SERVO, MOVE = 'idle', 'speed', 'stop', 'servo', 'move'
 
-    def __init__(self, q0, speed_limits=ur5_model.SPEED_LIMIT,
-                 lower=ur5_model.POSITION_LOWER, upper=ur5_model.POSITION_UPPER):
+    def __init__(
+        self, q0, speed_limits=ur5_model.SPEED_LIMIT, lower=ur5_model.POSITION_LOWER, upper=ur5_model.POSITION_UPPER
+    ):
         self.speed_limits = np.asarray(speed_limits, dtype=float)
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
@@ -99,14 +101,23 @@ class JointController:
             v = 1.5 * lead / t
             a = v / (t / 3.0)
         t_acc = v / a
-        if a * t_acc * t_acc > lead:          # triangular profile
+        if a * t_acc * t_acc > lead:  # triangular profile
             t_acc = math.sqrt(lead / a)
             v = a * t_acc
             t_flat = 0.0
         else:
             t_flat = (lead - a * t_acc * t_acc) / v
-        self._move = dict(q0=self.q.copy(), dir=dist / lead, lead=lead, a=a, v=v,
-                          t_acc=t_acc, t_flat=t_flat, t=0.0, total=2 * t_acc + t_flat)
+        self._move = dict(
+            q0=self.q.copy(),
+            dir=dist / lead,
+            lead=lead,
+            a=a,
+            v=v,
+            t_acc=t_acc,
+            t_flat=t_flat,
+            t=0.0,
+            total=2 * t_acc + t_flat,
+        )
         self.mode = self.MOVE
 
     @property

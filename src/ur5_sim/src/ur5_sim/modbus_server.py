@@ -8,9 +8,9 @@ get Modbus exception responses (illegal function / data address / data value); a
 cannot be Modbus TCP (protocol id != 0, absurd length) closes the connection because the stream
 cannot be resynchronised. Codecs: hand_teleop_gripper.modbus_tcp and robotiq_registers.
 """
+
 from hand_teleop_gripper import modbus_tcp as mb
 from hand_teleop_gripper import robotiq_registers as rr
-
 from ur5_sim.io_hub import Connection, listen
 
 MAX_BUFFER = 4096
@@ -52,7 +52,9 @@ class GripperModbusServer:
             try:
                 frame, rest = mb.parse_frame(state['buf'])
             except mb.ModbusError as e:
-                self.on_log('warn', 'Modbus stream from %s:%d is not Modbus TCP (%s); closing' % (conn.peer[0], conn.peer[1], e))
+                self.on_log(
+                    'warn', 'Modbus stream from %s:%d is not Modbus TCP (%s); closing' % (conn.peer[0], conn.peer[1], e)
+                )
                 conn.close()
                 return
             if frame is None:
@@ -70,20 +72,28 @@ class GripperModbusServer:
             if fc == mb.FC_READ_INPUT_REGISTERS:
                 address, count = mb.parse_read_input_registers_request(frame.pdu)
                 if address + count > rr.REGISTER_COUNT:
-                    raise mb.ModbusError('read of %d registers at %d beyond the %d status registers'
-                                         % (count, address, rr.REGISTER_COUNT), mb.ILLEGAL_DATA_ADDRESS)
+                    raise mb.ModbusError(
+                        'read of %d registers at %d beyond the %d status registers'
+                        % (count, address, rr.REGISTER_COUNT),
+                        mb.ILLEGAL_DATA_ADDRESS,
+                    )
                 regs = rr.status_to_registers(self.gripper.status())
-                return mb.build_read_input_registers_response(frame.transaction_id, frame.unit_id,
-                                                              regs[address:address + count])
+                return mb.build_read_input_registers_response(
+                    frame.transaction_id, frame.unit_id, regs[address : address + count]
+                )
             if fc == mb.FC_WRITE_MULTIPLE_REGISTERS:
                 address, regs = mb.parse_write_multiple_registers_request(frame.pdu)
                 if address + len(regs) > rr.REGISTER_COUNT:
-                    raise mb.ModbusError('write of %d registers at %d beyond the %d command registers'
-                                         % (len(regs), address, rr.REGISTER_COUNT), mb.ILLEGAL_DATA_ADDRESS)
-                self.command_registers[address:address + len(regs)] = regs
+                    raise mb.ModbusError(
+                        'write of %d registers at %d beyond the %d command registers'
+                        % (len(regs), address, rr.REGISTER_COUNT),
+                        mb.ILLEGAL_DATA_ADDRESS,
+                    )
+                self.command_registers[address : address + len(regs)] = regs
                 self.gripper.write(rr.registers_to_command(self.command_registers))
-                return mb.build_write_multiple_registers_response(frame.transaction_id, frame.unit_id,
-                                                                  address, len(regs))
+                return mb.build_write_multiple_registers_response(
+                    frame.transaction_id, frame.unit_id, address, len(regs)
+                )
             raise mb.ModbusError('function 0x%02X not supported' % fc, mb.ILLEGAL_FUNCTION)
         except mb.ModbusError as e:
             self.exceptions += 1

@@ -7,6 +7,7 @@ Deadlines accumulate (next += dt) so the average rate is exact even when a wake-
 loop falls more than `max_lag` behind (machine overloaded, process stopped) it drops the backlog
 instead of running a burst of catch-up ticks, and the real-time factor shows the loss.
 """
+
 import time
 
 
@@ -21,8 +22,8 @@ class RealTimeLoop:
         self.dropped_ticks = 0
         self._win_start = None
         self._win_ticks = 0
-        self.scheduled = None     # clock() time this tick stands for (its deadline), set before tick()
-        self.rtf = 0.0            # sim time / wall time over the last report window
+        self.scheduled = None  # clock() time this tick stands for (its deadline), set before tick()
+        self.rtf = 0.0  # sim time / wall time over the last report window
         self.busy_fraction = 0.0  # wall time spent in tick() / window
 
     def run(self, should_stop, report_every=1.0, on_report=None):

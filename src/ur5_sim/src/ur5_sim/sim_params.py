@@ -1,7 +1,6 @@
 """Declared parameters of the ur5_sim node (pure, no ROS): config/sim.yaml (servers, rates, cameras),
 validated with hand_teleop_common.params. The cell layout (scene.yaml) is declared in
 hand_teleop_description.scene_params."""
-import math
 
 from hand_teleop_common.params import Param
 
@@ -20,11 +19,26 @@ SIM_PARAMS = (
     _port('secondary_port', 30002, 'UR secondary interface port (10 Hz state)'),
     _port('realtime_port', 30003, 'UR realtime interface port (125 Hz, 1060-byte packets)'),
     _port('modbus_port', 502, 'Robotiq 3F Modbus TCP port (502 needs root; use e.g. 5020 unprivileged)'),
-    Param('physics_rate', float, 500.0, 'Hz', 'physics and joint-control tick rate', min=500.0, max=2000.0,
-          check=_rate_multiple_of_125),
+    Param(
+        'physics_rate',
+        float,
+        500.0,
+        'Hz',
+        'physics and joint-control tick rate',
+        min=500.0,
+        max=2000.0,
+        check=_rate_multiple_of_125,
+    ),
     Param('solver_iterations', int, 30, '', 'pybullet constraint solver iterations per tick', min=5, max=200),
-    Param('max_lag', float, 0.01, 's', 'largest backlog the real-time loop catches up before dropping ticks',
-          min=0.004, max=1.0),
+    Param(
+        'max_lag',
+        float,
+        0.01,
+        's',
+        'largest backlog the real-time loop catches up before dropping ticks',
+        min=0.004,
+        max=1.0,
+    ),
     Param('truth_rate', float, 50.0, 'Hz', 'rate of the /sim ground-truth topics', min=1.0, max=500.0),
     Param('set_robot_description', bool, True, '', 'write the cell URDF to /robot_description'),
     Param('gripper_activation_time', float, 1.5, 's', 'duration of the gripper activation (gIMC=1)', min=0.0, max=30.0),
@@ -37,17 +51,24 @@ SIM_PARAMS = (
 )
 
 
-
 def cell_config(p):
     """CellConfig from a validated namespace holding SIM_PARAMS + SCENE_PARAMS."""
-    from ur5_sim.cell import CellConfig     # imports pybullet, which prints to stdout
-    return CellConfig(physics_rate=p.physics_rate, table_height=p.table_height, q0=tuple(p.q0),
-                      canister_xy=tuple(p.canister_xy), canister_yaw=p.canister_yaw,
-                      canister_radius=p.canister_radius, canister_height=p.canister_height,
-                      canister_mass=p.canister_mass, canister_friction=p.canister_friction,
-                      solver_iterations=p.solver_iterations,
-                      gripper_activation_time=p.gripper_activation_time,
-                      gripper_mode_change_time=p.gripper_mode_change_time)
+    from ur5_sim.cell import CellConfig  # imports pybullet, which prints to stdout
+
+    return CellConfig(
+        physics_rate=p.physics_rate,
+        table_height=p.table_height,
+        q0=tuple(p.q0),
+        canister_xy=tuple(p.canister_xy),
+        canister_yaw=p.canister_yaw,
+        canister_radius=p.canister_radius,
+        canister_height=p.canister_height,
+        canister_mass=p.canister_mass,
+        canister_friction=p.canister_friction,
+        solver_iterations=p.solver_iterations,
+        gripper_activation_time=p.gripper_activation_time,
+        gripper_mode_change_time=p.gripper_mode_change_time,
+    )
 
 
 __all__ = ['SIM_PARAMS', 'cell_config']

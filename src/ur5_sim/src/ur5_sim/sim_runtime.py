@@ -5,6 +5,7 @@ interleaved, see realtime_loop / io_hub). The ROS node and the tests both use th
 Hooks: `add_periodic(period_s, fn)` runs fn(runtime) every period of *simulated* time inside the
 loop (ground-truth publishing, camera state snapshots); keep them short.
 """
+
 import threading
 
 from ur5_sim.cell import CellConfig, SimCell
@@ -15,17 +16,29 @@ from ur5_sim.ur_controller_server import URControllerServer
 
 
 class SimRuntime:
-    def __init__(self, cell_cfg=None, host='0.0.0.0', primary_port=30001, secondary_port=30002,
-                 realtime_port=30003, modbus_port=502, on_log=None, max_lag=0.5):
+    def __init__(
+        self,
+        cell_cfg=None,
+        host='0.0.0.0',
+        primary_port=30001,
+        secondary_port=30002,
+        realtime_port=30003,
+        modbus_port=502,
+        on_log=None,
+        max_lag=0.5,
+    ):
         self.on_log = on_log or (lambda level, msg: None)
         self.cell = SimCell(cell_cfg or CellConfig())
-        self.hub = IoHub(on_error=lambda sock, exc: self.on_log(
-            'error', 'socket handler failed (%s: %s); client dropped' % (type(exc).__name__, exc)))
+        self.hub = IoHub(
+            on_error=lambda sock, exc: self.on_log(
+                'error', 'socket handler failed (%s: %s); client dropped' % (type(exc).__name__, exc)
+            )
+        )
         try:
-            self.ur = URControllerServer(self.cell, self.hub, host, primary_port, secondary_port,
-                                         realtime_port, on_log=self.on_log)
-            self.modbus = GripperModbusServer(self.cell.gripper, self.hub, host, modbus_port,
-                                              on_log=self.on_log)
+            self.ur = URControllerServer(
+                self.cell, self.hub, host, primary_port, secondary_port, realtime_port, on_log=self.on_log
+            )
+            self.modbus = GripperModbusServer(self.cell.gripper, self.hub, host, modbus_port, on_log=self.on_log)
         except OSError:
             self.hub.close()
             self.cell.close()

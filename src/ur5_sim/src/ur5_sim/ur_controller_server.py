@@ -8,19 +8,20 @@ counted and reported through `on_log`, nothing moves. Packets are built with the
 hand_teleop_ur_driver.ur_protocol and sent with one send() each, TCP_NODELAY, on the controller
 clock (a realtime packet every 0.008 s of simulated time, a state message every 0.1 s).
 """
-from hand_teleop_ur_driver import ur_protocol
 
+from hand_teleop_ur_driver import ur_protocol
 from ur5_sim.io_hub import Connection, listen
 from ur5_sim.urscript import ScriptFramer
 
-STATE_PERIOD = 0.1        # s, primary/secondary state stream period (10 Hz)
+STATE_PERIOD = 0.1  # s, primary/secondary state stream period (10 Hz)
 
 
 class URControllerServer:
     """Serves the three UR ports for a SimCell. Call `on_tick()` after every cell.step()."""
 
-    def __init__(self, cell, hub, host='0.0.0.0', primary_port=30001, secondary_port=30002,
-                 realtime_port=30003, on_log=None):
+    def __init__(
+        self, cell, hub, host='0.0.0.0', primary_port=30001, secondary_port=30002, realtime_port=30003, on_log=None
+    ):
         self.cell = cell
         self.hub = hub
         self.on_log = on_log or (lambda level, msg: None)
@@ -29,8 +30,7 @@ class URControllerServer:
         self._state_every = int(round(STATE_PERIOD / cell.dt))
         self.rt_packets_sent = 0
         self.state_messages_sent = 0
-        for kind, port in (('primary', primary_port), ('secondary', secondary_port),
-                           ('realtime', realtime_port)):
+        for kind, port in (('primary', primary_port), ('secondary', secondary_port), ('realtime', realtime_port)):
             sock = listen(host, port)
             self.listeners[kind] = sock
             hub.register(sock, lambda s, m, kind=kind: self._accept(s, kind))
@@ -45,14 +45,14 @@ class URControllerServer:
         except (BlockingIOError, InterruptedError, OSError):
             return
         framer = ScriptFramer()
-        conn = Connection(self.hub, sock, lambda c, data: self._received(c, framer, data),
-                          lambda c: self._closed(c, kind))
+        conn = Connection(
+            self.hub, sock, lambda c, data: self._received(c, framer, data), lambda c: self._closed(c, kind)
+        )
         self.clients[kind].append(conn)
         self.on_log('info', 'UR %s client connected from %s:%d' % ((kind,) + tuple(conn.peer[:2])))
         if kind == 'primary':
             major, minor, bugfix, build = ur_protocol.SOFTWARE_VERSION
-            conn.send(ur_protocol.pack_version_message(major, minor, bugfix, build,
-                                                       ur_protocol.SOFTWARE_BUILD_DATE))
+            conn.send(ur_protocol.pack_version_message(major, minor, bugfix, build, ur_protocol.SOFTWARE_BUILD_DATE))
         if kind in ('primary', 'secondary'):
             conn.send(self._state_message())
 
@@ -68,8 +68,11 @@ class URControllerServer:
                 continue
             err = self.cell.script.submit(item)
             if err:
-                self.on_log('warn', 'URScript from %s:%d rejected (compile error): %s; script: %r'
-                            % (conn.peer[0], conn.peer[1], err, item[:200]))
+                self.on_log(
+                    'warn',
+                    'URScript from %s:%d rejected (compile error): %s; script: %r'
+                    % (conn.peer[0], conn.peer[1], err, item[:200]),
+                )
 
     def _state_message(self):
         return ur_protocol.pack_state_message(*self.cell.state_message_parts())

@@ -19,16 +19,17 @@ program closed by `end` in column 0; any other complete line is a one-line progr
 `ScriptExecutor` runs the current program against a `JointController`: a new program replaces the
 running one; when the program ends the arm brakes to rest with the last commanded acceleration.
 """
+
 import math
 import re
 import threading
 
 import numpy as np
 
-DEFAULT_A = 1.4          # rad/s^2, movej/stopj defaults of the script manual
-DEFAULT_V = 1.05         # rad/s
+DEFAULT_A = 1.4  # rad/s^2, movej/stopj defaults of the script manual
+DEFAULT_V = 1.05  # rad/s
 MAX_PROGRAM_BYTES = 65536
-MAX_ACCELERATION = 1000.0   # rad/s^2, sanity bound for a
+MAX_ACCELERATION = 1000.0  # rad/s^2, sanity bound for a
 
 
 class ScriptError(ValueError):
@@ -36,15 +37,20 @@ class ScriptError(ValueError):
 
 
 # ---------------------------------------------------------------- tokenizer / parser
-_TOKEN = re.compile(r'\s*(?:(?P<num>[0-9]+\.?[0-9]*(?:[eE][+-]?[0-9]+)?|\.[0-9]+(?:[eE][+-]?[0-9]+)?)'
-                    r'|(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<op>[()\[\],=+\-]))')
+_TOKEN = re.compile(
+    r'\s*(?:(?P<num>[0-9]+\.?[0-9]*(?:[eE][+-]?[0-9]+)?|\.[0-9]+(?:[eE][+-]?[0-9]+)?)'
+    r'|(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<op>[()\[\],=+\-]))'
+)
 
 _SIGNATURES = {
     # name: (parameter names, number of required parameters, defaults)
     'speedj': (('qd', 'a', 't'), 2, {'t': None}),
     'stopj': (('a',), 1, {}),
-    'servoj': (('q', 'a', 'v', 't', 'lookahead_time', 'gain'), 1,
-               {'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.1, 'gain': 300.0}),
+    'servoj': (
+        ('q', 'a', 'v', 't', 'lookahead_time', 'gain'),
+        1,
+        {'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.1, 'gain': 300.0},
+    ),
     'movej': (('q', 'a', 'v', 't', 'r'), 1, {'a': DEFAULT_A, 'v': DEFAULT_V, 't': 0.0, 'r': 0.0}),
     'sleep': (('t',), 1, {}),
     'sync': ((), 0, {}),
@@ -59,7 +65,7 @@ def _tokenize(text):
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if not m or m.end() == pos:
-            raise ScriptError(f'unexpected character {text[pos:pos + 1]!r} at column {pos + 1}')
+            raise ScriptError(f'unexpected character {text[pos : pos + 1]!r} at column {pos + 1}')
         pos = m.end()
         kind = m.lastgroup
         out.append((kind, m.group(kind)))
@@ -173,6 +179,7 @@ def _check_ranges(name, a):
     def positive(key, hi=MAX_ACCELERATION):
         if not (0.0 < a[key] <= hi):
             raise ScriptError(f'{name}: {key} must be in (0, {hi}], got {a[key]}')
+
     if name == 'speedj':
         positive('a')
     elif name == 'stopj':
@@ -240,7 +247,7 @@ class ScriptFramer:
     def __init__(self, max_bytes=MAX_PROGRAM_BYTES):
         self.max_bytes = max_bytes
         self._buf = ''
-        self._program = None      # list of lines of an open def/sec block
+        self._program = None  # list of lines of an open def/sec block
 
     def feed(self, data):
         """Returns a list of ('program', text) and ('error', message) items, in stream order."""
@@ -250,7 +257,7 @@ class ScriptFramer:
             nl = self._buf.find('\n')
             if nl < 0:
                 break
-            line, self._buf = self._buf[:nl], self._buf[nl + 1:]
+            line, self._buf = self._buf[:nl], self._buf[nl + 1 :]
             line = line.rstrip('\r')
             if self._program is not None:
                 self._program.append(line)
@@ -283,7 +290,7 @@ class ScriptExecutor:
         self.ctrl = controller
         self._lock = threading.Lock()
         self._pending = None
-        self.program = None          # list of statements
+        self.program = None  # list of statements
         self.pc = 0
         self._elapsed = 0.0
         self._started = False
@@ -291,8 +298,8 @@ class ScriptExecutor:
         self.programs_accepted = 0
         self.programs_rejected = 0
         self.last_error = None
-        self.last_command_time = None   # controller time when the last program was started
-        self.moving_stops = 0           # stops (stopj, program end) begun while the arm was moving
+        self.last_command_time = None  # controller time when the last program was started
+        self.moving_stops = 0  # stops (stopj, program end) begun while the arm was moving
 
     @property
     def running(self):
@@ -329,7 +336,7 @@ class ScriptExecutor:
             if self.pc >= len(self.program):
                 self.program = None
                 self._count_stop()
-                self.ctrl.stop(self._brake_a)     # program ended: brake to rest
+                self.ctrl.stop(self._brake_a)  # program ended: brake to rest
                 break
             name, args = self.program[self.pc]
             if not self._started:

@@ -8,6 +8,7 @@ motor torque from the commanded force (underactuated fingers approximated by a f
 the three phalanx joints, leap_and_robotiq.md §4.5). Frames: `world` has z up with the floor at
 z = 0; base_link is bolted to the table top; the controller Base is base_link rotated pi about z.
 """
+
 import contextlib
 import math
 import os
@@ -32,13 +33,12 @@ FINGER_LINK_PREFIX = {'A': 'finger_middle_', 'B': 'finger_1_', 'C': 'finger_2_'}
 # a 20 g can with 100-160 N per finger and 10-20 mm of penetration, which the solver released as
 # a kick on opening.
 LEVER_J1, LEVER_J23 = 0.03, 0.02
-LEVER_SCISSOR = 0.10     # scissor axis to the finger's grip point [m]
+LEVER_SCISSOR = 0.10  # scissor axis to the finger's grip point [m]
 # Approximate joint torque per motor current [N m / A] (gear x torque constant); not published,
 # only used to fill i_actual with plausible magnitudes.
 TORQUE_PER_AMP = (13.5, 13.5, 13.5, 9.3, 9.3, 9.3)
 # tool0 in wrist_3_link (URD-k): xyz (0, 0.0823, 0), rpy (-pi/2, 0, 0).
-T_W3_TOOL0 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0823],
-                       [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+T_W3_TOOL0 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0823], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
 def finger_angles(p):
@@ -111,10 +111,18 @@ def _transform(pos, quat):
 class World:
     """Headless pybullet world of the cell. Units: m, rad, s, kg, N."""
 
-    def __init__(self, dt=0.002, table_height=0.75, q0=ur5_model.Q0,
-                 canister_xyz=(0.60, 0.25), canister_yaw=0.0,
-                 canister=dict(radius=0.033, height=0.115, mass=0.02, friction=0.8),
-                 solver_iterations=30, arm_position_gain=0.5, arm_velocity_gain=1.0):
+    def __init__(
+        self,
+        dt=0.002,
+        table_height=0.75,
+        q0=ur5_model.Q0,
+        canister_xyz=(0.60, 0.25),
+        canister_yaw=0.0,
+        canister=(('radius', 0.033), ('height', 0.115), ('mass', 0.02), ('friction', 0.8)),
+        solver_iterations=30,
+        arm_position_gain=0.5,
+        arm_velocity_gain=1.0,
+    ):
         self.dt = float(dt)
         self.table_height = float(table_height)
         self.canister_params = dict(canister)
@@ -133,10 +141,10 @@ class World:
                 f.write(urdf_gen.canister_urdf(**self.canister_params))
             flags = pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS
             self.robot = pb.loadURDF(cell_path, useFixedBase=True, flags=flags, physicsClientId=c)
-            self.can = pb.loadURDF(can_path, [0.6, 0.0, self.table_height + 0.1],
-                                   flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
-        pb.changeDynamics(self.can, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
-                          physicsClientId=c)
+            self.can = pb.loadURDF(
+                can_path, [0.6, 0.0, self.table_height + 0.1], flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c
+            )
+        pb.changeDynamics(self.can, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=c)
         self.joint_index, self.link_index = {}, {}
         self.revolute = []
         for i in range(pb.getNumJoints(self.robot, physicsClientId=c)):
@@ -146,8 +154,9 @@ class World:
             if info[2] == pb.JOINT_REVOLUTE:
                 self.revolute.append(i)
         self.arm = [self.joint_index[n] for n in ur5_model.JOINT_NAMES]
-        self.finger_joints = {f: [self.joint_index[pre + 'joint_%d' % k] for k in (1, 2, 3)]
-                              for f, pre in FINGER_LINK_PREFIX.items()}
+        self.finger_joints = {
+            f: [self.joint_index[pre + 'joint_%d' % k] for k in (1, 2, 3)] for f, pre in FINGER_LINK_PREFIX.items()
+        }
         self.scissor_joints = [self.joint_index['palm_finger_1_joint'], self.joint_index['palm_finger_2_joint']]
         self.gripper_joints = self.scissor_joints + [j for f in 'ABC' for j in self.finger_joints[f]]
         self.finger_of_link = {}
@@ -188,8 +197,10 @@ class World:
         pb.resetJointState(self.robot, self.scissor_joints[1], -a, 0.0, physicsClientId=c)
         self.set_arm_targets(q, np.zeros(6))
         h = self.canister_params['height']
-        self.place_canister((canister_xyz[0], canister_xyz[1], self.table_height + h / 2.0 + 1e-4),
-                            pb.getQuaternionFromEuler((0, 0, canister_yaw)))
+        self.place_canister(
+            (canister_xyz[0], canister_xyz[1], self.table_height + h / 2.0 + 1e-4),
+            pb.getQuaternionFromEuler((0, 0, canister_yaw)),
+        )
 
     def place_canister(self, xyz, quat_xyzw=(0, 0, 0, 1)):
         pb.resetBasePositionAndOrientation(self.can, list(xyz), list(quat_xyzw), physicsClientId=self.cid)
@@ -198,12 +209,17 @@ class World:
     # ----- actuation
     def set_arm_targets(self, q, qd):
         kp, kd = self._gains
-        pb.setJointMotorControlArray(self.robot, self.arm, pb.POSITION_CONTROL,
-                                     targetPositions=list(map(float, q)),
-                                     targetVelocities=list(map(float, qd)),
-                                     forces=ur5_model.EFFORT_LIMIT,
-                                     positionGains=[kp] * 6, velocityGains=[kd] * 6,
-                                     physicsClientId=self.cid)
+        pb.setJointMotorControlArray(
+            self.robot,
+            self.arm,
+            pb.POSITION_CONTROL,
+            targetPositions=list(map(float, q)),
+            targetVelocities=list(map(float, qd)),
+            forces=ur5_model.EFFORT_LIMIT,
+            positionGains=[kp] * 6,
+            velocityGains=[kd] * 6,
+            physicsClientId=self.cid,
+        )
 
     def set_finger_targets(self, targets):
         """targets: finger ('A','B','C','S') -> (position counts, force limit N, limp)."""
@@ -229,9 +245,15 @@ class World:
         pos += [a, -a]
         ts = max(force, 15.0) * LEVER_SCISSOR
         forces += [ts, ts]
-        pb.setJointMotorControlArray(self.robot, joints, pb.POSITION_CONTROL, targetPositions=pos,
-                                     forces=forces, positionGains=[0.2] * len(joints),
-                                     physicsClientId=self.cid)
+        pb.setJointMotorControlArray(
+            self.robot,
+            joints,
+            pb.POSITION_CONTROL,
+            targetPositions=pos,
+            forces=forces,
+            positionGains=[0.2] * len(joints),
+            physicsClientId=self.cid,
+        )
 
     def step(self):
         pb.stepSimulation(physicsClientId=self.cid)
@@ -268,7 +290,8 @@ class World:
     def gripper_joint_angles(self):
         """(names, angles) of the 11 gripper joints (for ground truth / robot_state_publisher)."""
         names = ['palm_finger_1_joint', 'palm_finger_2_joint'] + [
-            FINGER_LINK_PREFIX[f] + 'joint_%d' % k for f in 'ABC' for k in (1, 2, 3)]
+            FINGER_LINK_PREFIX[f] + 'joint_%d' % k for f in 'ABC' for k in (1, 2, 3)
+        ]
         js = pb.getJointStates(self.robot, self.gripper_joints, physicsClientId=self.cid)
         return names, [s[0] for s in js]
 
@@ -282,8 +305,9 @@ class World:
 
     def tool0_speed_base(self):
         """[vx, vy, vz, wx, wy, wz] of tool0 in the controller Base frame (m/s, rad/s)."""
-        st = pb.getLinkState(self.robot, self.wrist3, computeLinkVelocity=1, computeForwardKinematics=True,
-                             physicsClientId=self.cid)
+        st = pb.getLinkState(
+            self.robot, self.wrist3, computeLinkVelocity=1, computeForwardKinematics=True, physicsClientId=self.cid
+        )
         R = self.T_base_world[:3, :3]
         T = _transform(st[4], st[5]) @ T_W3_TOOL0
         w = np.array(st[7])

@@ -1,5 +1,6 @@
 """Cameras: the renderer produces one 320x240 JPEG per camera from a world snapshot, the image
 changes when the arm moves, and the renderer child process round-trips frames."""
+
 import io
 
 import numpy as np
@@ -48,7 +49,7 @@ def test_camera_process_round_trip(world):
     proc = CameraProcess(default_cameras(), 160, 120, 70)
     try:
         assert proc.submit(1.5, snapshot(world))
-        assert not proc.submit(2.0, snapshot(world))       # busy: frame dropped, not queued
+        assert not proc.submit(2.0, snapshot(world))  # busy: frame dropped, not queued
         res = proc.receive(timeout=60.0)
         assert res is not None
         stamp, imgs = res
@@ -64,7 +65,7 @@ def test_static_background_composite_equals_full_render(world):
     fast = CameraRenderer(default_cameras(), 320, 240, 90, static_background=True)
     try:
         state = snapshot(world)
-        state = dict(state, arm_q=[q + 0.3 for q in state['arm_q']])    # arm in front of other parts
+        state = dict(state, arm_q=[q + 0.3 for q in state['arm_q']])  # arm in front of other parts
         for a, b in zip(full.render(state), fast.render(state)):
             ia = np.asarray(Image.open(io.BytesIO(a)), dtype=float)
             ib = np.asarray(Image.open(io.BytesIO(b)), dtype=float)

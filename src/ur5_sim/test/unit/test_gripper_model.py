@@ -1,11 +1,11 @@
 """Robotiq 3F register model: activation sequence and timing, faults, go-to motion speed and
 force ranges, object detection, modes, and the status bytes of the manual's worked examples
 (leap_and_robotiq.md §4.3) through the shared register codec."""
+
 import pytest
 
 from hand_teleop_gripper import robotiq_registers as rr
-from ur5_sim.gripper_model import (FINGERS, GripperModel, force_newton, speed_counts_per_s,
-                                   STROKE_MM)
+from ur5_sim.gripper_model import FINGERS, STROKE_MM, GripperModel, force_newton, speed_counts_per_s
 
 DT = 0.002
 
@@ -46,11 +46,11 @@ def test_activation_sequence_0_1_3_with_delay():
     assert g.status()['gIMC'] == 0 and status_bytes(g)[0] == 0x00
     g.write({'rACT': 1})
     f.step(g, 0.1)
-    assert status_bytes(g)[0] == 0x11            # manual: gACT=1, gIMC=1 (activation in progress)
+    assert status_bytes(g)[0] == 0x11  # manual: gACT=1, gIMC=1 (activation in progress)
     f.step(g, 0.8)
     assert g.status()['gIMC'] == 1
     f.step(g, 0.2)
-    assert status_bytes(g)[0] == 0x31            # manual: activation complete
+    assert status_bytes(g)[0] == 0x31  # manual: activation complete
 
 
 def test_go_to_before_activation_is_a_fault_and_nothing_moves():
@@ -81,10 +81,10 @@ def test_close_at_full_speed_and_manual_status_bytes():
     activate(g, f)
     g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255, 'rFRA': 255})
     f.step(g, 0.2)
-    assert status_bytes(g)[0] == 0x39            # moving: gGTO=1, gIMC=3, gSTA=0
+    assert status_bytes(g)[0] == 0x39  # moving: gGTO=1, gIMC=3, gSTA=0
     f.step(g, 3.0)
     b = status_bytes(g)
-    assert b[0] == 0xF9 and b[1] == 0xFF         # all at request
+    assert b[0] == 0xF9 and b[1] == 0xFF  # all at request
     assert g.status()['gPOA'] == 255
 
 
@@ -95,8 +95,8 @@ def test_close_on_object_reports_contact_while_closing():
     g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 255, 'rSPA': 255, 'rFRA': 255})
     f.step(g, 3.0)
     b = status_bytes(g)
-    assert b[0] == 0xB9                          # gSTA=2: all fingers stopped before the request
-    assert b[1] == 0xEA                          # gDTA=gDTB=gDTC=2, gDTS=3 (manual example)
+    assert b[0] == 0xB9  # gSTA=2: all fingers stopped before the request
+    assert b[1] == 0xEA  # gDTA=gDTB=gDTC=2, gDTS=3 (manual example)
     s = g.status()
     assert 115 <= s['gPOA'] <= 121 and s['gCUA'] > 0
     # opening again: every finger reaches the open limit, status 0xF9 / 0xFF
@@ -106,7 +106,7 @@ def test_close_on_object_reports_contact_while_closing():
     b = status_bytes(g)
     assert b[0] == 0xF9 and b[1] == 0xFF
     s = g.status()
-    assert (s['gPOA'], s['gPOB'], s['gPOC']) == (7, 6, 6)   # open software limit of the manual
+    assert (s['gPOA'], s['gPOB'], s['gPOC']) == (7, 6, 6)  # open software limit of the manual
 
 
 def test_one_finger_blocked_gives_gsta_1():
@@ -153,8 +153,9 @@ def test_rgto_0_stops_fingers_where_they_are():
 def test_individual_finger_control():
     g, f = GripperModel(), FakeFingers()
     activate(g, f)
-    g.write({'rACT': 1, 'rGTO': 1, 'rICF': 1, 'rPRA': 50, 'rSPA': 255, 'rPRB': 150, 'rSPB': 255,
-             'rPRC': 250, 'rSPC': 255})
+    g.write(
+        {'rACT': 1, 'rGTO': 1, 'rICF': 1, 'rPRA': 50, 'rSPA': 255, 'rPRB': 150, 'rSPB': 255, 'rPRC': 250, 'rSPC': 255}
+    )
     f.step(g, 3.0)
     s = g.status()
     assert (s['gPOA'], s['gPOB'], s['gPOC']) == (50, 150, 250)
@@ -164,12 +165,12 @@ def test_mode_change_reports_imc_2_then_3_and_moves_scissor():
     g, f = GripperModel(mode_change_time=0.4), FakeFingers()
     activate(g, f)
     basic_s = g.status()['gPOS']
-    g.write({'rACT': 1, 'rMOD': 2, 'rGTO': 0})       # wide mode
+    g.write({'rACT': 1, 'rMOD': 2, 'rGTO': 0})  # wide mode
     f.step(g, 0.1)
     assert g.status()['gIMC'] == 2 and g.status()['gMOD'] == 2
     f.step(g, 2.0)
     assert g.status()['gIMC'] == 3
-    assert g.status()['gPOS'] < basic_s              # scissor opened (fingers B/C spread)
+    assert g.status()['gPOS'] < basic_s  # scissor opened (fingers B/C spread)
 
 
 def test_pinch_mode_limits_travel():
@@ -187,7 +188,7 @@ def test_reset_clears_activation_and_fault():
     g.write({'rACT': 0})
     s = g.status()
     assert s['gACT'] == 0 and s['gIMC'] == 0 and s['gFLT'] == 0
-    assert g.finger_targets()['A'][2] is True          # limp
+    assert g.finger_targets()['A'][2] is True  # limp
 
 
 def test_automatic_release_opens_and_needs_reactivation():
@@ -200,7 +201,7 @@ def test_automatic_release_opens_and_needs_reactivation():
     assert g.status()['gFLT'] == 0x0B
     f.step(g, 3.0)
     assert g.status()['gFLT'] == rr.FAULT_AUTOMATIC_RELEASE_DONE and g.status()['gPOA'] <= 10
-    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 200})      # ignored until reset + activation
+    g.write({'rACT': 1, 'rGTO': 1, 'rPRA': 200})  # ignored until reset + activation
     f.step(g, 1.0)
     assert g.status()['gPOA'] <= 10
     g.write({'rACT': 0})
@@ -220,7 +221,7 @@ def test_repeated_go_to_keeps_pressing_on_the_object():
     f.step(g, 2.0)
     assert g.status()['gSTA'] == 2
     for k in range(120):
-        cmd['rPRA'] = 200 + k % 2          # grab strength jitter: the goal stays past the object
+        cmd['rPRA'] = 200 + k % 2  # grab strength jitter: the goal stays past the object
         g.write(cmd)
         f.step(g, 0.009)
         s = g.status()

@@ -1,12 +1,13 @@
 """Real-time stepping loop (fake clock: rate, catch-up, dropping, RTF) and the node's parameter
 files (every key declared, valid and commented)."""
+
 import os
 
 import pytest
 
 from hand_teleop_common.params import ParamError, load_yaml, validate
-from ur5_sim.realtime_loop import RealTimeLoop
 from hand_teleop_description.scene_params import SCENE_PARAMS
+from ur5_sim.realtime_loop import RealTimeLoop
 from ur5_sim.sim_params import SIM_PARAMS, cell_config
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
@@ -32,7 +33,8 @@ def make_loop(tick_cost=0.0, stall_at=None, stall=0.0, max_lag=0.05):
             clock.t += stall
 
     def idle(timeout):
-        clock.t += timeout           # sleeps exactly until the deadline
+        clock.t += timeout  # sleeps exactly until the deadline
+
     return RealTimeLoop(0.002, tick, idle, max_lag=max_lag, clock=clock), clock, ticks
 
 
@@ -75,11 +77,13 @@ def _commented(path):
             assert '#' in s, '%s: key without a comment: %s' % (path, s)
 
 
-@pytest.mark.parametrize('path, specs', [(os.path.join(CONFIG, 'sim.yaml'), SIM_PARAMS),
-                                          (os.path.join(SCENE_CONFIG, 'scene.yaml'), SCENE_PARAMS)])
+@pytest.mark.parametrize(
+    'path, specs',
+    [(os.path.join(CONFIG, 'sim.yaml'), SIM_PARAMS), (os.path.join(SCENE_CONFIG, 'scene.yaml'), SCENE_PARAMS)],
+)
 def test_config_files_valid_and_commented(path, specs):
     raw = load_yaml(path)
-    assert set(raw) == {p.name for p in specs}        # every declared key present
+    assert set(raw) == {p.name for p in specs}  # every declared key present
     validate(specs, raw)
     _commented(path)
 
@@ -90,10 +94,19 @@ def test_scene_defaults_match_paper_q0():
     assert cell_config(p).physics_rate == 500.0
 
 
-@pytest.mark.parametrize('key, value', [
-    ('physics_rate', 600.0), ('physics_rate', 250.0), ('realtime_port', 70000), ('camera_rate', 0.0),
-    ('q0', [0, 0, 0]), ('canister_xy', [float('nan'), 0.0]), ('cameras_enabled', 'yes'), ('bogus_key', 1),
-])
+@pytest.mark.parametrize(
+    'key, value',
+    [
+        ('physics_rate', 600.0),
+        ('physics_rate', 250.0),
+        ('realtime_port', 70000),
+        ('camera_rate', 0.0),
+        ('q0', [0, 0, 0]),
+        ('canister_xy', [float('nan'), 0.0]),
+        ('cameras_enabled', 'yes'),
+        ('bogus_key', 1),
+    ],
+)
 def test_bad_parameters_are_rejected_by_name(key, value):
     with pytest.raises(ParamError, match=key):
         validate(SIM_PARAMS + SCENE_PARAMS, {key: value})

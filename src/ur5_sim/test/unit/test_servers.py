@@ -2,6 +2,7 @@
 rate, content), primary/secondary framing (version first, 514-byte state messages), URScript
 on every port (moves / malformed never moves), and the gripper's Modbus TCP (byte-exact FC04 /
 FC16, unit id echo, exception responses, garbage)."""
+
 import socket
 import struct
 import time
@@ -11,8 +12,8 @@ import pytest
 
 from hand_teleop_gripper import modbus_tcp as mb
 from hand_teleop_gripper import robotiq_registers as rr
-from hand_teleop_ur_driver import ur_protocol as up
 from hand_teleop_kinematics import ur5_model
+from hand_teleop_ur_driver import ur_protocol as up
 from ur5_sim.sim_runtime import SimRuntime
 
 
@@ -87,7 +88,7 @@ def test_realtime_rate_is_about_125hz(sim):
         while time.perf_counter() - t0 < 1.0:
             read_rt(s)
             n += 1
-        assert 80 <= n <= 170          # loose: shared CI machine; the bench measures precisely
+        assert 80 <= n <= 170  # loose: shared CI machine; the bench measures precisely
     finally:
         s.close()
 
@@ -137,21 +138,24 @@ def test_speedj_on_each_port_moves_and_stops(sim, port_kind):
         assert moved
         for _ in range(60):
             p = up.unpack_realtime(read_rt(rt))
-        assert abs(p['qd_target'][5]) == 0.0          # t expired -> braked to rest
+        assert abs(p['qd_target'][5]) == 0.0  # t expired -> braked to rest
     finally:
         if cmd is not rt:
             cmd.close()
         rt.close()
 
 
-@pytest.mark.parametrize('garbage', [
-    b'speedj([0,0,0,0,0,0.5,9], 5.0, 0.3)\n',
-    b'speedj([0,0,0,0,0,0.5], 5.0, 0.3\n',
-    b'movej(p[0.1,0.2,0.3,0,0,0])\n',
-    b'\x00\xff\xfe garbage \x01\n',
-    b'def x():\n  speedj([0,0,0,0,0,0.5], 5.0, 0.3)\n  nope()\nend\n',
-    b'speedj([0,0,0,0,0,0.5],' + b'1' * 100000 + b')\n',
-])
+@pytest.mark.parametrize(
+    'garbage',
+    [
+        b'speedj([0,0,0,0,0,0.5,9], 5.0, 0.3)\n',
+        b'speedj([0,0,0,0,0,0.5], 5.0, 0.3\n',
+        b'movej(p[0.1,0.2,0.3,0,0,0])\n',
+        b'\x00\xff\xfe garbage \x01\n',
+        b'def x():\n  speedj([0,0,0,0,0,0.5], 5.0, 0.3)\n  nope()\nend\n',
+        b'speedj([0,0,0,0,0,0.5],' + b'1' * 100000 + b')\n',
+    ],
+)
 def test_malformed_script_moves_nothing(sim, garbage):
     rt = connect(sim.ur.ports['realtime'])
     try:
@@ -190,12 +194,12 @@ def test_modbus_fc04_status_packing_and_unit_echo(sim):
     try:
         req = bytes.fromhex('0001 0000 0006 02 04 0000 0008'.replace(' ', ''))
         rep = transact(s, req)
-        assert rep[:9] == bytes.fromhex('000100000013020410')     # tid, proto, len 19, unit 2, FC04, 16 bytes
+        assert rep[:9] == bytes.fromhex('000100000013020410')  # tid, proto, len 19, unit 2, FC04, 16 bytes
         status = rr.registers_to_status(list(struct.unpack('>8H', rep[9:])))
-        assert status == sim.cell.gripper.status()               # untouched gripper: constant status
+        assert status == sim.cell.gripper.status()  # untouched gripper: constant status
         assert status['gACT'] == 0 and status['gIMC'] == 0
         rep = transact(s, bytes.fromhex('00070000000609040000000 8'.replace(' ', '')))
-        assert rep[0:2] == b'\x00\x07' and rep[6] == 0x09        # any unit id is echoed
+        assert rep[0:2] == b'\x00\x07' and rep[6] == 0x09  # any unit id is echoed
     finally:
         s.close()
 
@@ -209,13 +213,17 @@ def test_modbus_activation_and_close(sim):
         rep = transact(s, mb.build_write_multiple_registers_request(2, 2, 0, regs))
         # FC16 reply echoes address 0 and 8 registers
         assert rep == bytes.fromhex('000200000006021000000008')
-        first = rr.registers_to_status(mb.parse_read_input_registers_response(
-            transact(s, mb.build_read_input_registers_request(3, 2, 0, 8))[7:]))
+        first = rr.registers_to_status(
+            mb.parse_read_input_registers_response(transact(s, mb.build_read_input_registers_request(3, 2, 0, 8))[7:])
+        )
         assert first['gACT'] == 1 and first['gIMC'] == 1
         deadline = time.time() + 10
         while time.time() < deadline:
-            st = rr.registers_to_status(mb.parse_read_input_registers_response(
-                transact(s, mb.build_read_input_registers_request(4, 2, 0, 8))[7:]))
+            st = rr.registers_to_status(
+                mb.parse_read_input_registers_response(
+                    transact(s, mb.build_read_input_registers_request(4, 2, 0, 8))[7:]
+                )
+            )
             if st['gIMC'] == 3:
                 break
             time.sleep(0.05)
@@ -223,23 +231,27 @@ def test_modbus_activation_and_close(sim):
         regs = rr.command_to_registers({'rACT': 1, 'rGTO': 1, 'rPRA': 120, 'rSPA': 255, 'rFRA': 100})
         transact(s, mb.build_write_multiple_registers_request(5, 2, 0, regs))
         time.sleep(2.0)
-        st = rr.registers_to_status(mb.parse_read_input_registers_response(
-            transact(s, mb.build_read_input_registers_request(6, 2, 0, 8))[7:]))
+        st = rr.registers_to_status(
+            mb.parse_read_input_registers_response(transact(s, mb.build_read_input_registers_request(6, 2, 0, 8))[7:])
+        )
         assert st['gPRA'] == 120 and abs(st['gPOA'] - 120) <= 6 and st['gGTO'] == 1
     finally:
         s.close()
 
 
-@pytest.mark.parametrize('pdu, code', [
-    (bytes.fromhex('03 0000 0008'.replace(' ', '')), mb.ILLEGAL_FUNCTION),      # FC03 not served
-    (bytes.fromhex('2b0e0100'), mb.ILLEGAL_FUNCTION),
-    (bytes.fromhex('04 0000 0009'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),  # beyond 8 status registers
-    (bytes.fromhex('04 0006 0004'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),
-    (bytes.fromhex('04 0000 0000'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),    # count 0
-    (bytes.fromhex('04 0000'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),         # truncated PDU
-    (bytes.fromhex('10 0000 0002 04 0100'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),   # short data
-    (bytes.fromhex('10 0007 0002 04 01000000'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),
-])
+@pytest.mark.parametrize(
+    'pdu, code',
+    [
+        (bytes.fromhex('03 0000 0008'.replace(' ', '')), mb.ILLEGAL_FUNCTION),  # FC03 not served
+        (bytes.fromhex('2b0e0100'), mb.ILLEGAL_FUNCTION),
+        (bytes.fromhex('04 0000 0009'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),  # beyond 8 status registers
+        (bytes.fromhex('04 0006 0004'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),
+        (bytes.fromhex('04 0000 0000'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),  # count 0
+        (bytes.fromhex('04 0000'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),  # truncated PDU
+        (bytes.fromhex('10 0000 0002 04 0100'.replace(' ', '')), mb.ILLEGAL_DATA_VALUE),  # short data
+        (bytes.fromhex('10 0007 0002 04 01000000'.replace(' ', '')), mb.ILLEGAL_DATA_ADDRESS),
+    ],
+)
 def test_modbus_exception_responses(sim, pdu, code):
     s = connect(sim.modbus.port)
     try:
@@ -258,7 +270,7 @@ def test_modbus_garbage_header_closes_connection_only(sim):
     try:
         s.sendall(b'GET / HTTP/1.1\r\n\r\n')
         s.settimeout(2.0)
-        assert s.recv(100) == b''                      # closed by the server
+        assert s.recv(100) == b''  # closed by the server
     finally:
         s.close()
     s = connect(sim.modbus.port)
@@ -284,19 +296,22 @@ def test_modbus_frame_split_across_segments(sim):
 
 def test_hub_survives_a_failing_handler():
     from ur5_sim.io_hub import IoHub
+
     errors = []
     hub = IoHub(on_error=lambda sock, exc: errors.append(exc))
     a, b = socket.socketpair()
     try:
+
         def boom(sock, mask):
             sock.recv(10)
             raise RuntimeError('handler bug')
+
         hub.register(a, boom)
         b.sendall(b'x')
         hub.poll(0.5)
         assert len(errors) == 1 and isinstance(errors[0], RuntimeError)
-        assert a.fileno() == -1                     # the offending client socket was closed
-        hub.poll(0.01)                              # and polling continues
+        assert a.fileno() == -1  # the offending client socket was closed
+        hub.poll(0.01)  # and polling continues
     finally:
         b.close()
         hub.close()

@@ -1,5 +1,6 @@
 """Cell URDF against the UR5/3F facts, and the pybullet world: forward kinematics of the loaded
 model equals the DH model, the canister rests on the table, a grasp lifts it, time stepping."""
+
 import math
 import os
 import xml.etree.ElementTree as ET
@@ -29,16 +30,23 @@ def test_committed_urdf_files_match_generator():
 
 def test_ur5_joint_origins_limits_and_masses(tree):
     joints = {j.get('name'): j for j in tree.findall('joint')}
-    expect_xyz = {'shoulder_pan_joint': (0, 0, 0.089159), 'shoulder_lift_joint': (0, 0.13585, 0),
-                  'elbow_joint': (0, -0.1197, 0.425), 'wrist_1_joint': (0, 0, 0.39225),
-                  'wrist_2_joint': (0, 0.093, 0), 'wrist_3_joint': (0, 0, 0.09465)}
+    expect_xyz = {
+        'shoulder_pan_joint': (0, 0, 0.089159),
+        'shoulder_lift_joint': (0, 0.13585, 0),
+        'elbow_joint': (0, -0.1197, 0.425),
+        'wrist_1_joint': (0, 0, 0.39225),
+        'wrist_2_joint': (0, 0.093, 0),
+        'wrist_3_joint': (0, 0, 0.09465),
+    }
     for name, xyz in expect_xyz.items():
         j = joints[name]
         assert j.get('type') == 'revolute'
         assert tuple(map(float, j.find('origin').get('xyz').split())) == pytest.approx(xyz)
         lim = j.find('limit')
         assert float(lim.get('velocity')) == pytest.approx(math.pi, abs=1e-5)
-        assert float(lim.get('effort')) == (150.0 if name in ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint') else 28.0)
+        assert float(lim.get('effort')) == (
+            150.0 if name in ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint') else 28.0
+        )
         hi = math.pi if name == 'elbow_joint' else 2 * math.pi
         assert float(lim.get('upper')) == pytest.approx(hi, abs=1e-5)
     links = {l.get('name'): l for l in tree.findall('link')}
@@ -89,6 +97,7 @@ def world():
 
 def test_tool0_matches_dh_forward_kinematics(world):
     import pybullet as pb
+
     rng = np.random.default_rng(3)
     for _ in range(5):
         q = rng.uniform(-math.pi, math.pi, 6)
@@ -119,7 +128,7 @@ def test_grasp_lifts_canister_and_release_drops_it():
     try:
         w = cell.world
         T = w.tool0_world()
-        c = T[:3, 3] + T[:3, 2] * 0.16           # in front of the palm
+        c = T[:3, 3] + T[:3, 2] * 0.16  # in front of the palm
         cell.request_reset(canister_xy=(c[0], c[1]))
         cell.step()
         cell.gripper.write({'rACT': 1})
@@ -134,11 +143,11 @@ def test_grasp_lifts_canister_and_release_drops_it():
         assert cell.script.submit('speedj([0,-0.3,0,0,0,0], 1.0, 1.0)') is None
         for _ in range(int(2.0 * 500)):
             cell.step()
-        assert w.canister_pose()[0][2] > z0 + 0.1            # lifted with the arm
+        assert w.canister_pose()[0][2] > z0 + 0.1  # lifted with the arm
         cell.gripper.write({'rACT': 1, 'rGTO': 1, 'rPRA': 0, 'rSPA': 255, 'rFRA': 150})
         for _ in range(int(2.0 * 500)):
             cell.step()
-        assert w.canister_pose()[0][2] < 0.75 + 0.07          # fell back onto the table
+        assert w.canister_pose()[0][2] < 0.75 + 0.07  # fell back onto the table
     finally:
         cell.close()
 

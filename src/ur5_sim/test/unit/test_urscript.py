@@ -1,10 +1,12 @@
 """URScript interpreter: parsing (accept/reject), stream framing, and execution semantics on the
 joint motion generator (speedj ramp/expiry/replacement, stopj, servoj, movej, programs)."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ur5_sim.joint_controller import JointController
 from ur5_sim.urscript import ScriptError, ScriptExecutor, ScriptFramer, parse_program
@@ -14,23 +16,41 @@ Q = [-0.1269, -1.3317, 2.3919, -1.1109, 1.5452, 0.1324]
 
 
 # ------------------------------------------------------------------ parsing
-@pytest.mark.parametrize('text, expect', [
-    ('speedj([0.1,0,0,0,0,-0.2], 1.4, 0.008)\n', ('speedj', {'qd': [0.1, 0, 0, 0, 0, -0.2], 'a': 1.4, 't': 0.008})),
-    ('speedj([0.10000,0.00000,0.00000,0.00000,0.00000,0.00000],10.000000,0.008)',
-     ('speedj', {'qd': [0.1, 0, 0, 0, 0, 0], 'a': 10.0, 't': 0.008})),
-    ('speedj([0,0,0,0,0,0], a=1.4, t_min=0.008)', ('speedj', {'qd': [0] * 6, 'a': 1.4, 't': 0.008})),
-    ('speedj([0,0,0,0,0,0], a=1.4, t=0.1)', ('speedj', {'qd': [0] * 6, 'a': 1.4, 't': 0.1})),
-    ('speedj([0,0,0,0,0,0], 2)', ('speedj', {'qd': [0] * 6, 'a': 2.0, 't': None})),
-    ('  stopj(10)  # brake', ('stopj', {'a': 10.0})),
-    ('stopj(a=1.5)', ('stopj', {'a': 1.5})),
-    ('servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.1, 300)',
-     ('servoj', {'q': [0] * 6, 'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.1, 'gain': 300.0})),
-    ('servoj([0,0,0,0,0,0], t=0.008, lookahead_time=0.03, gain=2000)',
-     ('servoj', {'q': [0] * 6, 'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.03, 'gain': 2000.0})),
-    ('movej([0,-1.57,0,-1.57,0,0])', ('movej', {'q': [0, -1.57, 0, -1.57, 0, 0], 'a': 1.4, 'v': 1.05, 't': 0.0, 'r': 0.0})),
-    ('movej([0,-pi,0,0,0,0], a=1.2, v=0.25, t=0, r=0)', ('movej', {'q': [0, -math.pi, 0, 0, 0, 0], 'a': 1.2, 'v': 0.25, 't': 0.0, 'r': 0.0})),
-    ('speedj([-.5,+.5,1e-1,-1E-2,0.,0], 1.4, 0.008)', ('speedj', {'qd': [-0.5, 0.5, 0.1, -0.01, 0.0, 0.0], 'a': 1.4, 't': 0.008})),
-])
+@pytest.mark.parametrize(
+    'text, expect',
+    [
+        ('speedj([0.1,0,0,0,0,-0.2], 1.4, 0.008)\n', ('speedj', {'qd': [0.1, 0, 0, 0, 0, -0.2], 'a': 1.4, 't': 0.008})),
+        (
+            'speedj([0.10000,0.00000,0.00000,0.00000,0.00000,0.00000],10.000000,0.008)',
+            ('speedj', {'qd': [0.1, 0, 0, 0, 0, 0], 'a': 10.0, 't': 0.008}),
+        ),
+        ('speedj([0,0,0,0,0,0], a=1.4, t_min=0.008)', ('speedj', {'qd': [0] * 6, 'a': 1.4, 't': 0.008})),
+        ('speedj([0,0,0,0,0,0], a=1.4, t=0.1)', ('speedj', {'qd': [0] * 6, 'a': 1.4, 't': 0.1})),
+        ('speedj([0,0,0,0,0,0], 2)', ('speedj', {'qd': [0] * 6, 'a': 2.0, 't': None})),
+        ('  stopj(10)  # brake', ('stopj', {'a': 10.0})),
+        ('stopj(a=1.5)', ('stopj', {'a': 1.5})),
+        (
+            'servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.1, 300)',
+            ('servoj', {'q': [0] * 6, 'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.1, 'gain': 300.0}),
+        ),
+        (
+            'servoj([0,0,0,0,0,0], t=0.008, lookahead_time=0.03, gain=2000)',
+            ('servoj', {'q': [0] * 6, 'a': 0.0, 'v': 0.0, 't': 0.008, 'lookahead_time': 0.03, 'gain': 2000.0}),
+        ),
+        (
+            'movej([0,-1.57,0,-1.57,0,0])',
+            ('movej', {'q': [0, -1.57, 0, -1.57, 0, 0], 'a': 1.4, 'v': 1.05, 't': 0.0, 'r': 0.0}),
+        ),
+        (
+            'movej([0,-pi,0,0,0,0], a=1.2, v=0.25, t=0, r=0)',
+            ('movej', {'q': [0, -math.pi, 0, 0, 0, 0], 'a': 1.2, 'v': 0.25, 't': 0.0, 'r': 0.0}),
+        ),
+        (
+            'speedj([-.5,+.5,1e-1,-1E-2,0.,0], 1.4, 0.008)',
+            ('speedj', {'qd': [-0.5, 0.5, 0.1, -0.01, 0.0, 0.0], 'a': 1.4, 't': 0.008}),
+        ),
+    ],
+)
 def test_parse_accepts(text, expect):
     prog = parse_program(text)
     assert len(prog) == 1
@@ -46,47 +66,51 @@ def test_parse_accepts(text, expect):
 
 
 def test_parse_program_block():
-    prog = parse_program('def home():\n  movej([0,-1.57,0,-1.57,0,0], a=1.2, v=0.5)\n\n  # wait\n'
-                         '  sleep(0.5)\n  stopj(2)\nend\n')
+    prog = parse_program(
+        'def home():\n  movej([0,-1.57,0,-1.57,0,0], a=1.2, v=0.5)\n\n  # wait\n  sleep(0.5)\n  stopj(2)\nend\n'
+    )
     assert [s[0] for s in prog] == ['movej', 'sleep', 'stopj']
 
 
-@pytest.mark.parametrize('text', [
-    'speedj([0.1,0,0,0,0], 1.4, 0.008)',            # 5 joints
-    'speedj([0.1,0,0,0,0,0,0], 1.4, 0.008)',        # 7 joints
-    'speedj([0,0,0,0,0,0])',                        # a missing
-    'speedj([0,0,0,0,0,0], -1, 0.008)',             # negative a
-    'speedj([0,0,0,0,0,0], 0, 0.008)',              # zero a
-    'speedj(1, 1.4, 0.008)',                        # qd not a list
-    'speedj([0,0,0,0,0,0], [1], 0.008)',            # a a list
-    'speedj([nan,0,0,0,0,0], 1.4, 0.008)',          # nan is not a literal
-    'speedj([1e999,0,0,0,0,0], 1.4, 0.008)',        # overflow
-    'speedj([0,0,0,0,0,0], 1.4, 0.008',             # unbalanced
-    'speedj([0,0,0,0,0,0], 1.4, 0.008))',
-    'speedj([0,0,0,0,0,0], a=1.4, a=2)',            # duplicate
-    'speedj([0,0,0,0,0,0], a=1.4, 0.008)',          # positional after named
-    'speedj([0,0,0,0,0,0], b=1.4)',                 # unknown name
-    'speedj([0,0,0,0,0,0], 1.4, 0.008, 3, 4)',      # too many
-    'stopj()',
-    'stopj(1) stopj(2)',
-    'foo(1)',
-    'socket_open("127.0.0.1", 50002)',
-    'while True:',
-    'x = 3',
-    'servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.01, 300)',   # lookahead < 0.03
-    'servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.1, 5000)',   # gain > 2000
-    'movej([0,0,0,0,0,0], a=-1)',
-    'sleep(-1)',
-    'def prog():\n  speedj([0,0,0,0,0,0], 1.4, 0.008)\n',       # no end
-    'def prog():\n  speedj([0,0,0,0,0,0], 1.4\nend\n',          # bad body line
-    'def prog():\n  bogus()\nend\n',
-    'def prog(:\n  stopj(1)\nend\n',
-    'sec prog():\n  speedj([0,0,0,0,0,0], 1.4, 0.1)\nend\n',   # motion in a secondary program
-    '',
-    '   \n  # only a comment\n',
-    'speedj([0,0,0,0,0,0], 1.4, 0.008) \x00',
-    'spe\xe9dj([0,0,0,0,0,0], 1.4, 0.008)',
-])
+@pytest.mark.parametrize(
+    'text',
+    [
+        'speedj([0.1,0,0,0,0], 1.4, 0.008)',  # 5 joints
+        'speedj([0.1,0,0,0,0,0,0], 1.4, 0.008)',  # 7 joints
+        'speedj([0,0,0,0,0,0])',  # a missing
+        'speedj([0,0,0,0,0,0], -1, 0.008)',  # negative a
+        'speedj([0,0,0,0,0,0], 0, 0.008)',  # zero a
+        'speedj(1, 1.4, 0.008)',  # qd not a list
+        'speedj([0,0,0,0,0,0], [1], 0.008)',  # a a list
+        'speedj([nan,0,0,0,0,0], 1.4, 0.008)',  # nan is not a literal
+        'speedj([1e999,0,0,0,0,0], 1.4, 0.008)',  # overflow
+        'speedj([0,0,0,0,0,0], 1.4, 0.008',  # unbalanced
+        'speedj([0,0,0,0,0,0], 1.4, 0.008))',
+        'speedj([0,0,0,0,0,0], a=1.4, a=2)',  # duplicate
+        'speedj([0,0,0,0,0,0], a=1.4, 0.008)',  # positional after named
+        'speedj([0,0,0,0,0,0], b=1.4)',  # unknown name
+        'speedj([0,0,0,0,0,0], 1.4, 0.008, 3, 4)',  # too many
+        'stopj()',
+        'stopj(1) stopj(2)',
+        'foo(1)',
+        'socket_open("127.0.0.1", 50002)',
+        'while True:',
+        'x = 3',
+        'servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.01, 300)',  # lookahead < 0.03
+        'servoj([0,0,0,0,0,0], 0, 0, 0.008, 0.1, 5000)',  # gain > 2000
+        'movej([0,0,0,0,0,0], a=-1)',
+        'sleep(-1)',
+        'def prog():\n  speedj([0,0,0,0,0,0], 1.4, 0.008)\n',  # no end
+        'def prog():\n  speedj([0,0,0,0,0,0], 1.4\nend\n',  # bad body line
+        'def prog():\n  bogus()\nend\n',
+        'def prog(:\n  stopj(1)\nend\n',
+        'sec prog():\n  speedj([0,0,0,0,0,0], 1.4, 0.1)\nend\n',  # motion in a secondary program
+        '',
+        '   \n  # only a comment\n',
+        'speedj([0,0,0,0,0,0], 1.4, 0.008) \x00',
+        'spe\xe9dj([0,0,0,0,0,0], 1.4, 0.008)',
+    ],
+)
 def test_parse_rejects(text):
     with pytest.raises(ScriptError):
         parse_program(text)
@@ -183,7 +207,7 @@ def test_speedj_t_expiry_brakes_to_rest():
 def test_speedj_streaming_at_125hz_with_t_0008_tracks_without_stops():
     ctrl, ex = make()
     speeds = []
-    for k in range(100):                     # 0.8 s of 8 ms commands
+    for k in range(100):  # 0.8 s of 8 ms commands
         ex.submit('speedj([0.3,0,0,0,0,0], 10, 0.008)')
         _, qds = run(ex, ctrl, 0.008)
         speeds.extend(qds[:, 0])
@@ -245,7 +269,7 @@ def test_movej_reaches_goal_and_rests():
     goal = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
     assert ex.submit('movej(%s, a=3.0, v=1.0)' % vec(goal)) is None
     qs, qds = run(ex, ctrl, 2.0)
-    assert not ctrl.at_rest          # 3.1 rad on the leading joint at 1 rad/s takes > 3 s
+    assert not ctrl.at_rest  # 3.1 rad on the leading joint at 1 rad/s takes > 3 s
     qs2, qds2 = run(ex, ctrl, 2.0)
     qds = np.vstack([qds, qds2])
     assert np.allclose(ctrl.q, goal, atol=1e-9)
