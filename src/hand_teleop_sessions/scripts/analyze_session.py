@@ -12,8 +12,9 @@ The hand mapping, arm hand and limits come from the control nodes' YAMLs (--conf
 default hand_teleop_control/config), the place target from --place, else the recorded
 /sim/place_target, else the scene (default hand_teleop_description/config/scene.yaml).
 Exit status: 0 = pick-and-place succeeded (lifted >= 5 cm for >= 2 s, then placed within 3 cm)
-within the limits, 1 = it did not succeed, 2 = the bag could not be read, 3 = it succeeded but the limits row failed (a command over qd_max / a_max from command
-to command, or measured acceleration over the tolerance; the table's 'limits' row says which).
+within the limits, 1 = it did not succeed, 2 = the bag could not be read, 3 = it succeeded but the
+limits row failed (a command over qd_max / a_max from command to command, or measured acceleration
+over the tolerance; the table's 'limits' row says which).
 """
 
 import argparse
