@@ -87,6 +87,7 @@ from hand_teleop_control.arm_reference import ExecutionReference
 from hand_teleop_control.arm_stream import CommandStream
 from hand_teleop_control.arm_workspace import WorkspaceClamp
 from hand_teleop_control.hand_mapping import MappedHand
+from hand_teleop_gripper.robotiq_registers import fingers_together
 from hand_teleop_kinematics import so3
 from hand_teleop_kinematics import ur5_kinematics as kin
 
@@ -612,28 +613,7 @@ class GraspController:
         c = self.cfg
         pos = f_P(grab, c.c2, c.position_max)
         spd = f_S(speed, c.speed_floor, c.speed_full)
-        regs = dict(
-            rACT=1,
-            rMOD=c.mode,
-            rGTO=1,
-            rATR=0,
-            rGLV=0,
-            rICF=0,
-            rICS=0,
-            rPRA=pos,
-            rSPA=spd,
-            rFRA=c.force,
-            rPRB=pos,
-            rSPB=spd,
-            rFRB=c.force,
-            rPRC=pos,
-            rSPC=spd,
-            rFRC=c.force,
-            rPRS=0,
-            rSPS=0,
-            rFRS=0,
-        )
-        return regs
+        return fingers_together(c.mode, pos, spd, c.force)
 
 
 __all__ = [

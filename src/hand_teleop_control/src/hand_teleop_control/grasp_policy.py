@@ -19,7 +19,7 @@ from typing import Dict, Optional
 
 from hand_teleop_common.vocabulary import MANIPULATING
 from hand_teleop_control.control_laws import GraspController
-from hand_teleop_gripper.robotiq_registers import COMMAND_FIELDS
+from hand_teleop_gripper.robotiq_registers import COMMAND_FIELDS, fingers_together
 
 GRIPPER_COMMANDS = ('activate', 'open', 'close', 'reset')
 Registers = Dict[str, int]
@@ -117,33 +117,13 @@ class GraspPolicy:
     def _command_registers(self, cmd: str) -> Registers:
         c = self.ctrl.cfg
         spd = self.command_speed
-        zero = {k: 0 for k in COMMAND_FIELDS}
         if cmd == 'reset':
-            return zero
-        if cmd == 'activate':
-            regs = (
-                dict(self._last_regs)
-                if self._last_regs and self._last_regs.get('rACT') == 1
-                else dict(zero, rMOD=c.mode, rSPA=spd, rSPB=spd, rSPC=spd, rFRA=c.force, rFRB=c.force, rFRC=c.force)
-            )
-            regs.update(rACT=1, rGTO=1)
-            return regs
-        pos = 0 if cmd == 'open' else c.position_max
-        return dict(
-            zero,
-            rACT=1,
-            rMOD=c.mode,
-            rGTO=1,
-            rPRA=pos,
-            rSPA=spd,
-            rFRA=c.force,
-            rPRB=pos,
-            rSPB=spd,
-            rFRB=c.force,
-            rPRC=pos,
-            rSPC=spd,
-            rFRC=c.force,
-        )
+            return {k: 0 for k in COMMAND_FIELDS}
+        if cmd == 'activate':  # keeps the last command of an active gripper, else fingers open
+            if self._last_regs and self._last_regs.get('rACT') == 1:
+                return dict(self._last_regs, rACT=1, rGTO=1)
+            return fingers_together(c.mode, 0, spd, c.force)
+        return fingers_together(c.mode, 0 if cmd == 'open' else c.position_max, spd, c.force)
 
 
 __all__ = ['GRIPPER_COMMANDS', 'CommandOutcome', 'GraspPolicy']

@@ -187,6 +187,16 @@ def unpack_status(data):
     return _unpack(data, STATUS_FIELDS, _STATUS_BITS, _STATUS_BYTES, 'status')
 
 
+def fingers_together(mode, position, speed, force):
+    """Command registers of an activated gripper moving fingers A, B and C as one (rGTO=1, no
+    individual finger or scissor control, scissor registers 0)."""
+    cmd = {name: 0 for name in COMMAND_FIELDS}
+    cmd.update(rACT=1, rMOD=mode, rGTO=1)
+    for f in 'ABC':
+        cmd.update({'rPR' + f: position, 'rSP' + f: speed, 'rFR' + f: force})
+    return cmd
+
+
 def clamp_command(cmd):
     """Copy of `cmd` with every field clamped into its range (like baseSModel.verifyCommand)."""
     out = {}
@@ -230,6 +240,7 @@ def registers_to_status(registers):
 
 
 __all__ = [
+    'fingers_together',
     'DEFAULT_PORT',
     'DEFAULT_UNIT_ID',
     'COMMAND_REGISTER_ADDRESS',
