@@ -10,9 +10,9 @@ import rosgraph
 import rospy
 import rostest
 
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_testing.teleop_test_utils import (
-    MANIP,
-    REACHING,
     STEP_MAX,
     FakeArm,
     fist,

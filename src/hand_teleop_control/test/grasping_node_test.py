@@ -9,10 +9,10 @@ import unittest
 import rospy
 import rostest
 
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_msgs.msg import SModel_robot_output
 from hand_teleop_testing.teleop_test_utils import (
-    MANIP,
-    REACHING,
     Recorder,
     hand_publisher,
     human,

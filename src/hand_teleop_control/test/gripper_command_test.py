@@ -12,9 +12,9 @@ import rospy
 import rostest
 from std_msgs.msg import Bool, String
 
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP
 from hand_teleop_msgs.msg import GraspStatus, SModel_robot_output
 from hand_teleop_testing.teleop_test_utils import (
-    MANIP,
     Recorder,
     events_of,
     hand_publisher,

@@ -10,10 +10,10 @@ import numpy as np
 import rospy
 import rostest
 
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_msgs.msg import ArmStatus
 from hand_teleop_testing.teleop_test_utils import (
-    MANIP,
-    REACHING,
     STEP_MAX,
     FakeArm,
     Recorder,

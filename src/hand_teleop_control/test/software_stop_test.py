@@ -13,11 +13,11 @@ import rospy
 import rostest
 from std_msgs.msg import Bool
 
+from hand_teleop_common.vocabulary import MANIPULATING as MANIP
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_msgs.msg import ArmStatus, GraspStatus, SModel_robot_output, TeleopStatus
 from hand_teleop_testing.teleop_test_utils import (
     A_MAX,
-    MANIP,
-    REACHING,
     STEP_MAX,
     FakeArm,
     Recorder,

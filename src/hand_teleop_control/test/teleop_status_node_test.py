@@ -13,8 +13,9 @@ import rospy
 import rostest
 from sensor_msgs.msg import JointState
 
+from hand_teleop_common.vocabulary import REACHING
 from hand_teleop_msgs.msg import ArmStatus, EventCount, GraspStatus, SModel_robot_input, TeleopStatus
-from hand_teleop_testing.teleop_test_utils import REACHING, Recorder, mode_publisher, set_mode, wait_connected, wait_for
+from hand_teleop_testing.teleop_test_utils import Recorder, mode_publisher, set_mode, wait_connected, wait_for
 
 GRIP = dict(gACT=1, gIMC=3, gGTO=1, gSTA=0, gPOA=10, gPOB=11, gPOC=12)
 

@@ -11,7 +11,6 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from hand_teleop_common.vocabulary import HAND_TOPIC, JOINT_STATES_TOPIC, SYSTEM_MODE_TOPIC
-from hand_teleop_common.vocabulary import MANIPULATING as MANIP  # noqa: F401 (the rostests import them from here)
 from hand_teleop_kinematics import ur5_kinematics as kin
 from hand_teleop_kinematics.ur5_model import JOINT_NAMES
 from hand_teleop_msgs.msg import Human_Orion
