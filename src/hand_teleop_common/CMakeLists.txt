@@ -7,10 +7,6 @@ catkin_python_setup()
 catkin_package(CFG_EXTRAS hand_teleop_pytest.cmake)
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-  # Node-level integration tests: every test/*.test file is a rostest.
-  file(GLOB ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
-  foreach(t ${ROSTESTS})
-    add_rostest(${t})
-  endforeach()
+  include(cmake/hand_teleop_pytest.cmake)  # this package's own suite; the others find_package() it
+  hand_teleop_add_pytest(test/unit)
 endif()

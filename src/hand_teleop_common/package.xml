@@ -11,7 +11,7 @@
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>   <!-- paths.package_dir outside a source checkout -->
-  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <export>
     <architecture_independent/>
   </export>
