@@ -32,6 +32,8 @@ from hand_teleop_control.filters import OneEuroPosition, OneEuroRotation
 from hand_teleop_control.hand_mapping import HandSample, map_hand
 from hand_teleop_kinematics import ur5_kinematics as kin
 
+GOAL_P99_US = 250.0  # issue "One layout", item 6: frame-cycle p99 excluding VM stalls
+
 
 def pct(xs, p):
     xs = sorted(xs)
@@ -152,12 +154,12 @@ def main():
                 'vm': 'TOTAL frame cycle, excl. VM stalls',
             }[part]
             print(f'{"  " + label:<34}{pct(xs, 50):>10.1f}{pct(xs, 99):>10.1f}{max(xs):>10.1f}')
-        ok &= pct(res['total'], 99) <= 300.0
-        ok_cpu &= pct(res['cpu'], 99) <= 300.0
-        ok_clean &= pct(res['clean'], 99) <= 300.0
-        ok_vm &= pct(res['vm'], 99) <= 300.0
+        ok &= pct(res['total'], 99) <= GOAL_P99_US
+        ok_cpu &= pct(res['cpu'], 99) <= GOAL_P99_US
+        ok_clean &= pct(res['clean'], 99) <= GOAL_P99_US
+        ok_vm &= pct(res['vm'], 99) <= GOAL_P99_US
     print(
-        'goal p99 <= 300 us per frame cycle: wall',
+        f'goal p99 <= {GOAL_P99_US:.0f} us per frame cycle: wall',
         'MET' if ok else 'NOT MET',
         '| thread CPU',
         'MET' if ok_cpu else 'NOT MET',
