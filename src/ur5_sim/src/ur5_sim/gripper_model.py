@@ -20,6 +20,8 @@ Finger naming: A = URDF finger_middle (the "thumb"), B = finger_1, C = finger_2 
 as the manual describes B/C interference). Positions are register counts (0 open .. 255 closed).
 """
 
+from hand_teleop_gripper.robotiq_registers import COMMAND_FIELDS
+
 FINGERS = ('A', 'B', 'C', 'S')
 STROKE_MM = 155.0  # fingertip travel for 255 counts (the brief's 155 mm opening)
 SPEED_MIN_MM_S, SPEED_MAX_MM_S = 22.0, 110.0
@@ -35,28 +37,6 @@ HOLD_MARGIN_COUNTS = 3.0  # squeeze margin beyond the contact position
 AT_REQUEST_COUNTS = 3.0  # |actual - request| below this counts as "at request"
 
 MODE_BASIC, MODE_PINCH, MODE_WIDE, MODE_SCISSOR = 0, 1, 2, 3
-
-COMMAND_KEYS = (
-    'rACT',
-    'rMOD',
-    'rGTO',
-    'rATR',
-    'rGLV',
-    'rICF',
-    'rICS',
-    'rPRA',
-    'rSPA',
-    'rFRA',
-    'rPRB',
-    'rSPB',
-    'rFRB',
-    'rPRC',
-    'rSPC',
-    'rFRC',
-    'rPRS',
-    'rSPS',
-    'rFRS',
-)
 
 
 def speed_counts_per_s(rsp):
@@ -81,7 +61,7 @@ class GripperModel:
         self.reset()
 
     def reset(self):
-        self.cmd = {k: 0 for k in COMMAND_KEYS}
+        self.cmd = {k: 0 for k in COMMAND_FIELDS}
         self.imc = 0
         self.fault = 0
         self.mode = MODE_BASIC
@@ -99,8 +79,8 @@ class GripperModel:
 
     # ----- commands
     def write(self, command):
-        """Apply a new robot-output register set (dict with the COMMAND_KEYS, values 0..255)."""
-        new = {k: int(command.get(k, 0)) for k in COMMAND_KEYS}
+        """Apply a new robot-output register set (dict with the COMMAND_FIELDS, values 0..255)."""
+        new = {k: int(command.get(k, 0)) for k in COMMAND_FIELDS}
         old = self.cmd
         self.cmd = new
         if not new['rACT']:
@@ -326,7 +306,6 @@ class GripperModel:
 __all__ = [
     'GripperModel',
     'FINGERS',
-    'COMMAND_KEYS',
     'speed_counts_per_s',
     'force_newton',
     'MODE_BASIC',
