@@ -110,10 +110,11 @@ mkdir -p "$ROOT/usr/local/share/ca-certificates"   # kept if a package re-runs u
 cp /etc/ssl/certs/ca-certificates.crt "$ROOT/usr/local/share/ca-certificates/host-ca-bundle.crt"
 [ -f /etc/pip.conf ] && cp /etc/pip.conf "$ROOT/etc/pip.conf"
 [ -d /etc/xdg/pip ] && mkdir -p "$ROOT/etc/xdg" && cp -r /etc/xdg/pip "$ROOT/etc/xdg/"
-[ -f "$HOME/.npmrc" ] && cp "$HOME/.npmrc" "$ROOT/root/.npmrc"
+INNER_HOME=/root   # $HOME of the root user inside the fresh root (HOME= in envs below)
+[ -f "$HOME/.npmrc" ] && cp "$HOME/.npmrc" "$ROOT$INNER_HOME/.npmrc"
 cp /etc/resolv.conf "$ROOT/etc/resolv.conf"      # name resolution for the registries
 printf '127.0.0.1 localhost\n::1 localhost ip6-localhost\n127.0.1.1 %s\n' "$(hostname)" >"$ROOT/etc/hosts"
-envs=(HOME=/root LANG=C.UTF-8 PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+envs=(HOME=$INNER_HOME LANG=C.UTF-8 PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
       HAND_TELEOP_IN_FRESH_ROOT=1)
 # PIP_FIND_LINKS names a directory of this host, which the root does not have.
 while IFS= read -r v; do envs+=("$v"); done < <(env | grep -v '^PIP_FIND_LINKS=' | grep -E \
@@ -123,10 +124,10 @@ while IFS= read -r v; do envs+=("$v"); done < <(env | grep -v '^PIP_FIND_LINKS='
 mount -t proc proc "$ROOT/proc"
 mount --bind /dev "$ROOT/dev"
 mount --bind /dev/shm "$ROOT/dev/shm"
-mkdir -p "$ROOT/var/cache/apt/archives" "$ROOT/root/.cache/pip" "$ROOT/root/.npm/_cacache"
+mkdir -p "$ROOT/var/cache/apt/archives" "$ROOT$INNER_HOME/.cache/pip" "$ROOT$INNER_HOME/.npm/_cacache"
 mount --bind "$CACHE/apt" "$ROOT/var/cache/apt/archives"
-mount --bind "$CACHE/pip" "$ROOT/root/.cache/pip"
-mount --bind "$CACHE/npm" "$ROOT/root/.npm/_cacache"
+mount --bind "$CACHE/pip" "$ROOT$INNER_HOME/.cache/pip"
+mount --bind "$CACHE/npm" "$ROOT$INNER_HOME/.npm/_cacache"
 git clone -q --bare --no-local "$WS" "$ROOT/srv/ws.git" 2>"$LOGS/clone.log" \
   && git -C "$ROOT/srv/ws.git" update-ref refs/heads/fresh-check "$rev" \
   || { record clone 0 0 "cannot clone $WS"; exit 1; }
